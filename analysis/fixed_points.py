@@ -1,0 +1,361 @@
+"""Fixed points of the return maps: dribbling orbits, multipliers, classification.
+
+A period-k *dribbling orbit* is a fixed point of ``P^k`` with exactly k floor
+and k hand contacts per kT and no shorter period. Its multipliers are the
+eigenvalues of ``DP^k`` at the fixed point (MODEL.md Section 3).
+
+:class:`FixedPointSolver` finds orbits by Newton's method on ``P^k(x) − x``
+with the exact Jacobian: warm-started from a guess (the fast path used by
+continuation), or cold, from a spread of touchdowns that are first allowed to
+settle for a few periods (this finds every attracting orbit and, through
+Newton, unstable ones near the settling paths).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from analysis.metrics import OrbitMetrics, orbit_metrics
+from analysis.return_maps import ReturnMap, SectionError, make_map
+from sim import IntegrationFailure, ParameterSet, VerticalModel
+from sim.vertical import HAND, MODEL_KEYS
+
+__all__ = ["STATUSES", "Orbit", "FixedPointSolver", "classify", "model_for", "find_orbits"]
+
+STATUSES = ("stable", "unstable", "flip", "complex-unstable", "no-orbit", "failed")
+
+
+@lru_cache(maxsize=8)
+def model_for(shape: str, contacts: tuple[str, ...] = ("floor", "hand"), steps: int = 64) -> VerticalModel:
+    """The CasADi model of a trajectory shape, built once per process."""
+    return VerticalModel(shape, contacts=contacts, steps=steps)
+
+
+def classify(multipliers: np.ndarray) -> str:
+    """Stability class from the multipliers (MODEL.md Section 3).
+
+    ``stable`` if all lie inside the unit circle; otherwise by the unstable
+    ones: a real multiplier > 1 is ``unstable`` (fold side), a real one < −1 is
+    ``flip`` (period doubling), a complex pair outside is ``complex-unstable``.
+    """
+    mult = np.asarray(multipliers, dtype=complex)
+    if np.max(np.abs(mult)) < 1.0:
+        return "stable"
+    outside = mult[np.abs(mult) >= 1.0]
+    real = outside[np.abs(outside.imag) <= 1e-12 * np.abs(outside)]
+    if np.any(real.real > 0):
+        return "unstable"
+    if real.size:
+        return "flip"
+    return "complex-unstable"
+
+
+@dataclass
+class Orbit:
+    """A fixed point of a return map, or the reason why there is none.
+
+    Attributes
+    ----------
+    status : one of :data:`STATUSES`.
+    reason : why there is no orbit / what failed (None for an orbit).
+    section : ``"strobe"`` or ``"floor"``.
+    period_multiple : k.
+    state : fixed point in section coordinates: strobe ``(z, v)`` [m, m/s] at hand
+        phase 0; floor ``(phase, v)`` [s, m/s] at touchdown.
+    multipliers : eigenvalues of DP^k, largest modulus first.
+    strobe_state : the same orbit's state at hand phase 0.
+    metrics : orbit metrics over kT.
+    """
+
+    status: str
+    reason: str | None
+    section: str
+    period_multiple: int
+    state: np.ndarray | None = None
+    multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=complex))
+    jacobian: np.ndarray | None = None
+    parameter_jacobian: np.ndarray | None = None
+    strobe_state: np.ndarray | None = None
+    metrics: OrbitMetrics | None = None
+    newton_iterations: int = 0
+
+    @property
+    def spectral_radius(self) -> float | None:
+        return float(np.max(np.abs(self.multipliers))) if self.multipliers.size else None
+
+    @property
+    def is_orbit(self) -> bool:
+        return self.status not in ("no-orbit", "failed")
+
+    def to_json(self, params: ParameterSet | None = None) -> dict:
+        """The JSON object of INTERFACE.md (``dribble fixed-point``)."""
+        out = {
+            "status": self.status,
+            "reason": self.reason,
+            "section": self.section,
+            "period_multiple": self.period_multiple,
+            "state": None if self.state is None else [float(c) for c in self.state],
+            "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
+            "spectral_radius": self.spectral_radius,
+            "metrics": None if self.metrics is None else self.metrics.to_dict(),
+        }
+        if params is not None:
+            out["params"] = params.to_dict()
+        return out
+
+
+class NewtonFailure(RuntimeError):
+    """Newton's method did not converge (with the reason)."""
+
+
+class FixedPointSolver:
+    """Period-k dribbling orbits of the 1-DoF model at one parameter point.
+
+    Parameters
+    ----------
+    params : the resolved parameter set.
+    section : ``"strobe"`` or ``"floor"``.
+    period_multiple : k >= 1.
+    model : a prebuilt model (default: the cached one for the shape).
+    """
+
+    tolerance = 1e-11
+    max_iterations = 30
+
+    def __init__(self, params: ParameterSet, section: str = "strobe", period_multiple: int = 1,
+                 model: VerticalModel | None = None):
+        self.params = params
+        self.model = model or model_for(params.trajectory.shape)
+        self.p = self.model.parameter_vector(params)
+        self.map: ReturnMap = make_map(section, self.model, self.p, period_multiple)
+        self.section = section
+        self.k = self.map.k
+        self.period = self.map.period
+
+    # --- Newton -------------------------------------------------------------
+
+    def _max_step(self) -> np.ndarray:
+        if self.section == "strobe":
+            return np.array([0.1, 1.0])
+        return np.array([self.period / 8, 1.0])
+
+    def newton(self, guess) -> tuple[np.ndarray, "object", int]:
+        """Newton's method with backtracking; returns (point, evaluation, iterations)."""
+        y = np.asarray(guess, dtype=float)
+        ev = self.map.evaluate(y, jacobian=True)
+        norm = np.max(np.abs(ev.residual))
+        for it in range(1, self.max_iterations + 1):
+            if norm < self.tolerance:
+                return y, ev, it - 1
+            step = -np.linalg.solve(ev.jacobian - np.eye(2), ev.residual)
+            if not np.all(np.isfinite(step)):
+                raise NewtonFailure("singular Jacobian")
+            scale = np.max(np.abs(step) / self._max_step())
+            if scale > 1:
+                step = step / scale
+            for _ in range(8):
+                trial = y + step
+                try:
+                    ev_trial = self.map.evaluate(trial, jacobian=True)
+                except (SectionError, IntegrationFailure):
+                    step = step / 2
+                    continue
+                norm_trial = np.max(np.abs(ev_trial.residual))
+                if norm_trial < norm or norm_trial < self.tolerance:
+                    break
+                step = step / 2
+            else:
+                raise NewtonFailure(f"no decrease of the residual {norm:.3g}")
+            y, ev, norm = trial, ev_trial, norm_trial
+            if self.section == "floor":
+                # Keep the phase in [0, T) (the residual is lifted, so this is exact).
+                y = np.array([y[0] % self.period, y[1]])
+                ev = self.map.evaluate(y, jacobian=True)
+        if norm < self.tolerance:
+            return y, ev, self.max_iterations
+        raise NewtonFailure(f"residual {norm:.3g} after {self.max_iterations} iterations")
+
+    # --- orbits -------------------------------------------------------------
+
+    def refine(self, guess) -> Orbit:
+        """Warm start: Newton from a guess in section coordinates."""
+        try:
+            y, ev, its = self.newton(guess)
+        except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError) as exc:
+            return Orbit("no-orbit", f"Newton from the guess did not converge: {exc}",
+                         self.section, self.k)
+        return self._orbit_from(y, ev, its)
+
+    def _orbit_from(self, y, ev, iterations) -> Orbit:
+        """Check that a fixed point is a dribbling orbit of minimal period k."""
+        strobe = self.map.to_strobe(y)
+        orbit_map = make_map("strobe", self.model, self.p, self.k)
+        traj = orbit_map.evaluate(strobe).trajectory
+        metrics = orbit_metrics(self.model, traj)
+        mult = np.linalg.eigvals(ev.jacobian)
+        mult = mult[np.argsort(-np.abs(mult), kind="stable")]
+        orbit = Orbit("failed", None, self.section, self.k, y, mult, ev.jacobian,
+                      ev.parameter_jacobian, strobe, metrics, iterations)
+        values = np.concatenate([y, np.abs(mult), list(metrics.to_dict().values())])
+        if not np.all(np.isfinite(values)):
+            orbit.reason = "non-finite values at the fixed point"
+            return orbit
+        if metrics.hand_contacts != self.k or metrics.floor_contacts != self.k:
+            orbit.status = "no-orbit"
+            orbit.reason = _non_dribbling_reason(metrics, self.k)
+            return orbit
+        lower = self._lower_period(strobe)
+        if lower:
+            orbit.status = "no-orbit"
+            orbit.reason = f"the fixed point of P^{self.k} is an orbit of period {lower}"
+            return orbit
+        orbit.status = classify(mult)
+        return orbit
+
+    def _lower_period(self, strobe) -> int | None:
+        for d in range(1, self.k):
+            if self.k % d == 0:
+                xd = make_map("strobe", self.model, self.p, d)(strobe)
+                if np.max(np.abs(xd - strobe)) < 1e-7:
+                    return d
+        return None
+
+    def seeds(self, phases: int = 6, speeds=(0.8, 1.0, 1.3), settle: int = 3):
+        """Starting points: touchdowns spread over the phase at speeds scaled to
+        reach the hand, each settled for ``settle`` periods; in section coordinates.
+
+        Returns (points, seed_report) where the report counts hand contacts and
+        failures during settling (used to explain a missing orbit).
+        """
+        traj_p = self.params.trajectory
+        r = self.params.ball.radius
+        rise = max(0.5 * (traj_p.lowest_height + traj_p.highest_height) - 2 * r, 0.01)
+        v_ref = math.sqrt(2 * self.params.gravity * rise)
+        points, report = [], {"hand_contacts": 0, "failures": [], "rested": 0, "seeds": 0}
+        for i in range(phases):
+            for c in speeds:
+                report["seeds"] += 1
+                phase = self.period * i / phases
+                try:
+                    traj = self.model.integrate([r, -c * v_ref], phase, self.p,
+                                                t_end=self.period * settle)
+                    report["hand_contacts"] += traj.entries(HAND)
+                    x = traj.final_state
+                    if traj.segments[-1].mode == (True, False) and not traj.events[-2:]:
+                        report["rested"] += 1
+                    if self.section == "floor":
+                        x = self.map.from_strobe(x)
+                    points.append(x)
+                except IntegrationFailure as exc:
+                    report["failures"].append(str(exc))
+        return points, report
+
+    def solve_all(self) -> tuple[list[Orbit], Orbit | None]:
+        """Every distinct dribbling orbit found from the seeds.
+
+        Returns (orbits, explanation): the orbits sorted by spectral radius and,
+        when there is none, an Orbit with status ``no-orbit``/``failed`` saying why.
+        """
+        points, report = self.seeds()
+        found: list[Orbit] = []
+        rejected: list[Orbit] = []
+        newton_failures = []
+        for y0 in points:
+            try:
+                y, ev, its = self.newton(y0)
+            except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError) as exc:
+                newton_failures.append(str(exc))
+                continue
+            if any(_same_orbit(o, y, self) for o in found + rejected):
+                continue
+            orbit = self._orbit_from(y, ev, its)
+            (found if orbit.is_orbit else rejected).append(orbit)
+        found.sort(key=lambda o: o.spectral_radius)
+        if found:
+            return found, None
+        return [], self._explain(report, rejected, newton_failures)
+
+    def solve(self, guess=None) -> Orbit:
+        """The orbit with the smallest spectral radius (or why there is none).
+
+        With a guess, Newton starts there (warm start) and falls back to the
+        cold search only if that fails.
+        """
+        if guess is not None:
+            orbit = self.refine(guess)
+            if orbit.is_orbit:
+                return orbit
+        orbits, why = self.solve_all()
+        return orbits[0] if orbits else why
+
+    def _explain(self, report, rejected, newton_failures) -> Orbit:
+        if report["failures"] and len(report["failures"]) == report["seeds"]:
+            return Orbit("failed", f"integration failed from every start: {report['failures'][0]}",
+                         self.section, self.k)
+        rest = [o for o in rejected if o.metrics and o.metrics.hand_contacts == 0
+                and o.metrics.floor_contact_time >= 0.999 * self.k * self.period]
+        if rest:
+            return Orbit("no-orbit", "the ball comes to rest on the floor", self.section, self.k)
+        if report["hand_contacts"] == 0:
+            low = self.params.trajectory.lowest_height
+            return Orbit("no-orbit", f"the ball never reaches the hand (lowest finger-plane height "
+                                     f"{low:.4g} m)", self.section, self.k)
+        if rejected:
+            return Orbit("no-orbit", rejected[0].reason, self.section, self.k)
+        detail = newton_failures[0] if newton_failures else "no start converged"
+        return Orbit("no-orbit", f"no period-{self.k} dribbling orbit found from "
+                                 f"{report['seeds']} starts ({detail})", self.section, self.k)
+
+
+def _non_dribbling_reason(metrics: OrbitMetrics, k: int) -> str:
+    if metrics.hand_contacts == 0 and metrics.floor_contacts <= 1 and metrics.floor_contact_time > 0 \
+            and metrics.apex_height <= 1.0:
+        return (f"the fixed point has no hand contact ({metrics.floor_contacts} floor contacts per "
+                f"{k}T): the ball comes to rest on the floor")
+    return (f"the fixed point has {metrics.hand_contacts} hand and {metrics.floor_contacts} floor "
+            f"contacts per {k}T, not {k} of each")
+
+
+def _same_orbit(orbit: Orbit, y, solver: FixedPointSolver) -> bool:
+    """Whether section point y lies on a known orbit (any of its k returns)."""
+    if orbit.state is None:
+        return False
+    y = np.asarray(y)
+    scale = np.array([solver.period if solver.section == "floor" else 1.0, 1.0])
+    point = orbit.state
+    for _ in range(solver.k):
+        diff = np.abs(point - y)
+        if solver.section == "floor":
+            diff[0] = min(diff[0], solver.period - diff[0])
+        if np.all(diff < 1e-6 * np.maximum(scale, 1.0)):
+            return True
+        if solver.k > 1:
+            point = make_map(solver.section, solver.model, solver.p, 1)(point)
+    return False
+
+
+def find_orbits(params: ParameterSet, section: str = "strobe", period_multiple: int = 1,
+                guess=None, all_orbits: bool = False) -> list[Orbit]:
+    """Convenience front end of :class:`FixedPointSolver` (used by the CLI).
+
+    Returns every orbit found (``all_orbits``) or the one with the smallest
+    spectral radius; a single no-orbit/failed result when there is none.
+    """
+    solver = FixedPointSolver(params, section, period_multiple)
+    if all_orbits:
+        orbits, why = solver.solve_all()
+        if guess is not None:
+            warm = solver.refine(guess)
+            if warm.is_orbit and not any(_same_orbit(o, warm.state, solver) for o in orbits):
+                orbits.append(warm)
+                orbits.sort(key=lambda o: o.spectral_radius)
+        return orbits or [why]
+    return [solver.solve(guess)]
+
+
+# Parameter index helpers for users of parameter_jacobian.
+PARAMETER_INDEX = {key: i for i, key in enumerate(MODEL_KEYS)}

@@ -1,0 +1,159 @@
+"""Poincaré return maps of the 1-DoF model and their exact Jacobians.
+
+* :class:`StroboscopicMap` ``P_S^k: x(0) ↦ x(kT)`` at hand phase 0, state ``(z, v)``.
+* :class:`TouchdownMap` ``P_F^k`` on the floor-touchdown section ``z = r, v < 0``,
+  in coordinates ``(phase, v)``: the k-th next touchdown.
+
+Both return a :class:`MapEvaluation` with the image, the Jacobian with
+respect to the section coordinates and with respect to the parameter vector
+(ordered as :data:`sim.MODEL_KEYS`), obtained from the event-aware
+sensitivities of :class:`sim.VerticalModel`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim import MODEL_KEYS, HybridTrajectory, VerticalModel
+
+__all__ = ["MapEvaluation", "ReturnMap", "StroboscopicMap", "TouchdownMap", "SectionError",
+           "make_map"]
+
+_RADIUS = MODEL_KEYS.index("ball.radius")
+_PERIOD = MODEL_KEYS.index("trajectory.period")
+
+
+class SectionError(ValueError):
+    """A point that does not lie on the map's section (e.g. v >= 0 at touchdown)."""
+
+
+@dataclass
+class MapEvaluation:
+    """One evaluation of a return map.
+
+    Attributes
+    ----------
+    point : section coordinates of the start.
+    image : section coordinates of the return.
+    residual : ``image − point`` in lifted coordinates (touchdown phase not
+        wrapped), zero at a period-k fixed point.
+    jacobian : d image / d point (2×2), or None.
+    parameter_jacobian : d image / d p (2×len(MODEL_KEYS)), or None.
+    trajectory : the hybrid trajectory between the two section points.
+    """
+
+    point: np.ndarray
+    image: np.ndarray
+    residual: np.ndarray
+    jacobian: np.ndarray | None
+    parameter_jacobian: np.ndarray | None
+    trajectory: HybridTrajectory
+
+
+class ReturnMap:
+    """Common part of the return maps: model, parameter vector, period multiple."""
+
+    section = "none"
+    coordinates: tuple[str, str] = ("", "")
+
+    def __init__(self, model: VerticalModel, p: np.ndarray, period_multiple: int = 1):
+        if int(period_multiple) != period_multiple or period_multiple < 1:
+            raise ValueError(f"period_multiple: got {period_multiple!r}; allowed: integer >= 1")
+        self.model = model
+        self.p = np.asarray(p, dtype=float)
+        self.k = int(period_multiple)
+        self.period = float(self.p[_PERIOD])
+
+    def __call__(self, point) -> np.ndarray:
+        return self.evaluate(point).image
+
+    def evaluate(self, point, jacobian: bool = False) -> MapEvaluation:  # pragma: no cover
+        raise NotImplementedError
+
+    def to_strobe(self, point) -> np.ndarray:  # pragma: no cover
+        """The strobe state (z, v) at the next phase-0 time of the same orbit."""
+        raise NotImplementedError
+
+    def from_strobe(self, state) -> np.ndarray:  # pragma: no cover
+        """This section's coordinates of the first crossing after a strobe state."""
+        raise NotImplementedError
+
+
+class StroboscopicMap(ReturnMap):
+    """P_S^k: ``(z, v)`` at t = 0 ↦ ``(z, v)`` at t = kT (hand phase 0)."""
+
+    section = "strobe"
+    coordinates = ("z [m]", "v [m/s]")
+
+    def evaluate(self, point, jacobian: bool = False) -> MapEvaluation:
+        x0 = np.asarray(point, dtype=float)
+        traj = self.model.integrate(x0, 0.0, self.p, t_end=self.k * self.period)
+        image = traj.final_state
+        jac = jac_p = None
+        if jacobian:
+            sens = self.model.sensitivity(traj)
+            jac, jac_p = sens.dx_dx0, sens.dx_dp
+        return MapEvaluation(x0, image, image - x0, jac, jac_p, traj)
+
+    def to_strobe(self, point) -> np.ndarray:
+        return np.asarray(point, dtype=float)
+
+    def from_strobe(self, state) -> np.ndarray:
+        return np.asarray(state, dtype=float)
+
+
+class TouchdownMap(ReturnMap):
+    """P_F^k on ``z = r, v < 0``: ``(phase, v)`` ↦ the k-th next touchdown.
+
+    The phase lies in [0, T). The residual compares the return time with the
+    start time plus kT, which is how a period-k orbit returns.
+    """
+
+    section = "floor"
+    coordinates = ("phase [s]", "v [m/s]")
+
+    def evaluate(self, point, jacobian: bool = False) -> MapEvaluation:
+        phase, v0 = (float(c) for c in point)
+        if not v0 < 0:
+            raise SectionError(f"touchdown velocity must be negative, got {v0!r} m/s")
+        r = self.p[_RADIUS]
+        traj = self.model.integrate([r, v0], phase, self.p, floor_entries=self.k,
+                                    t_max=phase + (self.k + 4) * self.period)
+        t_return = traj.t_end
+        v_return = traj.final_state[1]
+        image = np.array([t_return % self.period, v_return])
+        residual = np.array([t_return - self.k * self.period - phase, v_return - v0])
+        jac = jac_p = None
+        if jacobian:
+            s = self.model.sensitivity(traj)
+            jac = np.array([[s.dt_dt0, s.dt_dx0[1]],
+                            [s.dx_dt0[1], s.dx_dx0[1, 1]]])
+            # The start height is r itself, so r also acts through x0.
+            jac_p = np.vstack([s.dt_dp, s.dx_dp[1]])
+            jac_p[0, _RADIUS] += s.dt_dx0[0]
+            jac_p[1, _RADIUS] += s.dx_dx0[1, 0]
+        return MapEvaluation(np.array([phase, v0]), image, residual, jac, jac_p, traj)
+
+    def to_strobe(self, point) -> np.ndarray:
+        phase, v0 = (float(c) for c in point)
+        t_next = self.period * np.ceil(phase / self.period + 1e-12)
+        if t_next <= phase:
+            t_next += self.period
+        traj = self.model.integrate([self.p[_RADIUS], v0], phase, self.p, t_end=t_next)
+        return traj.final_state
+
+    def from_strobe(self, state) -> np.ndarray:
+        traj = self.model.integrate(np.asarray(state, dtype=float), 0.0, self.p,
+                                    floor_entries=1, t_max=(self.k + 4) * self.period)
+        return np.array([traj.t_end % self.period, traj.final_state[1]])
+
+
+def make_map(section: str, model: VerticalModel, p: np.ndarray, period_multiple: int = 1) -> ReturnMap:
+    """The return map of a section name (``"strobe"`` or ``"floor"``)."""
+    maps = {"strobe": StroboscopicMap, "floor": TouchdownMap}
+    if section not in maps:
+        raise ValueError(f"section: got {section!r}; allowed: {', '.join(maps)}")
+    return maps[section](model, p, period_multiple)
+

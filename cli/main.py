@@ -1,0 +1,184 @@
+"""The ``dribble`` command (contract: ``shared/spec/INTERFACE.md``).
+
+Exit status: 0 when the command did its job (a computed "no orbit" is a
+result), 2 for bad input with one line on stderr naming the key or option
+and what is allowed, 1 for an unexpected internal failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import traceback
+
+import tomli_w
+
+__all__ = ["main"]
+
+
+class UsageError(Exception):
+    """Bad command-line input; the message names the option and what is allowed."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and exit status 2."""
+
+    def error(self, message):
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--params", metavar="FILE", help="TOML parameter file merged over the defaults")
+    parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
+                        help="override one dotted key (repeatable)")
+    parser.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="dribble", description="Stability analysis and optimal control of "
+                                                 "elastic dribbling.")
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
+    sub.required = True
+
+    p = sub.add_parser("params", help="print the resolved parameter set")
+    _common(p)
+
+    p = sub.add_parser("fixed-point", help="period-k dribbling orbit and its multipliers")
+    _common(p)
+    p.add_argument("--section", choices=("strobe", "floor"), default="strobe")
+    p.add_argument("--period-multiple", type=_positive_int("--period-multiple"), default=1, metavar="K")
+    p.add_argument("--guess", metavar="A,B", help="start point in section coordinates")
+    p.add_argument("--all", action="store_true", help="every distinct dribbling orbit found")
+
+    p = sub.add_parser("report", help="regenerate every figure and table into DIR/index.html")
+    _common(p)
+    p.add_argument("--out", metavar="DIR", default="report")
+    p.add_argument("--quick", action="store_true", help="coarse grids (for CI)")
+
+    p = sub.add_parser("benchmark", help="time the analysis against a plain scipy baseline")
+    _common(p)
+    p.add_argument("--repeat", type=_positive_int("--repeat"), default=5, metavar="N",
+                   help="repetitions of each timed operation")
+    return parser
+
+
+def _positive_int(option: str):
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
+        return value
+    convert.__name__ = option
+    return convert
+
+
+def _resolve_params(args):
+    from sim import load_parameters, parse_assignment
+    overrides = dict(parse_assignment(item) for item in args.set)
+    return load_parameters(args.params, overrides)
+
+
+def _parse_guess(text: str, section: str, params) -> list[float]:
+    parts = text.split(",")
+    try:
+        values = [float(s) for s in parts]
+    except ValueError:
+        values = []
+    if len(values) != 2 or not all(math.isfinite(v) for v in values):
+        raise UsageError(f"--guess: expected two numbers A,B, got {text!r}")
+    if section == "floor":
+        period = params.trajectory.period
+        if not 0 <= values[0] < period:
+            raise UsageError(f"--guess: phase must lie in [0, {period:g}) s for --section floor, "
+                             f"got {values[0]!r}")
+        if not values[1] < 0:
+            raise UsageError(f"--guess: touchdown velocity must be < 0 m/s, got {values[1]!r}")
+    return values
+
+
+def _emit(args, payload: dict, text: str) -> None:
+    if args.json:
+        sys.stdout.write(json.dumps(payload, allow_nan=False) + "\n")
+    else:
+        sys.stdout.write(text.rstrip("\n") + "\n")
+
+
+def _cmd_params(args) -> int:
+    params = _resolve_params(args)
+    _emit(args, params.to_dict(), tomli_w.dumps(params.to_dict()))
+    return 0
+
+
+def _orbit_text(o: dict) -> str:
+    lines = [f"status: {o['status']}" + (f" ({o['reason']})" if o["reason"] else "")]
+    if o["state"] is not None:
+        names = ("z [m]", "v [m/s]") if o["section"] == "strobe" else ("phase [s]", "v [m/s]")
+        lines.append(f"section: {o['section']}, period multiple {o['period_multiple']}")
+        lines.append("state: " + ", ".join(f"{n} = {v:.10g}" for n, v in zip(names, o["state"])))
+        lines.append("multipliers: " + ", ".join(f"{re:.8g}{im:+.8g}j" for re, im in o["multipliers"]))
+        lines.append(f"spectral radius: {o['spectral_radius']:.8g}")
+        for key, value in o["metrics"].items():
+            lines.append(f"  {key}: {value:.8g}" if isinstance(value, float) else f"  {key}: {value}")
+    return "\n".join(lines)
+
+
+def _cmd_fixed_point(args) -> int:
+    from analysis import find_orbits
+    params = _resolve_params(args)
+    guess = _parse_guess(args.guess, args.section, params) if args.guess else None
+    orbits = find_orbits(params, args.section, args.period_multiple, guess, args.all)
+    payloads = [o.to_json(params) for o in orbits]
+    if args.all:
+        _emit(args, {"orbits": payloads}, "\n\n".join(_orbit_text(o) for o in payloads))
+    else:
+        _emit(args, payloads[0], _orbit_text(payloads[0]))
+    return 0
+
+
+def _cmd_report(args) -> int:
+    from reports import build_report
+    params = _resolve_params(args)
+    index = build_report(params, args.out, quick=args.quick)
+    _emit(args, {"out": str(index.parent), "index": str(index)}, f"wrote {index}")
+    return 0
+
+
+def _cmd_benchmark(args) -> int:
+    from analysis.benchmark import run_benchmark, format_benchmark
+    params = _resolve_params(args)
+    result = run_benchmark(params, repeat=args.repeat)
+    _emit(args, result, format_benchmark(result))
+    return 0
+
+
+_COMMANDS = {"params": _cmd_params, "fixed-point": _cmd_fixed_point, "report": _cmd_report,
+             "benchmark": _cmd_benchmark}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``dribble``; returns the exit status."""
+    from sim import ParameterError
+    try:
+        args = _parser().parse_args(argv)
+        return _COMMANDS[args.command](args)
+    except (UsageError, ParameterError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except SystemExit as exc:  # --help
+        return int(exc.code or 0)
+    except Exception:  # noqa: BLE001 - the contract asks for status 1 and a trace
+        traceback.print_exc()
+        return 1
+
+
+def entry_point() -> None:
+    sys.exit(main())
+
+
+if __name__ == "__main__":
+    entry_point()

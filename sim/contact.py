@@ -1,0 +1,48 @@
+"""Contact laws, defined once for every model (MODEL.md Sections 3-4).
+
+The 1-DoF analysis model and the 6-DoF simulation model call these same
+functions, so that the vertical model is the restriction of the full one.
+All functions accept floats or CasADi symbols.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+__all__ = ["hunt_crossley_force", "finger_stiffness", "spring_force"]
+
+
+def hunt_crossley_force(penetration, penetration_rate, stiffness, damping):
+    """Normal force of the Hunt-Crossley floor (paper eq. 4, sign-corrected).
+
+    ``F = max(0, K·δ + D·δ·dδ/dt)`` for ``δ > 0``: the damping opposes the
+    motion and the floor never pulls.
+
+    Parameters
+    ----------
+    penetration : δ = r − z, penetration depth [m]; the caller applies the law
+        only while δ > 0.
+    penetration_rate : dδ/dt [m/s] (= −v for the floor).
+    stiffness : K [N/m].
+    damping : D [N·s/m²].
+
+    Returns
+    -------
+    Magnitude of the normal force along the contact normal [N].
+    """
+    return ca.fmax(0, stiffness * penetration + damping * penetration * penetration_rate)
+
+
+def finger_stiffness(fingers, youngs_modulus, width, thickness, distance):
+    """Hand stiffness K_H(l) of n_f cantilever fingers in parallel (eq. 12-14).
+
+    ``I_y = b·h³/12`` and ``K_H = n_f·3·E·I_y/l³`` for a point load at
+    distance ``l`` from the clamp.
+    """
+    area_moment = width * thickness**3 / 12
+    return fingers * 3 * youngs_modulus * area_moment / distance**3
+
+
+def spring_force(penetration, stiffness):
+    """Magnitude of the undamped finger force ``K_H·δ_H`` (eq. 11) [N]."""
+    return stiffness * penetration

@@ -1,0 +1,427 @@
+"""Parameter sets: typed groups, the shipped defaults, merging and validation.
+
+A parameter set is one TOML file (schema: ``MODEL.md``, Section 2). The
+defaults ship with the package in ``default_params.toml``; a user file is
+merged over them and single keys can be overridden with ``--set KEY=VALUE``.
+Everything is checked once, here, so that the models never see nonsense:
+every violation raises :class:`ParameterError` naming the dotted key and the
+allowed range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from importlib import resources
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+__all__ = [
+    "ParameterError",
+    "FrictionParams",
+    "BallParams",
+    "FloorParams",
+    "HandParams",
+    "TrajectoryParams",
+    "ParameterSet",
+    "TRAJECTORY_SHAPES",
+    "default_parameters",
+    "load_parameters",
+    "parse_assignment",
+]
+
+TRAJECTORY_SHAPES = ("paper", "sine")
+
+
+class ParameterError(ValueError):
+    """A parameter key or value that is not allowed.
+
+    Attributes
+    ----------
+    key : str
+        Dotted key of the offending parameter (or the file name for a
+        malformed file).
+    """
+
+    def __init__(self, key: str, message: str):
+        self.key = key
+        super().__init__(f"{key}: {message}")
+
+
+# --- field metadata -------------------------------------------------------
+
+_POSITIVE = ("> 0", lambda x: x > 0)
+_NON_NEGATIVE = (">= 0", lambda x: x >= 0)
+
+
+def _param(symbol: str, unit: str, check: tuple[str, Callable[[Any], bool]] | None = None,
+           kind: type = float):
+    """Field metadata: paper symbol, SI unit, range check and value type."""
+    return field(metadata={"symbol": symbol, "unit": unit, "check": check, "kind": kind})
+
+
+@dataclass(frozen=True)
+class FrictionParams:
+    """Lumped LuGre friction of one contact (paper eq. 5-8, MODEL.md Section 4)."""
+
+    sigma0: float = _param("σ0", "1/m", _POSITIVE)
+    """σ0, bristle stiffness normalised by the normal force [1/m]."""
+    sigma1: float = _param("σ1", "s/m", _NON_NEGATIVE)
+    """σ1, bristle damping normalised by the normal force [s/m]."""
+    sigma2: float = _param("σ2", "s/m", _NON_NEGATIVE)
+    """σ2, viscous friction normalised by the normal force [s/m]."""
+    mu_c: float = _param("μ_C", "-", _NON_NEGATIVE)
+    """μ_C, Coulomb friction coefficient [-]."""
+    mu_s: float = _param("μ_S", "-", _NON_NEGATIVE)
+    """μ_S, static friction coefficient [-], at least μ_C."""
+    v_s: float = _param("v_s", "m/s", _POSITIVE)
+    """v_s, Stribeck velocity [m/s]."""
+    alpha: float = _param("α", "-", _POSITIVE)
+    """α, Stribeck exponent [-]."""
+
+
+@dataclass(frozen=True)
+class BallParams:
+    """The ball (paper Sec. II-A)."""
+
+    mass: float = _param("m_B", "kg", _POSITIVE)
+    """m_B, ball mass [kg]."""
+    radius: float = _param("r_B", "m", _POSITIVE)
+    """r_B, ball radius [m]."""
+    inertia_factor: float = _param("f_I", "-", ("in (0, 1]", lambda x: 0 < x <= 1))
+    """f_I, inertia factor, I_B = f_I·m_B·r_B² [-] (2/3: thin shell)."""
+
+
+@dataclass(frozen=True)
+class FloorParams:
+    """Floor contact: Hunt-Crossley normal law (eq. 4) and LuGre friction."""
+
+    stiffness: float = _param("K_F", "N/m", _POSITIVE)
+    """K_F, Hunt-Crossley stiffness [N/m]."""
+    damping: float = _param("D_F", "N·s/m²", _NON_NEGATIVE)
+    """D_F, Hunt-Crossley damping [N·s/m²]."""
+    friction: FrictionParams = field(default_factory=FrictionParams)
+    """Tangential LuGre friction of the floor."""
+
+
+@dataclass(frozen=True)
+class HandParams:
+    """The elastic hand: spring-steel fingers as cantilevers (eq. 10-14)."""
+
+    fingers: int = _param("n_f", "-", ("integer >= 1", lambda x: x >= 1), kind=int)
+    """n_f, number of fingers acting in parallel [-]."""
+    youngs_modulus: float = _param("E", "Pa", _POSITIVE)
+    """E, Young's modulus of the finger material [Pa]."""
+    finger_width: float = _param("b", "m", _POSITIVE)
+    """b, finger width [m]."""
+    finger_thickness: float = _param("h", "m", _POSITIVE)
+    """h, finger thickness [m]."""
+    finger_length: float = _param("L_f", "m", _POSITIVE)
+    """L_f, free finger length from the clamp [m]."""
+    contact_distance: float = _param("l", "m", _POSITIVE)
+    """l, clamp-to-contact distance used by the 1-DoF model [m]."""
+    plane_offset: float = _param("δ1", "m", _NON_NEGATIVE)
+    """δ1, finger plane below the {EE} origin [m]."""
+    finger_middle_offset: float = _param("Δ", "m", _NON_NEGATIVE)
+    """Δ, {EE} origin to the finger middle (eq. 23) [m]."""
+    friction: FrictionParams = field(default_factory=FrictionParams)
+    """Tangential LuGre friction of the fingers."""
+
+    @property
+    def area_moment(self) -> float:
+        """I_y = b·h³/12, second moment of area of one finger [m⁴]."""
+        return self.finger_width * self.finger_thickness**3 / 12.0
+
+    @property
+    def stiffness(self) -> float:
+        """K_H(l) = n_f·3·E·I_y/l³, hand stiffness at the contact distance [N/m]."""
+        return self.fingers * 3.0 * self.youngs_modulus * self.area_moment / self.contact_distance**3
+
+
+@dataclass(frozen=True)
+class TrajectoryParams:
+    """Periodic vertical hand trajectory z_H(t) of the finger plane (MODEL.md Section 3)."""
+
+    shape: str = _param("-", "-", (f"one of {', '.join(TRAJECTORY_SHAPES)}",
+                                   lambda x: x in TRAJECTORY_SHAPES), kind=str)
+    """Trajectory family: ``"paper"`` (eq. 22) or ``"sine"``."""
+    amplitude: float = _param("A", "m", _NON_NEGATIVE)
+    """A, amplitude [m]."""
+    period: float = _param("T", "s", _POSITIVE)
+    """T, period [s]."""
+    offset: float = _param("z_0", "m", _POSITIVE)
+    """z_0, mean height of the finger plane above the floor [m]."""
+
+    @property
+    def lowest_height(self) -> float:
+        """Lowest finger-plane height over a period [m]."""
+        dip = self.amplitude / 4.0 if self.shape == "paper" else self.amplitude
+        return self.offset - dip
+
+    @property
+    def highest_height(self) -> float:
+        """Highest finger-plane height over a period [m]."""
+        return self.offset + self.amplitude
+
+
+@dataclass(frozen=True)
+class ParameterSet:
+    """A complete, validated parameter set (MODEL.md Section 2)."""
+
+    gravity: float = _param("g", "m/s²", _POSITIVE)
+    """g, gravitational acceleration along -z [m/s²]."""
+    ball: BallParams = field(default_factory=BallParams)
+    floor: FloorParams = field(default_factory=FloorParams)
+    hand: HandParams = field(default_factory=HandParams)
+    trajectory: TrajectoryParams = field(default_factory=TrajectoryParams)
+
+    # --- access by dotted key ---------------------------------------------
+
+    def get(self, key: str) -> Any:
+        """Value of a dotted key, e.g. ``"trajectory.amplitude"``."""
+        node: Any = self
+        for part in key.split("."):
+            if not dataclasses.is_dataclass(node) or part not in _field_names(node):
+                raise ParameterError(key, f"unknown key; known keys: {', '.join(leaf_keys())}")
+            node = getattr(node, part)
+        if dataclasses.is_dataclass(node):
+            raise ParameterError(key, "is a group, not a value")
+        return node
+
+    def replace(self, **dotted: Any) -> "ParameterSet":
+        """A validated copy with dotted keys replaced, e.g.
+        ``p.replace(**{"trajectory.amplitude": 0.1})``."""
+        tree = self.to_dict()
+        for key, value in dotted.items():
+            _assign(tree, key, value)
+        return ParameterSet.from_dict(tree)
+
+    def to_dict(self) -> dict:
+        """Nested plain dictionary, as in the TOML file."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, tree: Mapping[str, Any]) -> "ParameterSet":
+        """Build and validate a complete set from a nested mapping."""
+        params = _build(cls, tree, prefix="")
+        _check_cross_constraints(params)
+        return params
+
+
+def _field_names(obj) -> set[str]:
+    return {f.name for f in fields(obj)}
+
+
+def _build(cls, tree: Mapping[str, Any], prefix: str):
+    if not isinstance(tree, Mapping):
+        raise ParameterError(prefix.rstrip(".") or "<root>", "must be a table")
+    known = {f.name: f for f in fields(cls)}
+    for name in tree:
+        if name not in known:
+            key = prefix + name
+            raise ParameterError(key, f"unknown key; allowed here: {', '.join(sorted(known))}")
+    values = {}
+    for name, f in known.items():
+        key = prefix + name
+        if name not in tree:
+            raise ParameterError(key, "missing")
+        value = tree[name]
+        if dataclasses.is_dataclass(f.default_factory if f.default_factory is not dataclasses.MISSING else None):
+            values[name] = _build(f.default_factory, value, key + ".")
+        else:
+            values[name] = _check_value(key, value, f.metadata)
+    return cls(**values)
+
+
+def _check_value(key: str, value: Any, meta: Mapping[str, Any]):
+    kind = meta["kind"]
+    unit = meta["unit"]
+    if kind is str:
+        if not isinstance(value, str):
+            raise ParameterError(key, f"must be a string, got {value!r}")
+    elif kind is int:
+        if isinstance(value, bool) or not (isinstance(value, int) or
+                                           (isinstance(value, float) and value.is_integer())):
+            raise ParameterError(key, f"must be an integer, got {value!r}")
+        value = int(value)
+    else:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(key, f"must be a number [{unit}], got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ParameterError(key, f"must be finite, got {value!r}")
+    check = meta["check"]
+    if check is not None and not check[1](value):
+        unit_text = "" if unit == "-" else f" {unit}"
+        raise ParameterError(key, f"got {value!r}; allowed: {check[0]}{unit_text}")
+    return value
+
+
+def _check_cross_constraints(p: ParameterSet) -> None:
+    """Constraints that involve several keys."""
+    for group in ("floor", "hand"):
+        fr = getattr(p, group).friction
+        if fr.mu_s < fr.mu_c:
+            raise ParameterError(f"{group}.friction.mu_s",
+                                 f"got {fr.mu_s!r}; allowed: >= {group}.friction.mu_c = {fr.mu_c!r}")
+    if p.hand.contact_distance > p.hand.finger_length:
+        raise ParameterError("hand.contact_distance",
+                             f"got {p.hand.contact_distance!r} m; allowed: (0, hand.finger_length "
+                             f"= {p.hand.finger_length!r}] m")
+    # The hand must never press the ball into the floor: its lowest point stays
+    # above the top of a ball lying on the floor.
+    traj = p.trajectory
+    clearance = 2.0 * p.ball.radius
+    if traj.lowest_height <= clearance:
+        dip = 0.25 if traj.shape == "paper" else 1.0
+        a_max = (traj.offset - clearance) / dip
+        if a_max > 0:
+            raise ParameterError(
+                "trajectory.amplitude",
+                f"got {traj.amplitude!r} m, which drives the {traj.shape!r} hand down to "
+                f"{traj.lowest_height:.4g} m, into the ball lying on the floor; allowed: "
+                f"< {a_max:.4g} m for trajectory.offset = {traj.offset!r} m and ball.radius "
+                f"= {p.ball.radius!r} m")
+        raise ParameterError(
+            "trajectory.offset",
+            f"got {traj.offset!r} m; allowed: > 2*ball.radius = {clearance!r} m")
+
+
+def _assign(tree: dict, key: str, value: Any) -> None:
+    parts = key.split(".")
+    node = tree
+    for i, part in enumerate(parts[:-1]):
+        child = node.get(part) if isinstance(node, dict) else None
+        if not isinstance(child, dict):
+            raise ParameterError(key, f"unknown key; known keys: {', '.join(leaf_keys())}")
+        node = child
+    if not isinstance(node, dict) or parts[-1] not in node:
+        raise ParameterError(key, f"unknown key; known keys: {', '.join(leaf_keys())}")
+    if isinstance(node[parts[-1]], dict):
+        raise ParameterError(key, "is a group, not a value")
+    node[parts[-1]] = value
+
+
+def _merge(base: dict, override: Mapping[str, Any], prefix: str = "") -> None:
+    for name, value in override.items():
+        key = prefix + name
+        if name not in base:
+            raise ParameterError(key, f"unknown key; known keys: {', '.join(leaf_keys())}")
+        if isinstance(base[name], dict):
+            if not isinstance(value, Mapping):
+                raise ParameterError(key, "must be a table of values")
+            _merge(base[name], value, key + ".")
+        else:
+            if isinstance(value, Mapping):
+                raise ParameterError(key, "is a value, not a table")
+            base[name] = value
+
+
+def _default_tree() -> dict:
+    text = resources.files("sim").joinpath("default_params.toml").read_text(encoding="utf-8")
+    return tomllib.loads(text)
+
+
+def leaf_keys(cls=ParameterSet, prefix: str = "") -> list[str]:
+    """Every dotted value key of the schema, in file order."""
+    keys = []
+    for f in fields(cls):
+        if f.default_factory is not dataclasses.MISSING and dataclasses.is_dataclass(f.default_factory):
+            keys += leaf_keys(f.default_factory, prefix + f.name + ".")
+        else:
+            keys.append(prefix + f.name)
+    return keys
+
+
+def numeric_keys() -> list[str]:
+    """Dotted keys whose values are numbers (the ones a sweep may vary)."""
+    return [k for k in leaf_keys() if field_metadata(k)["kind"] in (int, float)]
+
+
+def field_metadata(key: str) -> Mapping[str, Any]:
+    """Symbol, unit, range check and type of a dotted key."""
+    cls: Any = ParameterSet
+    parts = key.split(".")
+    for i, part in enumerate(parts):
+        known = {f.name: f for f in fields(cls)}
+        if part not in known:
+            raise ParameterError(key, f"unknown key; known keys: {', '.join(leaf_keys())}")
+        f = known[part]
+        if i < len(parts) - 1:
+            if f.default_factory is dataclasses.MISSING or not dataclasses.is_dataclass(f.default_factory):
+                raise ParameterError(key, f"unknown key; known keys: {', '.join(leaf_keys())}")
+            cls = f.default_factory
+        else:
+            if f.default_factory is not dataclasses.MISSING and dataclasses.is_dataclass(f.default_factory):
+                raise ParameterError(key, "is a group, not a value")
+            return f.metadata
+    raise ParameterError(key, "empty key")
+
+
+def provenance() -> dict[str, str]:
+    """The comment of every key in the shipped defaults: unit and source."""
+    text = resources.files("sim").joinpath("default_params.toml").read_text(encoding="utf-8")
+    out, section = {}, ""
+    for line in text.splitlines():
+        stripped = line.strip()
+        if stripped.startswith("["):
+            section = stripped.split("]")[0].strip("[") + "."
+            continue
+        if "=" in stripped and not stripped.startswith("#"):
+            name = stripped.split("=")[0].strip()
+            comment = stripped.split("#", 1)[1].strip() if "#" in stripped else ""
+            out[(section + name) if section else name] = comment
+    return out
+
+
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """Parse ``KEY=VALUE`` of ``--set``; the value is read as a TOML value,
+    falling back to a bare string (so ``trajectory.shape=sine`` works)."""
+    if "=" not in text:
+        raise ParameterError(text, "expected KEY=VALUE, e.g. trajectory.amplitude=0.1")
+    key, raw = (s.strip() for s in text.split("=", 1))
+    if not key:
+        raise ParameterError(text, "expected KEY=VALUE with a non-empty key")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def default_parameters() -> ParameterSet:
+    """The shipped default set (MODEL.md Section 2)."""
+    return ParameterSet.from_dict(_default_tree())
+
+
+def load_parameters(path: str | Path | None = None,
+                    overrides: Mapping[str, Any] | None = None) -> ParameterSet:
+    """Resolve a parameter set: defaults, then a partial TOML file, then overrides.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        TOML file merged over the defaults (it may name only some keys).
+    overrides : mapping of dotted key to value, optional
+        Single values applied last, as ``--set`` does.
+
+    Raises
+    ------
+    ParameterError
+        For a malformed file, an unknown key, a wrong type or a value out of range.
+    """
+    tree = _default_tree()
+    if path is not None:
+        path = Path(path)
+        try:
+            user = tomllib.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise ParameterError(str(path), "parameter file not found") from None
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ParameterError(str(path), f"not a valid TOML file ({exc})") from None
+        _merge(tree, user)
+    for key, value in (overrides or {}).items():
+        _assign(tree, key, value)
+    return ParameterSet.from_dict(tree)
