@@ -22,7 +22,7 @@ import numpy as np
 from analysis.metrics import OrbitMetrics, orbit_metrics
 from analysis.return_maps import ReturnMap, SectionError, make_map
 from sim import IntegrationFailure, ParameterSet, VerticalModel
-from sim.vertical import HAND, MODEL_KEYS
+from sim.vertical import HAND
 
 __all__ = ["STATUSES", "Orbit", "FixedPointSolver", "classify", "model_for", "find_orbits"]
 
@@ -67,6 +67,7 @@ class Orbit:
     state : fixed point in section coordinates: strobe ``(z, v)`` [m, m/s] at hand
         phase 0; floor ``(phase, v)`` [s, m/s] at touchdown.
     multipliers : eigenvalues of DP^k, largest modulus first.
+    jacobian : DP^k at the fixed point, in section coordinates.
     strobe_state : the same orbit's state at hand phase 0.
     metrics : orbit metrics over kT.
     """
@@ -78,7 +79,6 @@ class Orbit:
     state: np.ndarray | None = None
     multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=complex))
     jacobian: np.ndarray | None = None
-    parameter_jacobian: np.ndarray | None = None
     strobe_state: np.ndarray | None = None
     metrics: OrbitMetrics | None = None
     newton_iterations: int = 0
@@ -143,12 +143,13 @@ class FixedPointSolver:
             return np.array([0.1, 1.0])
         return np.array([self.period / 8, 1.0])
 
-    def newton(self, guess) -> tuple[np.ndarray, "object", int]:
+    def newton(self, guess, max_iterations: int | None = None) -> tuple[np.ndarray, "object", int]:
         """Newton's method with backtracking; returns (point, evaluation, iterations)."""
+        max_iterations = max_iterations or self.max_iterations
         y = np.asarray(guess, dtype=float)
         ev = self.map.evaluate(y, jacobian=True)
         norm = np.max(np.abs(ev.residual))
-        for it in range(1, self.max_iterations + 1):
+        for it in range(1, max_iterations + 1):
             if norm < self.tolerance:
                 return y, ev, it - 1
             step = -np.linalg.solve(ev.jacobian - np.eye(2), ev.residual)
@@ -176,8 +177,8 @@ class FixedPointSolver:
                 y = np.array([y[0] % self.period, y[1]])
                 ev = self.map.evaluate(y, jacobian=True)
         if norm < self.tolerance:
-            return y, ev, self.max_iterations
-        raise NewtonFailure(f"residual {norm:.3g} after {self.max_iterations} iterations")
+            return y, ev, max_iterations
+        raise NewtonFailure(f"residual {norm:.3g} after {max_iterations} iterations")
 
     # --- orbits -------------------------------------------------------------
 
@@ -193,13 +194,15 @@ class FixedPointSolver:
     def _orbit_from(self, y, ev, iterations) -> Orbit:
         """Check that a fixed point is a dribbling orbit of minimal period k."""
         strobe = self.map.to_strobe(y)
-        orbit_map = make_map("strobe", self.model, self.p, self.k)
-        traj = orbit_map.evaluate(strobe).trajectory
+        if self.section == "strobe":
+            traj = ev.trajectory  # already the orbit from phase 0 over kT
+        else:
+            traj = make_map("strobe", self.model, self.p, self.k).evaluate(strobe).trajectory
         metrics = orbit_metrics(self.model, traj)
         mult = np.linalg.eigvals(ev.jacobian)
         mult = mult[np.argsort(-np.abs(mult), kind="stable")]
         orbit = Orbit("failed", None, self.section, self.k, y, mult, ev.jacobian,
-                      ev.parameter_jacobian, strobe, metrics, iterations)
+                      strobe, metrics, iterations)
         values = np.concatenate([y, np.abs(mult), list(metrics.to_dict().values())])
         if not np.all(np.isfinite(values)):
             orbit.reason = "non-finite values at the fixed point"
@@ -216,6 +219,16 @@ class FixedPointSolver:
         orbit.status = classify(mult)
         return orbit
 
+    def fixed_point_sensitivity(self, orbit: Orbit) -> np.ndarray:
+        """Derivative of the fixed point with respect to the parameters.
+
+        ``d y*/dp = −(DP − I)⁻¹ ∂P/∂p``, a 2×len(MODEL_KEYS) matrix (columns
+        ordered as :data:`sim.MODEL_KEYS`): the tangent that continuation in a
+        parameter follows.
+        """
+        ev = self.map.evaluate(orbit.state, jacobian=True, parameters=True)
+        return -np.linalg.solve(ev.jacobian - np.eye(2), ev.parameter_jacobian)
+
     def _lower_period(self, strobe) -> int | None:
         for d in range(1, self.k):
             if self.k % d == 0:
@@ -224,7 +237,7 @@ class FixedPointSolver:
                     return d
         return None
 
-    def seeds(self, phases: int = 6, speeds=(0.8, 1.0, 1.3), settle: int = 3):
+    def seeds(self, phases: int = 6, speeds=(0.8, 1.0, 1.3), settle: int = 6):
         """Starting points: touchdowns spread over the phase at speeds scaled to
         reach the hand, each settled for ``settle`` periods; in section coordinates.
 
@@ -236,23 +249,41 @@ class FixedPointSolver:
         rise = max(0.5 * (traj_p.lowest_height + traj_p.highest_height) - 2 * r, 0.01)
         v_ref = math.sqrt(2 * self.params.gravity * rise)
         points, report = [], {"hand_contacts": 0, "failures": [], "rested": 0, "seeds": 0}
+        t_end = self.period * settle
         for i in range(phases):
             for c in speeds:
                 report["seeds"] += 1
                 phase = self.period * i / phases
                 try:
-                    traj = self.model.integrate([r, -c * v_ref], phase, self.p,
-                                                t_end=self.period * settle)
-                    report["hand_contacts"] += traj.entries(HAND)
-                    x = traj.final_state
-                    if traj.segments[-1].mode == (True, False) and not traj.events[-2:]:
-                        report["rested"] += 1
-                    if self.section == "floor":
-                        x = self.map.from_strobe(x)
-                    points.append(x)
+                    traj = self.model.integrate([r, -c * v_ref], phase, self.p, t_end=t_end)
                 except IntegrationFailure as exc:
                     report["failures"].append(str(exc))
+                    continue
+                report["hand_contacts"] += traj.entries(HAND)
+                # Resting: lying on the floor through the whole last period.
+                if traj.segments[-1].mode == (True, False) and \
+                        not any(t > t_end - self.period for t, _, _ in traj.events):
+                    report["rested"] += 1
+                    continue
+                x = traj.final_state
+                if self.section == "floor":
+                    try:
+                        x = self.map.from_strobe(x)
+                    except IntegrationFailure as exc:
+                        report["failures"].append(str(exc))
+                        continue
+                points.append(x)
         return points, report
+
+    def _distinct(self, points, tolerance: float = 1e-3) -> list[np.ndarray]:
+        """Settled seeds with near-duplicates removed (they settle onto the same
+        orbit, so one Newton solve per cluster suffices)."""
+        scale = np.array([self.period if self.section == "floor" else 0.1, 1.0])
+        kept: list[np.ndarray] = []
+        for y in points:
+            if not any(np.all(np.abs(y - q) < tolerance * scale) for q in kept):
+                kept.append(y)
+        return kept
 
     def solve_all(self) -> tuple[list[Orbit], Orbit | None]:
         """Every distinct dribbling orbit found from the seeds.
@@ -264,9 +295,9 @@ class FixedPointSolver:
         found: list[Orbit] = []
         rejected: list[Orbit] = []
         newton_failures = []
-        for y0 in points:
+        for y0 in self._distinct(points):
             try:
-                y, ev, its = self.newton(y0)
+                y, ev, its = self.newton(y0, max_iterations=15)
             except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError) as exc:
                 newton_failures.append(str(exc))
                 continue
@@ -298,7 +329,7 @@ class FixedPointSolver:
                          self.section, self.k)
         rest = [o for o in rejected if o.metrics and o.metrics.hand_contacts == 0
                 and o.metrics.floor_contact_time >= 0.999 * self.k * self.period]
-        if rest:
+        if rest or (report["rested"] and not rejected and not newton_failures):
             return Orbit("no-orbit", "the ball comes to rest on the floor", self.section, self.k)
         if report["hand_contacts"] == 0:
             low = self.params.trajectory.lowest_height
@@ -356,6 +387,3 @@ def find_orbits(params: ParameterSet, section: str = "strobe", period_multiple: 
         return orbits or [why]
     return [solver.solve(guess)]
 
-
-# Parameter index helpers for users of parameter_jacobian.
-PARAMETER_INDEX = {key: i for i, key in enumerate(MODEL_KEYS)}

@@ -62,22 +62,21 @@ def refined_peak(times: np.ndarray, values: np.ndarray) -> float:
 
 def orbit_metrics(model: VerticalModel, traj: HybridTrajectory) -> OrbitMetrics:
     """Metrics of a trajectory that spans exactly one period of an orbit."""
-    # Each segment's samples are smooth; peaks are refined segment by segment so
-    # that no parabola spans a contact switch.
-    def peak(signal_of):
-        best = 0.0
-        for seg in traj.segments:
-            s = model.signals(seg.times, seg.samples, traj.p)
-            best = max(best, refined_peak(seg.times, signal_of(s, seg)))
-        return best
-
-    def masked(values, seg, contact):
-        return values if seg.mode[contact] else np.zeros_like(values)
-
-    apex = max(refined_peak(seg.times, seg.samples[0]) for seg in traj.segments)
-    peak_hand = peak(lambda s, seg: masked(-s["hand_force"], seg, HAND))
-    peak_floor = peak(lambda s, seg: masked(s["floor_force"], seg, FLOOR))
-    peak_power = peak(lambda s, seg: masked(np.abs(s["hand_force"] * s["hand_velocity"]), seg, HAND))
+    # Peaks are refined segment by segment: each segment is smooth, so no
+    # parabola spans a contact switch.
+    apex = peak_hand = peak_floor = peak_power = 0.0
+    for seg in traj.segments:
+        apex = max(apex, refined_peak(seg.times, seg.samples[0])) if apex else \
+            refined_peak(seg.times, seg.samples[0])
+        if not any(seg.mode):
+            continue
+        s = model.signals(seg.times, seg.samples, traj.p)
+        if seg.mode[HAND]:
+            peak_hand = max(peak_hand, refined_peak(seg.times, -s["hand_force"]))
+            peak_power = max(peak_power, refined_peak(
+                seg.times, np.abs(s["hand_force"] * s["hand_velocity"])))
+        if seg.mode[FLOOR]:
+            peak_floor = max(peak_floor, refined_peak(seg.times, s["floor_force"]))
     work, dissipation = traj.quadratures
     return OrbitMetrics(
         apex_height=float(apex),

@@ -40,7 +40,9 @@ class MapEvaluation:
     residual : ``image − point`` in lifted coordinates (touchdown phase not
         wrapped), zero at a period-k fixed point.
     jacobian : d image / d point (2×2), or None.
-    parameter_jacobian : d image / d p (2×len(MODEL_KEYS)), or None.
+    parameter_jacobian : d image / d p (2×len(MODEL_KEYS)), or None. For the
+        touchdown map the phase is taken lifted, ``t_return − kT``, so that this
+        is also d residual / d p.
     trajectory : the hybrid trajectory between the two section points.
     """
 
@@ -69,7 +71,8 @@ class ReturnMap:
     def __call__(self, point) -> np.ndarray:
         return self.evaluate(point).image
 
-    def evaluate(self, point, jacobian: bool = False) -> MapEvaluation:  # pragma: no cover
+    def evaluate(self, point, jacobian: bool = False,
+                 parameters: bool = False) -> MapEvaluation:  # pragma: no cover
         raise NotImplementedError
 
     def to_strobe(self, point) -> np.ndarray:  # pragma: no cover
@@ -87,13 +90,15 @@ class StroboscopicMap(ReturnMap):
     section = "strobe"
     coordinates = ("z [m]", "v [m/s]")
 
-    def evaluate(self, point, jacobian: bool = False) -> MapEvaluation:
+    def evaluate(self, point, jacobian: bool = False, parameters: bool = False) -> MapEvaluation:
+        """Image of a section point; with ``jacobian`` its Jacobian, with
+        ``parameters`` also the Jacobian with respect to p."""
         x0 = np.asarray(point, dtype=float)
         traj = self.model.integrate(x0, 0.0, self.p, t_end=self.k * self.period)
         image = traj.final_state
         jac = jac_p = None
-        if jacobian:
-            sens = self.model.sensitivity(traj)
+        if jacobian or parameters:
+            sens = self.model.sensitivity(traj, parameters)
             jac, jac_p = sens.dx_dx0, sens.dx_dp
         return MapEvaluation(x0, image, image - x0, jac, jac_p, traj)
 
@@ -114,7 +119,9 @@ class TouchdownMap(ReturnMap):
     section = "floor"
     coordinates = ("phase [s]", "v [m/s]")
 
-    def evaluate(self, point, jacobian: bool = False) -> MapEvaluation:
+    def evaluate(self, point, jacobian: bool = False, parameters: bool = False) -> MapEvaluation:
+        """Image of a section point; with ``jacobian`` its Jacobian, with
+        ``parameters`` also the Jacobian with respect to p."""
         phase, v0 = (float(c) for c in point)
         if not v0 < 0:
             raise SectionError(f"touchdown velocity must be negative, got {v0!r} m/s")
@@ -126,14 +133,16 @@ class TouchdownMap(ReturnMap):
         image = np.array([t_return % self.period, v_return])
         residual = np.array([t_return - self.k * self.period - phase, v_return - v0])
         jac = jac_p = None
-        if jacobian:
-            s = self.model.sensitivity(traj)
+        if jacobian or parameters:
+            s = self.model.sensitivity(traj, parameters)
             jac = np.array([[s.dt_dt0, s.dt_dx0[1]],
                             [s.dx_dt0[1], s.dx_dx0[1, 1]]])
-            # The start height is r itself, so r also acts through x0.
-            jac_p = np.vstack([s.dt_dp, s.dx_dp[1]])
-            jac_p[0, _RADIUS] += s.dt_dx0[0]
-            jac_p[1, _RADIUS] += s.dx_dx0[1, 0]
+            if parameters:
+                # The start height is r itself, so r also acts through x0.
+                jac_p = np.vstack([s.dt_dp, s.dx_dp[1]])
+                jac_p[0, _RADIUS] += s.dt_dx0[0]
+                jac_p[1, _RADIUS] += s.dx_dx0[1, 0]
+                jac_p[0, _PERIOD] -= self.k  # lifted phase t_return − kT
         return MapEvaluation(np.array([phase, v0]), image, residual, jac, jac_p, traj)
 
     def to_strobe(self, point) -> np.ndarray:

@@ -34,6 +34,7 @@ import numpy as np
 
 from controllers.trajectories import HandTrajectory, trajectory_for
 from sim.contact import finger_stiffness, hunt_crossley_force, spring_force
+from sim.fastcall import FastFunction, dense_function
 from sim.parameters import ParameterSet
 
 __all__ = [
@@ -221,18 +222,22 @@ class VerticalModel:
         guards = ca.vertcat(pen_floor, pen_hand)
         # Auxiliary signals on samples: guards, their rates, forces (as if in
         # contact, the caller masks by mode), hand height and velocity.
-        self._aux = ca.Function(
+        self._aux_sx = ca.Function(
             "aux", [x, t, p],
             [ca.vertcat(pen_floor, pen_hand, rate_floor, rate_hand,
                         force_floor, force_hand, z_hand, dz_hand)])
-        self._guard_jac = ca.Function(
+        self._aux = FastFunction(self._aux_sx)
+        self._guard_jac = FastFunction(dense_function(
             "guard_jac", [x, t, p],
-            [guards, ca.jacobian(guards, x), ca.jacobian(guards, t), ca.jacobian(guards, p)])
-        self._stiffness = ca.Function("stiffness", [p], [ca.vertcat(k_floor, k_hand)])
+            [guards, ca.jacobian(guards, x), ca.jacobian(guards, t), ca.jacobian(guards, p)]))
+        self._stiffness = FastFunction(
+            ca.Function("stiffness", [p], [ca.vertcat(k_floor, k_hand)]))
 
+        self._aux_maps: dict[int, FastFunction] = {}
         self._segment = {}
         self._probe = {}
         self._segment_jac = {}
+        self._segment_jac_state = {}
         n = self.steps
         for mode in _MODES:
             if (mode[0] and not self.enabled[0]) or (mode[1] and not self.enabled[1]):
@@ -259,16 +264,20 @@ class VerticalModel:
                 samples.append(state)
             sample_mat = ca.horzcat(*samples)
             sample_times = t0 + h * ca.DM(np.linspace(0.0, 1.0, n + 1)).T
-            sample_guards = self._aux.map(n + 1)(sample_mat[:2, :], sample_times, p)[:4, :]
-            self._segment[mode] = ca.Function("segment", [xq, t0, h, p],
-                                              [state, sample_mat, sample_guards])
+            sample_guards = self._aux_sx.map(n + 1)(sample_mat[:2, :], sample_times, p)[:4, :]
+            self._segment[mode] = FastFunction(dense_function(
+                "segment", [xq, t0, h, p], [state, sample_mat, sample_guards]))
             end = state[:2]
-            self._probe[mode] = ca.Function("probe", [xq, t0, h, p],
-                                            [self._aux(end, t0 + h, p)[:4]])
-            self._segment_jac[mode] = ca.Function(
+            self._probe[mode] = FastFunction(dense_function(
+                "probe", [xq, t0, h, p], [self._aux_sx(end, t0 + h, p)[:4]]))
+            self._segment_jac[mode] = FastFunction(dense_function(
                 "segment_jac", [xq, t0, h, p],
                 [end, ca.jacobian(end, xq[:2]), ca.jacobian(end, t0), ca.jacobian(end, h),
-                 ca.jacobian(end, p)])
+                 ca.jacobian(end, p)]))
+            # Without the 13 parameter directions: what Newton's method needs.
+            self._segment_jac_state[mode] = FastFunction(dense_function(
+                "segment_jac_state", [xq, t0, h, p],
+                [end, ca.jacobian(end, xq[:2]), ca.jacobian(end, t0), ca.jacobian(end, h)]))
 
     # --- numeric helpers --------------------------------------------------
 
@@ -279,8 +288,7 @@ class VerticalModel:
     def hand_height(self, t, p: np.ndarray) -> np.ndarray:
         """z_H(t) [m] at the times ``t``."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        aux = self._aux.map(t.size)(np.zeros((2, t.size)), t[None, :], p)
-        return np.asarray(aux)[6]
+        return self._aux_on(t.size)(np.zeros((2, t.size)), t, p)[6]
 
     def signals(self, times: np.ndarray, states: np.ndarray, p: np.ndarray) -> dict:
         """Contact forces and hand motion on a time grid.
@@ -291,7 +299,7 @@ class VerticalModel:
         ``hand_penetration`` [m].
         """
         times = np.asarray(times, dtype=float)
-        aux = np.asarray(self._aux.map(times.size)(states[:2], times[None, :], p))
+        aux = self._aux_on(times.size)(states[:2], times, p)
         in_floor = (aux[0] > 0) & self.enabled[0]
         in_hand = (aux[1] > 0) & self.enabled[1]
         return {
@@ -303,9 +311,15 @@ class VerticalModel:
             "hand_velocity": aux[7],
         }
 
+    def _aux_on(self, size: int) -> FastFunction:
+        """The auxiliary signals mapped over ``size`` samples (cached per size)."""
+        if size not in self._aux_maps:
+            self._aux_maps[size] = FastFunction(self._aux_sx.map("aux_map", "serial", size, [2], []))
+        return self._aux_maps[size]
+
     def stiffnesses(self, p: np.ndarray) -> np.ndarray:
         """(K_F, K_H) [N/m] at the parameter vector p."""
-        return np.asarray(self._stiffness(p)).ravel()
+        return self._stiffness(p)
 
     @cached_property
     def _breakpoints(self) -> np.ndarray:
@@ -322,7 +336,7 @@ class VerticalModel:
         return (cycle + 2) * period
 
     def _initial_mode(self, x: np.ndarray, t: float, p: np.ndarray) -> tuple[bool, bool]:
-        aux = np.asarray(self._aux(x, t, p)).ravel()
+        aux = self._aux(x, t, p)
         mode = []
         for c in (FLOOR, HAND):
             pen, rate = aux[c], aux[2 + c]
@@ -388,16 +402,13 @@ class VerticalModel:
                 raise IntegrationFailure(f"non-positive step at t = {t:.6g} s")
             seg_fn = self._segment[mode]
             xq1, samples, guards = seg_fn(xq, t, h, p)
-            samples = np.asarray(samples)
-            guards = np.asarray(guards)
             times = t + h * grid
             hit = self._first_switch(guards, times, mode)
             if hit is not None:
                 contact, j = hit
                 h_event = self._locate(self._probe[mode], xq, t, h, p, contact, j, guards)
                 xq1, samples, _ = seg_fn(xq, t, h_event, p)
-                samples = np.asarray(samples)
-                seg = Segment(mode, t, h_event, xq, np.asarray(xq1).ravel(), "event", contact,
+                seg = Segment(mode, t, h_event, xq, xq1, "event", contact,
                               times=t + h_event * grid, samples=samples)
                 entering = not mode[contact]
                 events.append((t + h_event, contact, entering))
@@ -405,7 +416,7 @@ class VerticalModel:
                 if contact == FLOOR and entering:
                     touchdowns += 1
             else:
-                seg = Segment(mode, t, h, xq, np.asarray(xq1).ravel(), end_kind,
+                seg = Segment(mode, t, h, xq, xq1, end_kind,
                               period_fraction=(t_hard / period) if end_kind == "time" else None,
                               times=times, samples=samples)
             segments.append(seg)
@@ -461,7 +472,7 @@ class VerticalModel:
         d0, d1 = guards[2 + contact, j] * step, guards[2 + contact, j + 1] * step
 
         def pen_and_rate(hh):
-            out = np.asarray(probe(xq, t, hh, p)).ravel()
+            out = probe(xq, t, hh, p)
             return out[contact], out[2 + contact]
 
         f_lo = y0
@@ -523,15 +534,21 @@ class VerticalModel:
 
     # --- sensitivities ----------------------------------------------------
 
-    def sensitivity(self, traj: HybridTrajectory) -> Sensitivity:
+    def sensitivity(self, traj: HybridTrajectory, parameters: bool = True) -> Sensitivity:
         """Exact derivatives of the end point of a trajectory (see module doc).
 
         Event times move with the initial state and the parameters; their
         derivatives follow from the implicit-function theorem on the guard.
         Breakpoints and the final time are fixed multiples of T.
+
+        Parameters
+        ----------
+        traj : a trajectory from :meth:`integrate`.
+        parameters : also differentiate with respect to p (costs about three
+            times more); without it the ``dx_dp`` and ``dt_dp`` are None.
         """
         p = traj.p
-        n_p = p.size
+        n_p = p.size if parameters else 0
         n_w = 2 + 1 + n_p  # x0, t0, p
         dx = np.zeros((2, n_w))
         dx[:, :2] = np.eye(2)
@@ -540,24 +557,31 @@ class VerticalModel:
         dp = np.zeros((n_p, n_w))
         dp[:, 3:] = np.eye(n_p)
         for seg in traj.segments:
-            xb, fx, ft, fh, fp = (np.asarray(a) for a in
-                                  self._segment_jac[seg.mode](seg.x0, seg.t0, seg.duration, p))
-            base = fx @ dx + ft @ dt[None, :] + fp @ dp
+            if parameters:
+                xb, fx, ft, fh, fp = self._segment_jac[seg.mode](seg.x0, seg.t0, seg.duration, p)
+                base = fx @ dx + np.outer(ft, dt) + fp @ dp
+            else:
+                xb, fx, ft, fh = self._segment_jac_state[seg.mode](seg.x0, seg.t0, seg.duration, p)
+                base = fx @ dx + np.outer(ft, dt)
             if seg.end == "event":
-                g, gx, gt, gp = (np.asarray(a) for a in
-                                 self._guard_jac(xb, seg.t0 + seg.duration, p))
+                g, gx, gt, gp = self._guard_jac(xb, seg.t0 + seg.duration, p)
                 c = seg.guard
-                num = gx[c] @ base + gt[c, 0] * dt + gp[c] @ dp
-                den = float(gx[c] @ fh[:, 0] + gt[c, 0])
+                num = gx[c] @ base + gt[c] * dt
+                if parameters:
+                    num = num + gp[c] @ dp
+                den = float(gx[c] @ fh + gt[c])
                 dh = -num / den
             elif seg.end == "time":
                 dt_end = np.zeros(n_w)
-                dt_end[3 + _PERIOD_INDEX] = seg.period_fraction
+                if parameters:
+                    dt_end[3 + _PERIOD_INDEX] = seg.period_fraction
                 dh = dt_end - dt
             else:
                 dh = np.zeros(n_w)
-            dx = base + fh @ dh[None, :]
+            dx = base + np.outer(fh, dh)
             dt = dt + dh
+        if not parameters:
+            return Sensitivity(dx[:, :2], dx[:, 2], None, dt[:2], float(dt[2]), None)
         return Sensitivity(dx[:, :2], dx[:, 2], dx[:, 3:], dt[:2], float(dt[2]), dt[3:])
 
 

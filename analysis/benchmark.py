@@ -1,0 +1,115 @@
+"""Benchmark of the analysis at the nominal point (``dribble benchmark``).
+
+Times model construction, one map evaluation, a map with its Jacobian, a
+cold fixed-point solve and a solve warm-started from a neighbouring
+parameter point, and, in the same run, the plain scipy baseline
+(:mod:`analysis.scipy_baseline`) that settles the stroboscopic map from a
+generic start and takes finite differences. The baseline's orbit and
+multipliers are compared with the toolkit's as an independent cross-check.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from analysis.fixed_points import FixedPointSolver
+from analysis.return_maps import StroboscopicMap
+from analysis.scipy_baseline import ScipyDribbler
+from sim import ParameterSet, VerticalModel
+
+__all__ = ["run_benchmark", "format_benchmark"]
+
+#: Relative change of the amplitude for the warm-start neighbour.
+NEIGHBOUR_STEP = 0.01
+
+
+def _best_time(fn, repeat: int) -> tuple[float, object]:
+    """Smallest wall time of ``repeat`` calls (the least disturbed one)."""
+    best, out = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def generic_start(params: ParameterSet) -> np.ndarray:
+    """A start a user would pick: the ball just above the floor at phase 0,
+    thrown up fast enough to reach the highest finger-plane position."""
+    r = params.ball.radius
+    rise = params.trajectory.highest_height - 2 * r
+    return np.array([r + 0.01, math.sqrt(2 * params.gravity * rise)])
+
+
+def run_benchmark(params: ParameterSet, repeat: int = 5) -> dict:
+    """Run every timing; returns a JSON-ready dict (times in seconds)."""
+    shape = params.trajectory.shape
+    t_build, model = _best_time(lambda: VerticalModel(shape), 1)
+    solver = FixedPointSolver(params, model=model)
+    t_cold, orbit = _best_time(solver.solve, max(1, repeat // 2))
+    if not orbit.is_orbit:
+        raise RuntimeError(f"no orbit at the benchmark point: {orbit.reason}")
+    strobe = StroboscopicMap(model, solver.p)
+    t_map, _ = _best_time(lambda: strobe.evaluate(orbit.state), repeat)
+    t_jac, _ = _best_time(lambda: strobe.evaluate(orbit.state, jacobian=True), repeat)
+
+    key = "trajectory.amplitude"
+    neighbour = params.replace(**{key: params.get(key) * (1 + NEIGHBOUR_STEP)})
+    neighbour_solver = FixedPointSolver(neighbour, model=model)
+    t_warm, warm = _best_time(lambda: neighbour_solver.refine(orbit.state), repeat)
+
+    baseline = ScipyDribbler(params)
+    start = generic_start(params)
+    t_base, base = _best_time(lambda: baseline.settle(start), max(1, repeat // 2))
+
+    state_error = float(np.max(np.abs(base.state - orbit.state)))
+    mult_error = float(np.max(np.abs(np.sort_complex(base.multipliers) -
+                                     np.sort_complex(orbit.multipliers))))
+    return {
+        "point": {"trajectory.shape": shape, "trajectory.amplitude": params.trajectory.amplitude,
+                  "trajectory.period": params.trajectory.period,
+                  "trajectory.offset": params.trajectory.offset},
+        "model_build_s": t_build,
+        "map_evaluation_s": t_map,
+        "map_and_jacobian_s": t_jac,
+        "cold_fixed_point_s": t_cold,
+        "warm_fixed_point_s": t_warm,
+        "warm_newton_iterations": warm.newton_iterations,
+        "warm_status": warm.status,
+        "baseline_s": t_base,
+        "baseline_iterations": base.iterations,
+        "baseline_settled": base.settled,
+        "speedup_warm": t_base / t_warm,
+        "speedup_cold": t_base / t_cold,
+        "orbit_state": [float(c) for c in orbit.state],
+        "orbit_multipliers": [[float(m.real), float(m.imag)] for m in orbit.multipliers],
+        "baseline_state": [float(c) for c in base.state],
+        "baseline_multipliers": [[float(m.real), float(m.imag)] for m in base.multipliers],
+        "cross_check_state_error": state_error,
+        "cross_check_multiplier_error": mult_error,
+        "repeat": repeat,
+    }
+
+
+def format_benchmark(r: dict) -> str:
+    """Human-readable table of :func:`run_benchmark`'s result."""
+    ms = lambda s: f"{1e3 * s:9.3f} ms"  # noqa: E731
+    point = ", ".join(f"{k}={v}" for k, v in r["point"].items())
+    lines = [
+        f"benchmark at {point} (best of {r['repeat']})",
+        f"  model build (CasADi functions)        {ms(r['model_build_s'])}",
+        f"  one stroboscopic map evaluation       {ms(r['map_evaluation_s'])}",
+        f"  map + exact Jacobian                  {ms(r['map_and_jacobian_s'])}",
+        f"  cold fixed-point solve (all seeds)    {ms(r['cold_fixed_point_s'])}",
+        f"  warm fixed-point solve (A +1 %)       {ms(r['warm_fixed_point_s'])}"
+        f"   ({r['warm_newton_iterations']} Newton steps, {r['warm_status']})",
+        f"  scipy baseline (settle + FD)          {ms(r['baseline_s'])}"
+        f"   ({r['baseline_iterations']} map iterations)",
+        f"  speed-up warm / cold vs baseline      {r['speedup_warm']:9.1f} x / {r['speedup_cold']:.2f} x",
+        f"  cross-check |state diff| = {r['cross_check_state_error']:.2e}, "
+        f"|multiplier diff| = {r['cross_check_multiplier_error']:.2e}",
+    ]
+    return "\n".join(lines)

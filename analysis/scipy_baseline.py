@@ -1,0 +1,119 @@
+"""The same 1-DoF model solved the way a user without this toolkit would.
+
+A plain scipy implementation, written independently of :mod:`sim`: one
+right-hand side with the contact laws inlined, ``solve_ivp`` with terminal
+events at every contact switch (restarted after each), the stroboscopic map
+iterated from a generic start until it settles, and a central
+finite-difference Jacobian. It serves as the benchmark baseline and as an
+independent cross-check of the toolkit's orbit and multipliers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from sim import ParameterSet
+
+__all__ = ["BaselineResult", "ScipyDribbler"]
+
+
+@dataclass
+class BaselineResult:
+    """Fixed point found by settling, with finite-difference multipliers."""
+
+    state: np.ndarray
+    multipliers: np.ndarray
+    iterations: int
+    settled: bool
+
+
+class ScipyDribbler:
+    """Direct scipy model of MODEL.md Section 3 (no CasADi)."""
+
+    def __init__(self, params: ParameterSet, rtol: float = 1e-11, atol: float = 1e-13):
+        self.g = params.gravity
+        self.m = params.ball.mass
+        self.r = params.ball.radius
+        self.kf = params.floor.stiffness
+        self.df = params.floor.damping
+        h = params.hand
+        self.kh = h.fingers * 3 * h.youngs_modulus * (h.finger_width * h.finger_thickness**3 / 12) \
+            / h.contact_distance**3
+        tr = params.trajectory
+        self.shape, self.a, self.period, self.z0 = tr.shape, tr.amplitude, tr.period, tr.offset
+        self.rtol, self.atol = rtol, atol
+
+    def hand_height(self, t: float) -> float:
+        tau = t % self.period
+        a, T, z0 = self.a, self.period, self.z0
+        if self.shape == "sine":
+            return z0 + a * math.sin(2 * math.pi * tau / T)
+        if tau <= 0.8 * T:
+            return z0 + a * math.sin(5 * math.pi * tau / (4 * T))
+        return z0 - a / 4 * math.sin(5 * math.pi * tau / T)
+
+    def _rhs(self, t, x, floor_on, hand_on):
+        z, v = x
+        f = -self.m * self.g
+        if floor_on:
+            d = self.r - z
+            f += max(0.0, self.kf * d - self.df * d * v)
+        if hand_on:
+            f -= self.kh * (z + self.r - self.hand_height(t))
+        return [v, f / self.m]
+
+    def flow(self, x0, t0: float, t1: float) -> np.ndarray:
+        """State at t1 from x0 at t0, restarting the integrator at every switch."""
+        def floor_event(t, x, *_):
+            return self.r - x[0]
+
+        def hand_event(t, x, *_):
+            return x[0] + self.r - self.hand_height(t)
+
+        floor_event.terminal = hand_event.terminal = True
+        t, x = t0, np.asarray(x0, dtype=float)
+        floor_on = floor_event(t, x) > 0
+        hand_on = hand_event(t, x) > 0
+        while t < t1:
+            sol = solve_ivp(self._rhs, (t, t1), x, method="DOP853", rtol=self.rtol, atol=self.atol,
+                            events=(floor_event, hand_event), args=(floor_on, hand_on))
+            t, x = sol.t[-1], sol.y[:, -1]
+            if sol.status == 1:
+                if sol.t_events[0].size:
+                    floor_on = not floor_on
+                if sol.t_events[1].size:
+                    hand_on = not hand_on
+                # Step past the located root so the same event does not fire again.
+                t_next = min(t + 1e-12, t1)
+                x = np.asarray(self._rhs(t, x, floor_on, hand_on)) * (t_next - t) + x
+                t = t_next
+            elif sol.status < 0:
+                raise RuntimeError(sol.message)
+        return x
+
+    def strobe(self, x0) -> np.ndarray:
+        return self.flow(x0, 0.0, self.period)
+
+    def settle(self, x0, tol: float = 1e-10, max_iterations: int = 400) -> BaselineResult:
+        """Iterate the stroboscopic map until successive states agree to ``tol``,
+        then take the central finite-difference Jacobian."""
+        x = np.asarray(x0, dtype=float)
+        settled = False
+        for n in range(1, max_iterations + 1):
+            x_new = self.strobe(x)
+            if np.max(np.abs(x_new - x)) < tol:
+                x, settled = x_new, True
+                break
+            x = x_new
+        eps = 1e-6
+        jac = np.zeros((2, 2))
+        for j in range(2):
+            e = np.zeros(2)
+            e[j] = eps
+            jac[:, j] = (self.strobe(x + e) - self.strobe(x - e)) / (2 * eps)
+        mult = np.linalg.eigvals(jac)
+        return BaselineResult(x, mult[np.argsort(-np.abs(mult))], n, settled)

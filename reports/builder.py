@@ -1,0 +1,415 @@
+"""Build the report: compute the nominal orbit once, then write figures, tables and data.
+
+Layout of the output directory (every file is listed in ``manifest.json``)::
+
+    index.html        self-contained page (inline CSS, figures referenced by name)
+    orbit.png         time series of the nominal orbit over two orbit periods
+    multipliers.png   Floquet multipliers and the unit circle
+    metrics.csv       metric, value, unit
+    parameters.csv    key, symbol, value, unit, provenance
+    orbit.json        ``Orbit.to_json(params)`` (the ``dribble fixed-point`` object)
+    manifest.json     {"figures": [...], "tables": [...], "data": [...], "index": ...}
+
+Computation (:func:`compute_results`) is kept apart from writing
+(:func:`build_report`) and from drawing (:mod:`reports.figures`): the report
+only reads results of :mod:`analysis` and never changes them.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime as _dt
+import html
+import json
+import math
+import platform
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from analysis import FixedPointSolver, Orbit
+from reports import figures
+from sim import IntegrationFailure, ParameterSet, default_parameters
+from sim.parameters import field_metadata, leaf_keys, provenance
+
+__all__ = ["METRIC_INFO", "ReportData", "compute_results", "build_report"]
+
+TITLE = "elastic-dribbling report"
+
+#: Unit and short description of every orbit metric (``OrbitMetrics`` fields).
+METRIC_INFO: dict[str, tuple[str, str]] = {
+    "apex_height": ("m", "highest ball-centre height z_B"),
+    "peak_hand_force": ("N", "peak finger force max |F_H|"),
+    "peak_floor_force": ("N", "peak floor force max F_F"),
+    "hand_contact_time": ("s", "total duration of hand contact"),
+    "floor_contact_time": ("s", "total duration of floor contact"),
+    "hand_work": ("J", "energy injected by the hand W_H"),
+    "floor_dissipation": ("J", "energy dissipated in the floor E_F"),
+    "peak_hand_power": ("W", "peak hand power max |F_H dz_H/dt|"),
+    "hand_contacts": ("-", "number of hand contacts"),
+    "floor_contacts": ("-", "number of floor contacts"),
+}
+
+ORBIT_FIGURE = "orbit.png"
+MULTIPLIER_FIGURE = "multipliers.png"
+METRICS_TABLE = "metrics.csv"
+PARAMETER_TABLE = "parameters.csv"
+ORBIT_DATA = "orbit.json"
+MANIFEST = "manifest.json"
+INDEX = "index.html"
+
+# Print resolution, and a coarser one for --quick (CI only checks that the files exist).
+_DPI, _QUICK_DPI = 200, 100
+
+
+@dataclass
+class ReportData:
+    """Everything the report shows, computed before anything is written.
+
+    Attributes
+    ----------
+    params : ParameterSet
+        The resolved parameter set.
+    orbit : analysis.Orbit
+        Nominal orbit (or the no-orbit/failed result with its reason).
+    series : dict of str to ndarray, or None
+        Time series of the orbit over two orbit periods: ``times`` [s], ``z``
+        [m], ``hand_height`` [m], ``floor_force`` [N], ``hand_force`` [N]; None
+        when there is no orbit or its integration failed.
+    series_note : str or None
+        Why ``series`` is None.
+    """
+
+    params: ParameterSet
+    orbit: Orbit
+    series: dict | None
+    series_note: str | None
+
+
+def compute_results(params: ParameterSet, quick: bool = False) -> ReportData:
+    """Solve for the nominal orbit and sample it over two orbit periods.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The resolved parameter set.
+    quick : bool, optional
+        Accepted for the coarse grids of later report sections; the nominal
+        orbit is always solved to full accuracy (it takes a few seconds).
+
+    Returns
+    -------
+    ReportData
+    """
+    solver = FixedPointSolver(params)
+    orbit = solver.solve()
+    if not orbit.is_orbit:
+        return ReportData(params, orbit, None, f"no orbit ({orbit.status}): {orbit.reason}")
+    period = params.trajectory.period
+    # Two orbit periods show one full cycle between two phase-0 sections plus
+    # the repetition, which makes the periodicity visible.
+    t_end = 2 * orbit.period_multiple * period
+    try:
+        traj = solver.model.integrate(orbit.strobe_state, 0.0, solver.p, t_end=t_end)
+    except IntegrationFailure as exc:
+        return ReportData(params, orbit, None, f"integration of the orbit failed: {exc}")
+    times, states = traj.dense()
+    sig = solver.model.signals(times, states, solver.p)
+    series = {"times": times, "z": states[0], "hand_height": sig["hand_height"],
+              "floor_force": sig["floor_force"], "hand_force": sig["hand_force"]}
+    return ReportData(params, orbit, series, None)
+
+
+# --- tables ---------------------------------------------------------------
+
+def _metric_rows(orbit: Orbit) -> list[tuple[str, object, str, str]]:
+    """(metric, value, unit, description); values are None without an orbit,
+    so that the table keeps its rows and columns either way."""
+    values = orbit.metrics.to_dict() if (orbit.is_orbit and orbit.metrics is not None) else {}
+    names = list(values) or list(METRIC_INFO)
+    rows = []
+    for name in names:
+        unit, description = METRIC_INFO.get(name, ("", ""))
+        rows.append((name, values.get(name), unit, description))
+    return rows
+
+
+def _normalise_unit(text: str) -> str:
+    """Unit as written in the TOML comments (ASCII) in the notation of the schema."""
+    return text.replace("^2", "²").replace("^3", "³").replace("^4", "⁴").replace("*", "·")
+
+
+def _parameter_rows(params: ParameterSet) -> list[tuple[str, str, object, str, str]]:
+    """(key, symbol, value, unit, provenance) for every key, in file order."""
+    comments = provenance()
+    defaults = default_parameters()
+    rows = []
+    for key in leaf_keys():
+        meta = field_metadata(key)
+        unit = meta["unit"]
+        source = comments.get(key, "")
+        # The comment repeats the unit in brackets; the unit has its own
+        # column, so keep only the source (and flag a disagreement).
+        if source.startswith("[") and "]" in source:
+            comment_unit, source = source[1:].split("]", 1)
+            source = source.strip()
+            if _normalise_unit(comment_unit.strip()) != unit:
+                source += f" (file comment gives the unit [{comment_unit.strip()}])"
+        value = params.get(key)
+        default = defaults.get(key)
+        if value != default:
+            # The shipped provenance describes the default, not this value.
+            source = f"overridden (default {default!r}: {source})"
+        rows.append((key, meta["symbol"], value, unit, source))
+    return rows
+
+
+def _csv_value(value) -> str:
+    """Full-precision text of a value (empty for a missing one)."""
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else ""
+    return str(value)
+
+
+def _write_csv(path: Path, header, rows) -> None:
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow([_csv_value(v) for v in row])
+
+
+def _finite(obj):
+    """A copy of a JSON tree with non-finite floats replaced by None (JSON has no NaN)."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+# --- HTML -----------------------------------------------------------------
+
+_CSS = """
+body { font-family: sans-serif; max-width: 60em; margin: 2em auto; padding: 0 1em;
+       color: #222; line-height: 1.4; }
+h1 { font-size: 1.6em; } h2 { font-size: 1.25em; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: left; vertical-align: top; }
+th { background: #f0f0f0; } td.num { text-align: right; font-family: monospace; }
+figure { margin: 1em 0 2em; } figure img { max-width: 100%; height: auto; }
+figcaption { font-size: 0.9em; color: #444; }
+.warning { background: #fff3f0; border-left: 4px solid #d55e00; padding: 0.5em 1em; }
+.meta { color: #555; font-size: 0.9em; }
+"""
+
+
+def _esc(value) -> str:
+    return html.escape(str(value), quote=True)
+
+
+def _fmt(value) -> str:
+    """Short text of a value for the page (the CSV files keep full precision)."""
+    if value is None:
+        return "n/a"
+    if isinstance(value, float):
+        return f"{value:.6g}" if math.isfinite(value) else "n/a"
+    return str(value)
+
+
+def _html_table(header, rows, numeric_columns=()) -> str:
+    head = "".join(f"<th>{_esc(h)}</th>" for h in header)
+    body = []
+    for row in rows:
+        cells = []
+        for i, v in enumerate(row):
+            cls = ' class="num"' if i in numeric_columns else ""
+            cells.append(f"<td{cls}>{_esc(_fmt(v))}</td>")
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    return f"<table>\n<tr>{head}</tr>\n" + "\n".join(body) + "\n</table>"
+
+
+def _complex_text(m: complex) -> str:
+    return f"{m.real:.6g} {'+' if m.imag >= 0 else '−'} {abs(m.imag):.6g}i"
+
+
+def _versions() -> dict[str, str]:
+    """Versions of the software that produced the numbers."""
+    import casadi
+    import matplotlib
+    import scipy
+    try:
+        toolkit = metadata.version("elastic-dribbling")
+    except metadata.PackageNotFoundError:
+        toolkit = "not installed (source tree)"
+    return {"elastic-dribbling": toolkit, "python": platform.python_version(),
+            "casadi": casadi.__version__, "numpy": np.__version__, "scipy": scipy.__version__,
+            "matplotlib": matplotlib.__version__}
+
+
+def _orbit_section(data: ReportData) -> str:
+    o = data.orbit
+    parts = []
+    if not o.is_orbit:
+        parts.append(f'<p class="warning"><strong>No nominal orbit ({_esc(o.status)}):</strong> '
+                     f"{_esc(o.reason)}. The figures below state this instead of showing "
+                     f"data and the metrics are not available.</p>")
+    rows = [("status", o.status, "-"), ("reason", o.reason or "-", "-"),
+            ("section", o.section, "-"), ("period multiple k", o.period_multiple, "-")]
+    if o.is_orbit and o.strobe_state is not None:
+        rows += [("ball height z_B at phase 0", float(o.strobe_state[0]), "m"),
+                 ("ball velocity v at phase 0", float(o.strobe_state[1]), "m/s")]
+        for i, m in enumerate(o.multipliers):
+            rows.append((f"multiplier λ{i + 1} (|λ{i + 1}| = {abs(m):.6g})", _complex_text(m), "-"))
+        rows.append(("spectral radius ρ = max |λ|", o.spectral_radius, "-"))
+        rows.append(("Newton iterations", o.newton_iterations, "-"))
+        if o.metrics is not None:
+            # Per period the hand's work must equal the floor's losses: a check
+            # of the orbit's accuracy that a reader can see at a glance.
+            balance = o.metrics.hand_work - o.metrics.floor_dissipation
+            rows.append(("energy balance W_H − E_F per orbit period", balance, "J"))
+    parts.append(_html_table(("quantity", "value", "unit"), rows, numeric_columns=(1,)))
+    return "\n".join(parts)
+
+
+def _render_index(data: ReportData, figure_captions, generated: str, quick: bool) -> str:
+    versions = ", ".join(f"{_esc(k)} {_esc(v)}" for k, v in _versions().items())
+    figs = "\n".join(
+        f'<figure>\n<img src="{_esc(name)}" alt="{_esc(alt)}">\n'
+        f"<figcaption><strong>Figure {i + 1}.</strong> {_esc(caption)}</figcaption>\n</figure>"
+        for i, (name, alt, caption) in enumerate(figure_captions))
+    metric_table = _html_table(("metric", "value", "unit", "description"),
+                               _metric_rows(data.orbit), numeric_columns=(1,))
+    parameter_table = _html_table(("key", "symbol", "value", "unit", "provenance"),
+                                  _parameter_rows(data.params), numeric_columns=(2,))
+    k = data.orbit.period_multiple
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{_esc(TITLE)}</title>
+<style>{_CSS}</style>
+</head>
+<body>
+<h1>{_esc(TITLE)}</h1>
+<p class="meta">Generated {_esc(generated)}{" (quick mode: reduced figure resolution)" if quick else ""}.<br>
+Software: {versions}.</p>
+
+<h2>1. Nominal orbit</h2>
+<p>Period-{k} dribbling orbit of the 1-DoF vertical model, a fixed point of the
+stroboscopic map at hand phase 0 (t = kT); its stability follows from the
+multipliers, the eigenvalues of the map's Jacobian.</p>
+{_orbit_section(data)}
+
+<h2>2. Figures</h2>
+{figs}
+
+<h2>3. Orbit metrics</h2>
+<p>Over one orbit period {k}T (file <a href="{METRICS_TABLE}">{METRICS_TABLE}</a>).</p>
+{metric_table}
+
+<h2>4. Parameters</h2>
+<p>The resolved parameter set (file <a href="{PARAMETER_TABLE}">{PARAMETER_TABLE}</a>); the
+provenance is the comment of the shipped defaults ("paper" = Haddadin et al., IROS 2011;
+"assumed" = chosen by this project). The orbit itself is in
+<a href="{ORBIT_DATA}">{ORBIT_DATA}</a>.</p>
+{parameter_table}
+</body>
+</html>
+"""
+
+
+# --- figures --------------------------------------------------------------
+
+def _figures(data: ReportData):
+    """(file name, figure, alt text, caption) of every figure."""
+    o = data.orbit
+    p = data.params
+    if data.series is not None:
+        s = data.series
+        fig = figures.plot_orbit_time_series(s["times"], s["z"], s["hand_height"],
+                                             s["floor_force"], s["hand_force"],
+                                             p.ball.radius, p.trajectory.period)
+        caption = (f"Nominal orbit over two orbit periods ({o.status}). Top: ball centre height "
+                   f"z_B, ball extent z_B ± r_B (r_B = {p.ball.radius:g} m) and finger-plane "
+                   f"height z_H; the hand touches the ball while z_B + r_B > z_H, the floor "
+                   f"while z_B − r_B < 0. Bottom: floor force F_F and magnitude of the hand "
+                   f"force |F_H| (the fingers push down). Shading marks contact; dotted lines "
+                   f"mark hand phase 0 at multiples of T = {p.trajectory.period:g} s.")
+    else:
+        fig = figures.plot_message("Nominal orbit: no time series", data.series_note)
+        caption = f"No time series: {data.series_note}."
+    out = [(ORBIT_FIGURE, fig, "time series of the nominal orbit", caption)]
+    if o.is_orbit and o.multipliers.size:
+        fig = figures.plot_multipliers(o.multipliers, o.status)
+        caption = (f"Multipliers of the nominal orbit (eigenvalues of the stroboscopic map's "
+                   f"Jacobian) and the unit circle; spectral radius ρ = "
+                   f"{o.spectral_radius:.6g}, the orbit is {o.status}.")
+    else:
+        fig = figures.plot_message("Floquet multipliers: no orbit",
+                                   f"{o.status}: {o.reason}", size=figures.MULTIPLIER_SIZE)
+        caption = f"No multipliers: {o.status} ({o.reason})."
+    out.append((MULTIPLIER_FIGURE, fig, "Floquet multipliers and unit circle", caption))
+    return out
+
+
+# --- entry point ----------------------------------------------------------
+
+def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
+    """Compute the nominal orbit and write the full report into a directory.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The resolved parameter set.
+    out_dir : str or os.PathLike
+        Output directory, created if missing; existing report files are
+        overwritten.
+    quick : bool, optional
+        Quick mode for CI: figures are written at a lower resolution
+        (100 instead of 200 dpi). Results and tables are identical to a full
+        report; later sections with parameter grids will use coarse grids here.
+
+    Returns
+    -------
+    pathlib.Path
+        Path of ``index.html``.
+
+    Notes
+    -----
+    A missing orbit (status ``no-orbit`` or ``failed``) is a result: the
+    report still builds, says so, and every figure in the manifest is written
+    (showing the reason instead of data).
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    generated = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    data = compute_results(params, quick=quick)
+
+    dpi = _QUICK_DPI if quick else _DPI
+    captions = []
+    for name, fig, alt, caption in _figures(data):
+        figures.save_figure(fig, out / name, dpi=dpi)
+        captions.append((name, alt, caption))
+
+    _write_csv(out / METRICS_TABLE, ("metric", "value", "unit"),
+               [row[:3] for row in _metric_rows(data.orbit)])
+    _write_csv(out / PARAMETER_TABLE, ("key", "symbol", "value", "unit", "provenance"),
+               _parameter_rows(params))
+    (out / ORBIT_DATA).write_text(
+        json.dumps(_finite(data.orbit.to_json(params)), indent=2, allow_nan=False) + "\n",
+        encoding="utf-8")
+
+    manifest = {"figures": [c[0] for c in captions], "tables": [METRICS_TABLE, PARAMETER_TABLE],
+                "data": [ORBIT_DATA], "index": INDEX}
+    (out / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
+    # The page last: its presence means that everything it links to exists.
+    index = out / INDEX
+    index.write_text(_render_index(data, captions, generated, quick), encoding="utf-8")
+    return index

@@ -1,0 +1,56 @@
+"""Low-overhead calls of CasADi functions from Python.
+
+A CasADi ``Function`` called with numpy arrays spends some 40 µs converting
+arguments and results, far more than evaluating a small model. Its buffer
+interface evaluates in place on preallocated numpy arrays in about 1 µs;
+:class:`FastFunction` wraps it for dense inputs and outputs.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["FastFunction", "dense_function"]
+
+
+def dense_function(name: str, inputs: list, outputs: list) -> ca.Function:
+    """A CasADi Function whose outputs are stored dense (no structural zeros)."""
+    return ca.Function(name, inputs, [ca.densify(o) for o in outputs])
+
+
+class FastFunction:
+    """Call a CasADi Function through its buffer interface.
+
+    Inputs are copied into preallocated arrays (column-major for matrices);
+    outputs are returned as fresh numpy arrays shaped like the CasADi outputs
+    (vectors as 1-D arrays).
+    """
+
+    def __init__(self, function: ca.Function):
+        self.function = function
+        for i in range(function.n_out()):
+            if function.nnz_out(i) != function.numel_out(i):
+                raise ValueError(f"{function.name()}: output {i} is sparse; build it with "
+                                 "dense_function")
+        self._buffer, self._run = function.buffer()
+        self._args = [np.zeros(function.numel_in(i)) for i in range(function.n_in())]
+        self._res = [np.zeros(function.numel_out(i)) for i in range(function.n_out())]
+        self._shapes = [(function.size1_out(i), function.size2_out(i))
+                        for i in range(function.n_out())]
+        for i, a in enumerate(self._args):
+            self._buffer.set_arg(i, memoryview(a))
+        for i, r in enumerate(self._res):
+            self._buffer.set_res(i, memoryview(r))
+
+    def __call__(self, *args):
+        for dst, src in zip(self._args, args):
+            if np.ndim(src) > 1:
+                dst[:] = np.ravel(src, order="F")
+            else:
+                dst[:] = src
+        self._run()
+        out = []
+        for r, (rows, cols) in zip(self._res, self._shapes):
+            out.append(r.copy() if cols == 1 else r.reshape((rows, cols), order="F").copy())
+        return out[0] if len(out) == 1 else tuple(out)

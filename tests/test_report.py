@@ -1,0 +1,97 @@
+"""End-to-end check of ``dribble report --quick``: every promised artefact exists and is usable."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+# The repository root, independent of the directory pytest is started from.
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    """(width, height) [px] from the IHDR chunk, which PNG requires to come first."""
+    head = path.read_bytes()[:24]
+    assert head[:8] == PNG_SIGNATURE, f"{path.name} is not a PNG file"
+    assert head[12:16] == b"IHDR", f"{path.name} has no IHDR chunk first"
+    return struct.unpack(">II", head[16:24])
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory) -> Path:
+    """Run the CLI once for the module (the orbit solve dominates the run time)."""
+    out = tmp_path_factory.mktemp("report")
+    env = dict(os.environ, MPLBACKEND="Agg")
+    result = subprocess.run(
+        [sys.executable, "-m", "cli.main", "report", "--quick", "--out", str(out)],
+        cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, f"stdout:\n{result.stdout}\nstderr:\n{result.stderr}"
+    return out
+
+
+@pytest.fixture(scope="module")
+def manifest(report_dir) -> dict:
+    return json.loads((report_dir / "manifest.json").read_text(encoding="utf-8"))
+
+
+def test_manifest_lists_existing_non_empty_files(report_dir, manifest):
+    for group in ("figures", "tables", "data"):
+        assert manifest[group], f"manifest lists no {group}"
+        for name in manifest[group]:
+            path = report_dir / name
+            assert path.is_file(), f"{group}: {name} missing"
+            assert path.stat().st_size > 0, f"{group}: {name} is empty"
+
+
+def test_figures_are_real_pngs(report_dir, manifest):
+    for name in manifest["figures"]:
+        width, height = _png_size(report_dir / name)
+        assert width > 100 and height > 100, f"{name} is only {width}x{height} px"
+
+
+def test_index_references_figures_and_tables(report_dir, manifest):
+    page = (report_dir / "index.html").read_text(encoding="utf-8")
+    assert "elastic-dribbling report" in page
+    for name in manifest["figures"]:
+        assert f'src="{name}"' in page, f"index.html does not show {name}"
+    assert "apex_height" in page  # metrics table
+    assert "hand.contact_distance" in page  # parameter table
+    for package in ("casadi", "numpy", "scipy"):
+        assert package in page
+
+
+def test_csv_tables_have_header_and_rows(report_dir, manifest):
+    headers = {"metrics.csv": ["metric", "value", "unit"],
+               "parameters.csv": ["key", "symbol", "value", "unit", "provenance"]}
+    for name in manifest["tables"]:
+        with (report_dir / name).open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+        assert len(rows) >= 2, f"{name} has no data rows"
+        if name in headers:
+            assert rows[0] == headers[name]
+        assert all(len(r) == len(rows[0]) for r in rows), f"{name} has ragged rows"
+    with (report_dir / "parameters.csv").open(newline="", encoding="utf-8") as fh:
+        keys = {row["key"]: row for row in csv.DictReader(fh)}
+    assert keys["hand.contact_distance"]["unit"] == "m"
+    assert keys["hand.contact_distance"]["provenance"]
+
+
+def test_orbit_json_matches_metrics(report_dir, manifest):
+    orbit = json.loads((report_dir / "orbit.json").read_text(encoding="utf-8"))
+    assert orbit["status"] in ("stable", "unstable", "flip", "complex-unstable", "no-orbit",
+                               "failed")
+    with (report_dir / "metrics.csv").open(newline="", encoding="utf-8") as fh:
+        metrics = {row["metric"]: row for row in csv.DictReader(fh)}
+    if orbit["metrics"] is not None:
+        assert float(metrics["apex_height"]["value"]) == pytest.approx(
+            orbit["metrics"]["apex_height"], rel=1e-12)
+        assert metrics["apex_height"]["unit"] == "m"
