@@ -205,8 +205,8 @@ class FixedPointSolver:
                       strobe, metrics, iterations)
         values = np.concatenate([y, np.abs(mult), list(metrics.to_dict().values())])
         if not np.all(np.isfinite(values)):
-            orbit.reason = "non-finite values at the fixed point"
-            return orbit
+            # Reported as a failure with its reason, never as NaN in the results.
+            return Orbit("failed", "non-finite values at the fixed point", self.section, self.k)
         if metrics.hand_contacts != self.k or metrics.floor_contacts != self.k:
             orbit.status = "no-orbit"
             orbit.reason = _non_dribbling_reason(metrics, self.k)
