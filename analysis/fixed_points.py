@@ -241,14 +241,17 @@ class FixedPointSolver:
         """Starting points: touchdowns spread over the phase at speeds scaled to
         reach the hand, each settled for ``settle`` periods; in section coordinates.
 
-        Returns (points, seed_report) where the report counts hand contacts and
+        Seeds that rest on the floor or no longer touch the hand in the last
+        settling period are dropped (no orbit is near them). Returns (points,
+        seed_report) where the report counts hand contacts, rests, decays and
         failures during settling (used to explain a missing orbit).
         """
         traj_p = self.params.trajectory
         r = self.params.ball.radius
         rise = max(0.5 * (traj_p.lowest_height + traj_p.highest_height) - 2 * r, 0.01)
         v_ref = math.sqrt(2 * self.params.gravity * rise)
-        points, report = [], {"hand_contacts": 0, "failures": [], "rested": 0, "seeds": 0}
+        points, report = [], {"hand_contacts": 0, "failures": [], "rested": 0, "decaying": 0,
+                              "seeds": 0}
         t_end = self.period * settle
         for i in range(phases):
             for c in speeds:
@@ -260,10 +263,14 @@ class FixedPointSolver:
                     report["failures"].append(str(exc))
                     continue
                 report["hand_contacts"] += traj.entries(HAND)
+                last_period = [c for t, c, _ in traj.events if t > t_end - self.period]
                 # Resting: lying on the floor through the whole last period.
-                if traj.segments[-1].mode == (True, False) and \
-                        not any(t > t_end - self.period for t, _, _ in traj.events):
+                if traj.segments[-1].mode == (True, False) and not last_period:
                     report["rested"] += 1
+                    continue
+                # Bounces that no longer reach the hand only decay: no orbit near.
+                if HAND not in last_period:
+                    report["decaying"] += 1
                     continue
                 x = traj.final_state
                 if self.section == "floor":
@@ -308,7 +315,7 @@ class FixedPointSolver:
         found.sort(key=lambda o: o.spectral_radius)
         if found:
             return found, None
-        return [], self._explain(report, rejected, newton_failures)
+        return [], self._explain(report, rejected, newton_failures, bool(points))
 
     def solve(self, guess=None) -> Orbit:
         """The orbit with the smallest spectral radius (or why there is none).
@@ -323,7 +330,7 @@ class FixedPointSolver:
         orbits, why = self.solve_all()
         return orbits[0] if orbits else why
 
-    def _explain(self, report, rejected, newton_failures) -> Orbit:
+    def _explain(self, report, rejected, newton_failures, points_tried: bool) -> Orbit:
         if report["failures"] and len(report["failures"]) == report["seeds"]:
             return Orbit("failed", f"integration failed from every start: {report['failures'][0]}",
                          self.section, self.k)
@@ -335,6 +342,9 @@ class FixedPointSolver:
             low = self.params.trajectory.lowest_height
             return Orbit("no-orbit", f"the ball never reaches the hand (lowest finger-plane height "
                                      f"{low:.4g} m)", self.section, self.k)
+        if not points_tried:
+            return Orbit("no-orbit", "the ball loses the hand from every start: its bounces decay "
+                                     "towards rest on the floor", self.section, self.k)
         if rejected:
             return Orbit("no-orbit", rejected[0].reason, self.section, self.k)
         detail = newton_failures[0] if newton_failures else "no start converged"

@@ -251,17 +251,25 @@ class VerticalModel:
             rhs = ca.Function("rhs", [x, t, p], [ca.vertcat(v, accel, f_hand * dz_hand, -f_floor * v)])
             t0 = ca.SX.sym("t0")
             h = ca.SX.sym("h")
-            dt = h / n
-            state = xq
-            samples = [state]
-            for i in range(n):
-                ti = t0 + i * dt
-                k1 = rhs(state[:2], ti, p)
-                k2 = rhs(state[:2] + dt / 2 * k1[:2], ti + dt / 2, p)
-                k3 = rhs(state[:2] + dt / 2 * k2[:2], ti + dt / 2, p)
-                k4 = rhs(state[:2] + dt * k3[:2], ti + dt, p)
-                state = state + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-                samples.append(state)
+            if any(mode):
+                dt = h / n
+                state = xq
+                samples = [state]
+                for i in range(n):
+                    ti = t0 + i * dt
+                    k1 = rhs(state[:2], ti, p)
+                    k2 = rhs(state[:2] + dt / 2 * k1[:2], ti + dt / 2, p)
+                    k3 = rhs(state[:2] + dt / 2 * k2[:2], ti + dt / 2, p)
+                    k4 = rhs(state[:2] + dt * k3[:2], ti + dt, p)
+                    state = state + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+                    samples.append(state)
+            else:
+                # Free flight is a parabola, which RK4 reproduces exactly with any
+                # step: take its closed form, so flights cost almost nothing.
+                def flight(s):
+                    return ca.vertcat(xq[0] + xq[1] * s - g * s**2 / 2, xq[1] - g * s, xq[2], xq[3])
+                samples = [flight(h * i / n) for i in range(n + 1)]
+                state = samples[-1]
             sample_mat = ca.horzcat(*samples)
             sample_times = t0 + h * ca.DM(np.linspace(0.0, 1.0, n + 1)).T
             sample_guards = self._aux_sx.map(n + 1)(sample_mat[:2, :], sample_times, p)[:4, :]
@@ -588,23 +596,19 @@ class VerticalModel:
 def _hermite_grazes(pen, rate, times):
     """Intervals where the cubic Hermite interpolant of δ has an interior
     maximum above zero while both end samples are non-positive."""
+    # Candidates: δ rising at the left sample and falling at the right one.
+    candidate = np.flatnonzero((rate[:-1] > 0) & (rate[1:] < 0) & (pen[:-1] <= 0) & (pen[1:] <= 0))
+    if not candidate.size:
+        return candidate
     h = np.diff(times)
     y0, y1 = pen[:-1], pen[1:]
     d0, d1 = rate[:-1] * h, rate[1:] * h
-    candidate = (y0 <= 0) & (y1 <= 0) & (d0 > 0) & (d1 < 0)
     out = []
-    for j in np.flatnonzero(candidate):
-        # Hermite cubic on s in [0, 1]: a s^3 + b s^2 + c s + d
-        a = 2 * y0[j] - 2 * y1[j] + d0[j] + d1[j]
-        b = -3 * y0[j] + 3 * y1[j] - 2 * d0[j] - d1[j]
-        c = d0[j]
-        roots = np.roots([3 * a, 2 * b, c]) if abs(a) > 0 else np.array([-c / (2 * b)])
-        for s in roots:
-            if np.isreal(s) and 0 < s.real < 1:
-                s = s.real
-                if a * s**3 + b * s**2 + c * s + y0[j] > 1e-13:
-                    out.append(j)
-                    break
+    for j in candidate:
+        a, b, c, d = _hermite_coefficients(y0[j], y1[j], d0[j], d1[j])
+        s_peak = _hermite_extremum(y0[j], y1[j], d0[j], d1[j])
+        if ((a * s_peak + b) * s_peak + c) * s_peak + d > 1e-13:
+            out.append(j)
     return np.array(out, dtype=int)
 
 
@@ -614,17 +618,42 @@ def _hermite_coefficients(y0, y1, d0, d1):
 
 
 def _hermite_extremum(y0, y1, d0, d1):
-    """Interior stationary point s in (0, 1) of the Hermite cubic (0.5 if none)."""
+    """First interior stationary point s in (0, 1) of the Hermite cubic (0.5 if none)."""
     a, b, c, _ = _hermite_coefficients(y0, y1, d0, d1)
-    roots = np.roots([3 * a, 2 * b, c]) if a != 0 else (np.array([-c / (2 * b)]) if b != 0 else [])
-    inside = [s.real for s in np.atleast_1d(roots) if np.isreal(s) and 0 < s.real < 1]
+    # Roots of 3a s² + 2b s + c.
+    qa, qb, qc = 3 * a, 2 * b, c
+    if qa == 0:
+        roots = [-qc / qb] if qb != 0 else []
+    else:
+        disc = qb * qb - 4 * qa * qc
+        if disc < 0:
+            roots = []
+        else:
+            sq = disc ** 0.5
+            roots = [(-qb - sq) / (2 * qa), (-qb + sq) / (2 * qa)]
+    inside = [r for r in roots if 0 < r < 1]
     return min(inside) if inside else 0.5
 
 
 def _hermite_root(y0, y1, d0, d1, s_lo, s_hi):
-    """First root in [s_lo, s_hi] of the Hermite cubic (bisection fallback)."""
+    """Root in [s_lo, s_hi] of the Hermite cubic, which changes sign there
+    (safeguarded Newton; a few float operations, no polynomial solver)."""
     a, b, c, d = _hermite_coefficients(y0, y1, d0, d1)
-    roots = np.roots([a, b, c, d]) if any((a, b, c)) else []
-    inside = sorted(s.real for s in np.atleast_1d(roots)
-                    if abs(s.imag) < 1e-12 and s_lo <= s.real <= s_hi)
-    return inside[0] if inside else 0.5 * (s_lo + s_hi)
+    f_lo = ((a * s_lo + b) * s_lo + c) * s_lo + d
+    s = 0.5 * (s_lo + s_hi)
+    for _ in range(50):
+        f = ((a * s + b) * s + c) * s + d
+        if f == 0:
+            return s
+        if (f > 0) == (f_lo > 0):
+            s_lo, f_lo = s, f
+        else:
+            s_hi = s
+        df = (3 * a * s + 2 * b) * s + c
+        new = s - f / df if df != 0 else 0.5 * (s_lo + s_hi)
+        if not s_lo <= new <= s_hi:
+            new = 0.5 * (s_lo + s_hi)
+        if abs(new - s) < 1e-14:
+            return new
+        s = new
+    return s
