@@ -123,7 +123,13 @@ class FixedPointSolver:
     model : a prebuilt model (default: the cached one for the shape).
     """
 
+    #: Converged when the residual |P^k(y) − y| is below this [m, m/s or s] ...
     tolerance = 1e-11
+    #: ... or when the next Newton step is below this; the step is then taken
+    #: without another evaluation, so the multipliers and metrics belong to a
+    #: point within step_tolerance of the reported fixed point (they change by
+    #: about that much, far below what the tests and users resolve).
+    step_tolerance = 1e-8
     max_iterations = 30
 
     def __init__(self, params: ParameterSet, section: str = "strobe", period_multiple: int = 1,
@@ -155,6 +161,11 @@ class FixedPointSolver:
             step = -np.linalg.solve(ev.jacobian - np.eye(2), ev.residual)
             if not np.all(np.isfinite(step)):
                 raise NewtonFailure("singular Jacobian")
+            if np.max(np.abs(step)) < self.step_tolerance:
+                y = y + step
+                if self.section == "floor":
+                    y = np.array([y[0] % self.period, y[1]])
+                return y, ev, it
             scale = np.max(np.abs(step) / self._max_step())
             if scale > 1:
                 step = step / scale
