@@ -379,9 +379,9 @@ class VerticalModel:
             raise ValueError("give exactly one of t_end and floor_entries")
         p = np.asarray(p, dtype=float)
         period = p[_PERIOD_INDEX]
-        self._time_scale = period
         stiff = self.stiffnesses(p)
         mass = p[MODEL_KEYS.index("ball.mass")]
+        # Contact segments span at most a quarter of the natural period 2π·sqrt(m/K).
         quarter = [0.5 * np.pi * np.sqrt(mass / k) for k in stiff]
         horizon = t_end if t_end is not None else t_max
         if horizon is None:
@@ -414,7 +414,7 @@ class VerticalModel:
             hit = self._first_switch(guards, times, mode)
             if hit is not None:
                 contact, j = hit
-                h_event = self._locate(self._probe[mode], xq, t, h, p, contact, j, guards)
+                h_event = self._locate(self._probe[mode], xq, t, h, p, contact, j, guards, period)
                 xq1, samples, _ = seg_fn(xq, t, h_event, p)
                 seg = Segment(mode, t, h_event, xq, xq1, "event", contact,
                               times=t + h_event * grid, samples=samples)
@@ -467,7 +467,7 @@ class VerticalModel:
                 best = (c, int(idx[0]))
         return best
 
-    def _locate(self, probe, xq, t, h_search, p, contact, j, guards):
+    def _locate(self, probe, xq, t, h_search, p, contact, j, guards, period):
         """Duration from t to the zero of the contact's penetration in interval j.
 
         Safeguarded Newton on the segment duration, started from the root of
@@ -500,7 +500,7 @@ class VerticalModel:
             s_root = _hermite_root(y0, y1, d0, d1, 0.0, 1.0)
         hh = lo + step * s_root
         # Event times are resolved to a few ulps of the absolute time.
-        tol = 4e-16 * (abs(t) + h_search + self._time_scale)
+        tol = 4e-16 * (abs(t) + h_search + period)
         for _ in range(30):
             f, rate = pen_and_rate(hh)
             if f == 0.0:
