@@ -59,11 +59,15 @@ def run_benchmark(params: ParameterSet, repeat: int = 5) -> dict:
     key = "trajectory.amplitude"
     neighbour = params.replace(**{key: params.get(key) * (1 + NEIGHBOUR_STEP)})
     neighbour_solver = FixedPointSolver(neighbour, model=model)
-    t_warm, warm = _best_time(lambda: neighbour_solver.refine(orbit.state), repeat)
-
     baseline = ScipyDribbler(params)
     start = generic_start(params)
-    t_base, base = _best_time(lambda: baseline.settle(start), max(1, repeat // 2))
+    # Interleaved, so that a slow spell of a shared machine hits both alike.
+    t_warm = t_base = math.inf
+    for _ in range(repeat):
+        t, warm = _best_time(lambda: neighbour_solver.refine(orbit.state), 3)
+        t_warm = min(t_warm, t)
+        t, base = _best_time(lambda: baseline.settle(start), 1)
+        t_base = min(t_base, t)
 
     state_error = float(np.max(np.abs(base.state - orbit.state)))
     mult_error = float(np.max(np.abs(np.sort_complex(base.multipliers) -

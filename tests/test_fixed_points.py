@@ -151,3 +151,12 @@ def test_cli_no_orbit_exits_0():
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert data["status"] == "no-orbit" and data["reason"]
+
+
+def test_benchmark_command_runs_and_its_baseline_agrees(params):
+    from analysis.benchmark import format_benchmark, run_benchmark
+    result = run_benchmark(params, repeat=1)
+    assert result["baseline_settled"] and result["warm_status"] == "stable"
+    assert result["cross_check_state_error"] < 1e-7
+    assert result["cross_check_multiplier_error"] < 1e-5
+    assert "speed-up" in format_benchmark(result)
