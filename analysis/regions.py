@@ -1,0 +1,289 @@
+"""Stable parameter regions: grids of fixed points over two parameters.
+
+A region map classifies every point of a grid over any two numeric
+parameters (``--x KEY=LO:HI:N --y KEY=LO:HI:N``). The grid is swept row by
+row by *continuation*: the first point of a row is solved cold (every orbit
+the seeds find), and each next point starts Newton's method from the orbits
+of its neighbour (secant predictor), so a row costs little more than one
+warm-started Newton solve per point and orbit branch. Where every tracked
+branch ends, a cold search runs again. Coexisting orbits are kept, up to
+:data:`MAX_ORBITS` per point, sorted by spectral radius.
+
+Rows are independent tasks, so the result does not depend on how they are
+distributed (serial, local processes or a Dask cluster, see
+:mod:`analysis.sweep`). Each finished point is appended to a per-row log,
+which is what ``--resume`` continues from.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from analysis.fixed_points import STATUSES, FixedPointSolver, Orbit, _same_orbit
+from analysis.metrics import OrbitMetrics
+from sim import ParameterError, ParameterSet
+from sim.parameters import field_metadata, numeric_keys
+
+__all__ = ["GridError", "Axis", "RegionSpec", "MAX_ORBITS", "METRIC_NAMES", "solve_row",
+           "read_row_log"]
+
+#: Coexisting orbits kept per grid point.
+MAX_ORBITS = 3
+METRIC_NAMES = tuple(OrbitMetrics.__dataclass_fields__)
+
+
+class GridError(ValueError):
+    """A malformed grid option; the message names the option."""
+
+    def __init__(self, option: str, message: str):
+        self.option = option
+        super().__init__(f"{option}: {message}")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One grid axis: a numeric parameter key and ``n`` values from lo to hi."""
+
+    key: str
+    lo: float
+    hi: float
+    n: int
+
+    @property
+    def values(self) -> np.ndarray:
+        return np.linspace(self.lo, self.hi, self.n)
+
+    @classmethod
+    def parse(cls, text: str, option: str) -> "Axis":
+        """Parse ``KEY=LO:HI:N`` (e.g. ``trajectory.amplitude=0.1:0.3:50``)."""
+        if "=" not in text:
+            raise GridError(option, f"expected KEY=LO:HI:N, got {text!r}")
+        key, spec = (s.strip() for s in text.split("=", 1))
+        try:
+            meta = field_metadata(key)
+        except ParameterError:
+            raise GridError(option, f"unknown key {key!r}; numeric keys: "
+                                    f"{', '.join(numeric_keys())}") from None
+        if meta["kind"] not in (int, float):
+            raise GridError(option, f"{key!r} is not numeric; numeric keys: "
+                                    f"{', '.join(numeric_keys())}")
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise GridError(option, f"expected KEY=LO:HI:N, got {text!r}")
+        try:
+            lo, hi = float(parts[0]), float(parts[1])
+        except ValueError:
+            raise GridError(option, f"LO and HI must be numbers, got {parts[0]!r}, {parts[1]!r}") \
+                from None
+        try:
+            n = int(parts[2])
+        except ValueError:
+            raise GridError(option, f"N must be an integer >= 2, got {parts[2]!r}") from None
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise GridError(option, "LO and HI must be finite")
+        if not lo < hi:
+            raise GridError(option, f"LO must be < HI, got {lo!r} >= {hi!r}")
+        if n < 2:
+            raise GridError(option, f"N must be an integer >= 2, got {n}")
+        if meta["kind"] is int:
+            values = np.linspace(lo, hi, n)
+            if not np.allclose(values, np.round(values)):
+                raise GridError(option, f"{key!r} is an integer; LO:HI:N must give integers")
+        return cls(key, lo, hi, n)
+
+    def to_text(self) -> str:
+        return f"{self.key}={self.lo!r}:{self.hi!r}:{self.n}"
+
+
+@dataclass(frozen=True)
+class RegionSpec:
+    """A region sweep: base parameters, two axes, section and period multiple."""
+
+    params: ParameterSet
+    x: Axis
+    y: Axis
+    section: str = "strobe"
+    period_multiple: int = 1
+
+    def point_params(self, i: int, j: int) -> ParameterSet:
+        """Parameters of grid point (x index i, y index j)."""
+        return self.params.replace(**{self.x.key: _typed(self.x, i), self.y.key: _typed(self.y, j)})
+
+    def validate(self) -> None:
+        """Check every grid point's parameters (GridError naming the axis)."""
+        if self.x.key == self.y.key:
+            raise GridError("--y", f"must vary another key than --x ({self.x.key!r})")
+        for j in range(self.y.n):
+            for i in range(self.x.n):
+                try:
+                    self.point_params(i, j)
+                except ParameterError as exc:
+                    option = "--x" if exc.key == self.x.key else "--y" if exc.key == self.y.key \
+                        else f"--x/--y (via {exc.key})"
+                    raise GridError(option, f"grid point {self.x.key}={self.x.values[i]:.6g}, "
+                                            f"{self.y.key}={self.y.values[j]:.6g} is not allowed: "
+                                            f"{exc}") from None
+
+    def to_json(self) -> dict:
+        return {"params": self.params.to_dict(), "x": self.x.to_text(), "y": self.y.to_text(),
+                "section": self.section, "period_multiple": self.period_multiple}
+
+    @classmethod
+    def from_json(cls, data: dict) -> "RegionSpec":
+        return cls(ParameterSet.from_dict(data["params"]), Axis.parse(data["x"], "--x"),
+                   Axis.parse(data["y"], "--y"), data["section"], data["period_multiple"])
+
+
+def _typed(axis: Axis, i: int):
+    value = float(axis.values[i])
+    return int(round(value)) if field_metadata(axis.key)["kind"] is int else value
+
+
+# --- one grid point -----------------------------------------------------------
+
+
+def _orbit_record(o: Orbit) -> dict:
+    return {
+        "status": o.status,
+        "state": [float(c) for c in o.state],
+        "multipliers": [[float(m.real), float(m.imag)] for m in o.multipliers],
+        "metrics": o.metrics.to_dict(),
+    }
+
+
+def point_record(i: int, orbits: list[Orbit], why: Orbit | None) -> dict:
+    """JSON record of one grid point (one line of a row log)."""
+    orbits = sorted(orbits, key=lambda o: o.spectral_radius)[:MAX_ORBITS]
+    if orbits:
+        status, reason = orbits[0].status, None
+    elif why is not None:
+        status, reason = why.status, why.reason
+    else:
+        status, reason = "no-orbit", "every continued branch ended"
+    return {"i": i, "status": status, "reason": reason,
+            "orbits": [_orbit_record(o) for o in orbits]}
+
+
+def _predictor(state: np.ndarray, previous: dict | None) -> np.ndarray:
+    """Secant predictor from the same branch at the point before (if found)."""
+    if previous is None:
+        return state
+    best, dist = None, math.inf
+    for o in previous["orbits"]:
+        d = float(np.max(np.abs(np.asarray(o["state"]) - state)))
+        if d < dist:
+            best, dist = np.asarray(o["state"]), d
+    if best is None or dist > 0.05:
+        return state
+    return 2 * state - best
+
+
+#: Without a stable orbit among the continued ones, search cold again after
+#: this many points (seeds settle onto any attractor that has appeared).
+COLD_SEARCH_SPACING = 3
+
+
+def solve_point(solver: FixedPointSolver, i: int, records: list[dict]) -> dict:
+    """Orbits at one grid point, continued from the records of the row so far.
+
+    A cold search (every seed) runs at the row start, wherever a continued
+    branch is lost, and every :data:`COLD_SEARCH_SPACING` points while no
+    stable orbit is tracked; its orbits join the continued ones. A point is
+    only reported without orbit after a cold search of its own.
+    """
+    last = records[-1] if records else None
+    before_last = records[-2] if len(records) > 1 else None
+    orbits: list[Orbit] = []
+    lost = False
+    if last is not None:
+        for o in last["orbits"]:
+            guess = _predictor(np.asarray(o["state"]), before_last)
+            found = solver.refine(guess)
+            if not found.is_orbit and not np.array_equal(guess, o["state"]):
+                found = solver.refine(np.asarray(o["state"]))
+            if not found.is_orbit:
+                lost = True
+            elif not any(_same_orbit(k, found.state, solver) for k in orbits):
+                orbits.append(found)
+    last_cold = max((r["i"] for r in records if r.get("cold")), default=-COLD_SEARCH_SPACING)
+    stable = any(o.status == "stable" for o in orbits)
+    # A point is only called orbit-free after a cold search of its own.
+    cold = last is None or lost or not orbits or \
+        (not stable and i - last_cold >= COLD_SEARCH_SPACING)
+    why = None
+    if cold:
+        found_all, why = solver.solve_all()
+        for o in found_all:
+            if not any(_same_orbit(k, o.state, solver) for k in orbits):
+                orbits.append(o)
+    rec = point_record(i, orbits, why)
+    rec["cold"] = cold
+    return rec
+
+
+# --- one row ------------------------------------------------------------------
+
+
+def row_log_path(out: Path, j: int) -> Path:
+    return Path(out) / "rows" / f"row_{j:05d}.jsonl"
+
+
+def read_row_log(path: Path) -> list[dict]:
+    """Finished points of a row log; a torn last line (killed writer) is dropped."""
+    records: list[dict] = []
+    if not path.exists():
+        return records
+    with path.open("r", encoding="utf-8") as f:
+        for line in f:
+            if not line.endswith("\n"):
+                break
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                break
+            if rec.get("i") != len(records):
+                break
+            records.append(rec)
+    return records
+
+
+def solve_row(spec_json: dict, j: int, out: str | None = None, progress=None) -> list[dict]:
+    """Continuation along row j (fixed y value); returns every point's record.
+
+    With ``out``, finished points are appended to the row log (one flushed
+    line each, so a killed run keeps them) and an existing log is continued.
+    """
+    spec = RegionSpec.from_json(spec_json)
+    records: list[dict] = []
+    log = None
+    if out is not None:
+        path = row_log_path(Path(out), j)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        records = read_row_log(path)
+        # Rewrite the clean prefix, dropping a torn line.
+        with path.open("w", encoding="utf-8") as f:
+            for rec in records:
+                f.write(json.dumps(rec) + "\n")
+        log = path.open("a", encoding="utf-8")
+    try:
+        for i in range(len(records), spec.x.n):
+            solver = FixedPointSolver(spec.point_params(i, j), spec.section, spec.period_multiple)
+            rec = solve_point(solver, i, records)
+            records.append(rec)
+            if log is not None:
+                log.write(json.dumps(rec) + "\n")
+                log.flush()
+            if progress is not None:
+                progress(1)
+    finally:
+        if log is not None:
+            log.close()
+    return records
+
+
+STATUS_CODES = {s: k for k, s in enumerate(STATUSES)}
