@@ -29,7 +29,8 @@ from analysis.regions import (MAX_ORBITS, METRIC_NAMES, RegionSpec, read_row_log
                               solve_row)
 from sim.parameters import field_metadata
 
-__all__ = ["SweepError", "run_region", "records_to_dataset", "DATASET_NAME"]
+__all__ = ["SweepError", "run_region", "records_to_dataset", "sweep_in_memory", "status_counts",
+           "DATASET_NAME"]
 
 DATASET_NAME = "region.nc"
 SPEC_NAME = "spec.json"
@@ -243,3 +244,10 @@ def status_counts(ds: xr.Dataset) -> dict[str, int]:
     """Number of grid points of every status."""
     values = ds["status"].values.ravel()
     return {s: int(np.sum(values == k)) for k, s in enumerate(STATUSES)}
+
+
+def sweep_in_memory(spec: RegionSpec) -> xr.Dataset:
+    """A region sweep in this process without files (small grids, studies)."""
+    spec.validate()
+    spec_json = spec.to_json()
+    return records_to_dataset(spec, [solve_row(spec_json, j) for j in range(spec.y.n)])
