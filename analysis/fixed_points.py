@@ -193,10 +193,10 @@ class FixedPointSolver:
 
     # --- orbits -------------------------------------------------------------
 
-    def refine(self, guess) -> Orbit:
+    def refine(self, guess, max_iterations: int | None = None) -> Orbit:
         """Warm start: Newton from a guess in section coordinates."""
         try:
-            y, ev, its = self.newton(guess)
+            y, ev, its = self.newton(guess, max_iterations)
         except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError) as exc:
             return Orbit("no-orbit", f"Newton from the guess did not converge: {exc}",
                          self.section, self.k)

@@ -287,3 +287,54 @@ def solve_row(spec_json: dict, j: int, out: str | None = None, progress=None) ->
 
 
 STATUS_CODES = {s: k for k, s in enumerate(STATUSES)}
+
+
+def augment_from_neighbours(spec: RegionSpec, rows: list[list[dict]], passes: int = 3) -> int:
+    """Share orbits between neighbouring rows (after all rows are done).
+
+    Rows are swept independently, so an orbit branch found in one row may be
+    missed in the next. Wherever the best statuses of two neighbouring points
+    differ, Newton is started at one point from each orbit of the other; new
+    orbits are added (in place, deterministically, in grid order). Returns the
+    number of orbits added.
+    """
+    added = 0
+    for _ in range(passes):
+        changed = 0
+        for j in range(spec.y.n):
+            for i in range(spec.x.n):
+                rec = rows[j][i]
+                neighbours = [(i + di, j + dj) for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                              if 0 <= i + di < spec.x.n and 0 <= j + dj < spec.y.n]
+                donors = [rows[b][a] for a, b in neighbours if rows[b][a]["status"] != rec["status"]]
+                if not donors:
+                    continue
+                solver = FixedPointSolver(spec.point_params(i, j), spec.section,
+                                          spec.period_multiple)
+                known = [_as_orbit(o, solver) for o in rec["orbits"]]
+                new = []
+                for donor in donors:
+                    for o in donor["orbits"]:
+                        if any(_same_orbit(k, np.asarray(o["state"]), solver) for k in known + new):
+                            continue
+                        found = solver.refine(np.asarray(o["state"]), max_iterations=10)
+                        if found.is_orbit and not any(_same_orbit(k, found.state, solver)
+                                                      for k in known + new):
+                            new.append(found)
+                if new:
+                    merged = point_record(i, known + new, None)
+                    merged["cold"] = rec.get("cold", False)
+                    merged["augmented"] = True
+                    rows[j][i] = merged
+                    changed += len(new)
+        added += changed
+        if not changed:
+            break
+    return added
+
+
+def _as_orbit(o: dict, solver: FixedPointSolver) -> Orbit:
+    """An Orbit from a stored record (state, multipliers, metrics)."""
+    mult = np.array([complex(re, im) for re, im in o["multipliers"]])
+    return Orbit(o["status"], None, solver.section, solver.k, np.asarray(o["state"]), mult,
+                 None, None, OrbitMetrics(**o["metrics"]))

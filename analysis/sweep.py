@@ -25,8 +25,8 @@ import xarray as xr
 
 from analysis.fixed_points import STATUSES
 from analysis.metrics import OrbitMetrics
-from analysis.regions import (MAX_ORBITS, METRIC_NAMES, RegionSpec, read_row_log, row_log_path,
-                              solve_row)
+from analysis.regions import (MAX_ORBITS, METRIC_NAMES, RegionSpec, augment_from_neighbours,
+                              read_row_log, row_log_path, solve_row)
 from sim.parameters import field_metadata
 
 __all__ = ["SweepError", "run_region", "records_to_dataset", "sweep_in_memory", "status_counts",
@@ -140,6 +140,7 @@ def run_region(spec: RegionSpec, out, workers: int = 1, scheduler: str | None = 
     finally:
         bar.n = _done_points(out, spec.y.n)
         bar.close()
+    augment_from_neighbours(spec, rows)
     ds = records_to_dataset(spec, rows)
     ds.attrs["seconds"] = time.perf_counter() - start
     ds.to_netcdf(out / DATASET_NAME, engine="scipy")
@@ -250,4 +251,6 @@ def sweep_in_memory(spec: RegionSpec) -> xr.Dataset:
     """A region sweep in this process without files (small grids, studies)."""
     spec.validate()
     spec_json = spec.to_json()
-    return records_to_dataset(spec, [solve_row(spec_json, j) for j in range(spec.y.n)])
+    rows = [solve_row(spec_json, j) for j in range(spec.y.n)]
+    augment_from_neighbours(spec, rows)
+    return records_to_dataset(spec, rows)

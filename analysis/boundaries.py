@@ -1,0 +1,342 @@
+"""Exact stability boundaries of a region map.
+
+The boundary is not read off the grid: on every grid edge between a point
+whose best orbit is stable and one whose best orbit is not, the stable orbit
+is continued along the edge and the crossing is located to high precision:
+
+* **flip** — a real multiplier through −1: root of ``p(−1) = 1 + tr J + det J``;
+* **fold** — a real multiplier through +1: root of ``p(+1) = 1 − tr J + det J``
+  where the orbit goes on as an unstable one, or, where the branch ends in a
+  saddle-node, Newton's method on the extended system
+  ``P(y, s) − y = 0, det(J − I) = 0`` in the state y and the edge parameter s;
+* **neimark-sacker** — a complex pair leaving the unit circle: root of ``det J − 1``;
+* **grazing** — the contact sequence changes: a hand contact shrinks to a
+  touch (its peak penetration δ_H reaches 0) or a new one appears (the
+  closest approach of the ball to the hand reaches 0). The function is the
+  n-th largest local maximum of δ_H(t) over the orbit, which is continuous
+  through the graze.
+
+Boundary points are joined into curves cell by cell (like contour lines
+through exactly located edge points), for plotting over the map.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from analysis.fixed_points import FixedPointSolver, NewtonFailure, classify
+from analysis.regions import RegionSpec
+from sim import IntegrationFailure
+from sim.vertical import HAND
+
+__all__ = ["BOUNDARY_TYPES", "BoundaryPoint", "trace_boundaries", "boundary_segments",
+           "hand_penetration_maxima"]
+
+BOUNDARY_TYPES = ("fold", "flip", "neimark-sacker", "grazing")
+
+#: Tolerance on the edge parameter s of a located boundary point.
+S_TOLERANCE = 1e-13
+
+
+@dataclass(frozen=True)
+class BoundaryPoint:
+    """A located boundary point on a grid edge.
+
+    Attributes
+    ----------
+    kind : one of :data:`BOUNDARY_TYPES`.
+    x, y : parameter values [their units].
+    edge : ((i, j), (i2, j2)) grid indices of the edge, stable end first.
+    s : position along the edge, 0 at the stable end.
+    condition : the residual of the boundary condition at the point: |λ| − 1 of
+        the critical multiplier, or the grazing penetration δ_H [m].
+    state : the orbit's fixed point there.
+    """
+
+    kind: str
+    x: float
+    y: float
+    edge: tuple
+    s: float
+    condition: float
+    state: tuple
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+# --- grazing function -----------------------------------------------------------
+
+
+def hand_penetration_maxima(solver: FixedPointSolver, strobe_state) -> list[float]:
+    """Local maxima of δ_H(t) over one orbit period, largest first [m].
+
+    Each sampled maximum is refined by a secant iteration on dδ_H/dt = 0 on the
+    exact flow, so the values are accurate to the integration tolerance.
+    """
+    model, p, k = solver.model, solver.p, solver.k
+    period = solver.period
+    traj = model.integrate(np.asarray(strobe_state), 0.0, p, t_end=k * period)
+    times, states = traj.dense()
+    # Drop duplicate times at segment joins.
+    keep = np.concatenate([[True], np.diff(times) > 0])
+    times, states = times[keep], states[:, keep]
+    sig = model.signals(times, states, p)
+    pen = sig["hand_penetration"]
+    rate = states[1] - sig["hand_velocity"]
+    maxima = []
+    n = times.size
+    # The orbit is periodic: treat the samples cyclically.
+    for i in range(n - 1):
+        prev_rate = rate[i - 1] if i > 0 else rate[n - 2]
+        if not (prev_rate > 0 and rate[i] <= 0) and not (rate[i] > 0 and rate[i + 1] <= 0):
+            continue
+        lo, hi = (i - 1, i) if (prev_rate > 0 and rate[i] <= 0 and i > 0) else (i, i + 1)
+        if lo < 0:
+            continue
+        maxima.append(_refine_maximum(model, p, times, states, lo, hi, rate))
+    # Each maximum may be found from both sides of a sample: merge duplicates.
+    maxima.sort(key=lambda tv: tv[0])
+    merged = []
+    for t, v in maxima:
+        if merged and abs(t - merged[-1][0]) < 1e-9:
+            continue
+        merged.append((t, v))
+    return sorted((v for _, v in merged), reverse=True)
+
+
+def _refine_maximum(model, p, times, states, lo, hi, rate):
+    """Time and value of the maximum of δ_H between samples lo and hi."""
+    t0, x0 = times[lo], states[:2, lo]
+
+    def pen_rate(t):
+        if t <= t0:
+            x = x0
+        else:
+            x = model.integrate(x0, t0, p, t_end=t).final_state
+        aux = model._aux(x, t, p)
+        return aux[1], aux[3]
+
+    a, b = times[lo], times[hi]
+    ra, rb = rate[lo], rate[hi]
+    if ra == 0:
+        return a, pen_rate(a)[0]
+    for _ in range(60):
+        t = b - rb * (b - a) / (rb - ra) if rb != ra else 0.5 * (a + b)
+        if not a < t < b:
+            t = 0.5 * (a + b)
+        _, rt = pen_rate(t)
+        if rt > 0:
+            a, ra = t, rt
+        else:
+            b, rb = t, rt
+        if b - a < 1e-14 or rt == 0:
+            break
+    t = 0.5 * (a + b)
+    return t, pen_rate(t)[0]
+
+
+# --- tracing along one edge -----------------------------------------------------
+
+
+class _Edge:
+    """Continuation of the stable orbit along a grid edge, s ∈ [0, 1]."""
+
+    def __init__(self, spec: RegionSpec, a: tuple[int, int], b: tuple[int, int], state_a):
+        self.spec = spec
+        self.a, self.b = a, b
+        self.xa, self.ya = spec.x.values[a[0]], spec.y.values[a[1]]
+        self.xb, self.yb = spec.x.values[b[0]], spec.y.values[b[1]]
+        self.known = {0.0: np.asarray(state_a, dtype=float)}
+
+    def params(self, s: float):
+        return self.spec.params.replace(**{
+            self.spec.x.key: self.xa + s * (self.xb - self.xa),
+            self.spec.y.key: self.ya + s * (self.yb - self.ya)})
+
+    def solver(self, s: float) -> FixedPointSolver:
+        solver = FixedPointSolver(self.params(s), self.spec.section, self.spec.period_multiple)
+        solver.step_tolerance = 0.0  # converge the residual: J belongs to the point
+        return solver
+
+    def fixed_point(self, s: float):
+        """(solver, state, Jacobian) of the continued orbit at s (any contact sequence)."""
+        nearest = min(self.known, key=lambda q: abs(q - s))
+        solver = self.solver(s)
+        y, ev, _ = solver.newton(self.known[nearest])
+        self.known[s] = y
+        return solver, y, ev.jacobian
+
+
+def _char(jac: np.ndarray, which: str) -> float:
+    tr, det = np.trace(jac), np.linalg.det(jac)
+    if which == "flip":
+        return 1 + tr + det
+    if which == "fold":
+        return 1 - tr + det
+    return det - 1
+
+
+def _critical_modulus(jac: np.ndarray, kind: str) -> float:
+    mult = np.linalg.eigvals(jac)
+    if kind == "flip":
+        return float(np.min(np.abs(mult + 1)))
+    if kind == "fold":
+        return float(np.min(np.abs(mult - 1)))
+    return float(np.max(np.abs(mult)) - 1)
+
+
+def _grazing_function(edge: _Edge, s: float, rank: int) -> float:
+    solver, y, _ = edge.fixed_point(s)
+    maxima = hand_penetration_maxima(solver, solver.map.to_strobe(y))
+    return maxima[rank] if rank < len(maxima) else -np.inf
+
+
+def _locate_multiplier(edge: _Edge, kind: str) -> BoundaryPoint | None:
+    g = lambda s: _char(edge.fixed_point(s)[2], kind)  # noqa: E731
+    g0, g1 = g(0.0), g(1.0)
+    if np.sign(g0) == np.sign(g1):
+        return None
+    s = brentq(g, 0.0, 1.0, xtol=S_TOLERANCE, rtol=1e-15)
+    _, y, jac = edge.fixed_point(s)
+    return _point(edge, kind, s, _critical_modulus(jac, kind), y)
+
+
+def _locate_grazing(edge: _Edge, n_in: int, n_out: int, s_far: float) -> BoundaryPoint | None:
+    """Graze between s = 0 (n_in hand contacts) and s_far (n_out of them)."""
+    rank = n_in - 1 if n_out < n_in else n_in
+    g = lambda s: _grazing_function(edge, s, rank)  # noqa: E731
+    g0, g1 = g(0.0), g(s_far)
+    if not (np.isfinite(g0) and np.isfinite(g1)) or np.sign(g0) == np.sign(g1):
+        return None
+    s = brentq(g, 0.0, s_far, xtol=S_TOLERANCE, rtol=1e-15)
+    return _point(edge, "grazing", s, g(s), edge.known[s])
+
+
+def _branch_end(edge: _Edge) -> float:
+    """Largest s (to 1e-7) up to which Newton continues the orbit."""
+    lo, hi = 0.0, 1.0
+    while hi - lo > 1e-7:
+        mid = 0.5 * (lo + hi)
+        try:
+            edge.fixed_point(mid)
+            lo = mid
+        except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError):
+            hi = mid
+    return lo
+
+
+def _locate_fold(edge: _Edge, s_end: float) -> BoundaryPoint | None:
+    """Saddle-node near the end of the branch: Newton on the extended system
+    (fixed point and det(J − I) = 0) in (y, s)."""
+    y = edge.known[s_end]
+    w = np.array([y[0], y[1], s_end])
+
+    def residual(w):
+        ev = edge.solver(w[2]).map.evaluate(w[:2], jacobian=True)
+        return np.concatenate([ev.residual, [np.linalg.det(ev.jacobian - np.eye(2))]])
+
+    for _ in range(30):
+        f = residual(w)
+        if np.max(np.abs(f)) < 1e-13:
+            break
+        jac_w = np.zeros((3, 3))
+        for c in range(3):
+            h = 1e-7 * max(abs(w[c]), 1e-2) if c < 2 else 1e-7
+            e = np.zeros(3)
+            e[c] = h
+            jac_w[:, c] = (residual(w + e) - residual(w - e)) / (2 * h)
+        step = np.linalg.solve(jac_w, -f)
+        w = w + step
+        if np.max(np.abs(step)) < 1e-14:
+            break
+    if not 0 <= w[2] <= 1:
+        return None
+    ev = edge.solver(w[2]).map.evaluate(w[:2], jacobian=True)
+    return _point(edge, "fold", float(w[2]), _critical_modulus(ev.jacobian, "fold"), w[:2])
+
+
+def _point(edge: _Edge, kind, s, condition, state) -> BoundaryPoint:
+    return BoundaryPoint(kind, float(edge.xa + s * (edge.xb - edge.xa)),
+                         float(edge.ya + s * (edge.yb - edge.ya)), (edge.a, edge.b), float(s),
+                         float(condition), tuple(float(c) for c in state))
+
+
+def _contacts(edge: _Edge, s: float) -> tuple[int, int]:
+    solver = edge.solver(s)
+    y = edge.known[s]
+    m = solver._orbit_from(y, solver.map.evaluate(y, jacobian=True), 0).metrics
+    return m.hand_contacts, m.floor_contacts
+
+
+def locate_on_edge(spec: RegionSpec, a, b, rec_a: dict, rec_b: dict) -> BoundaryPoint | None:
+    """Boundary point between grid point a (best orbit stable) and b (not)."""
+    orbit_a = rec_a["orbits"][0]
+    edge = _Edge(spec, a, b, orbit_a["state"])
+    inside = (orbit_a["metrics"]["hand_contacts"], orbit_a["metrics"]["floor_contacts"])
+    try:
+        _, _, jac_b = edge.fixed_point(1.0)
+        s_far = 1.0
+    except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError):
+        s_far = _branch_end(edge)
+        jac_b = edge.fixed_point(s_far)[2]
+    outside = _contacts(edge, s_far)
+    if outside != inside:
+        return _locate_grazing(edge, inside[0], outside[0], s_far)
+    if s_far < 1.0:
+        if _critical_modulus(jac_b, "fold") < 0.2:
+            return _locate_fold(edge, s_far)
+        return None
+    kind = {"flip": "flip", "unstable": "fold", "complex-unstable": "neimark-sacker"}.get(
+        classify(np.linalg.eigvals(jac_b)))
+    return None if kind is None else _locate_multiplier(edge, kind)
+
+
+def trace_boundaries(spec: RegionSpec, rows: list[list[dict]]) -> list[BoundaryPoint]:
+    """Every boundary point of the stable region on the grid's edges."""
+    stable = np.array([[rec["status"] == "stable" for rec in row] for row in rows])
+    points = []
+    for j in range(spec.y.n):
+        for i in range(spec.x.n):
+            for di, dj in ((1, 0), (0, 1)):
+                i2, j2 = i + di, j + dj
+                if i2 >= spec.x.n or j2 >= spec.y.n or stable[j, i] == stable[j2, i2]:
+                    continue
+                (a, ra), (b, rb) = ((i, j), rows[j][i]), ((i2, j2), rows[j2][i2])
+                if not stable[j, i]:
+                    (a, ra), (b, rb) = (b, rb), (a, ra)
+                try:
+                    point = locate_on_edge(spec, a, b, ra, rb)
+                except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError, ValueError):
+                    point = None
+                if point is not None:
+                    points.append(point)
+    return points
+
+
+def boundary_segments(points: list[BoundaryPoint]) -> dict[str, list[tuple]]:
+    """Curve pieces per boundary type: in every grid cell, its edge points of
+    one type are joined pairwise (nearest first)."""
+    cells: dict[tuple, list[BoundaryPoint]] = {}
+    for pt in points:
+        (i, j), (i2, j2) = pt.edge
+        i0, j0 = min(i, i2), min(j, j2)
+        # An edge borders up to two cells.
+        if i == i2:
+            neighbours = [(i0 - 1, j0), (i0, j0)]
+        else:
+            neighbours = [(i0, j0 - 1), (i0, j0)]
+        for cell in neighbours:
+            cells.setdefault((cell, pt.kind), []).append(pt)
+    out: dict[str, list[tuple]] = {k: [] for k in BOUNDARY_TYPES}
+    for (cell, kind), pts in cells.items():
+        pts = list(pts)
+        while len(pts) >= 2:
+            a = pts.pop(0)
+            b = min(pts, key=lambda q: (q.x - a.x) ** 2 + (q.y - a.y) ** 2)
+            pts.remove(b)
+            out[kind].append(((a.x, a.y), (b.x, b.y)))
+    return out
