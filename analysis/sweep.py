@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from analysis.boundaries import BOUNDARY_TYPES, BoundaryPoint, trace_boundaries
 from analysis.fixed_points import STATUSES
 from analysis.metrics import OrbitMetrics
 from analysis.regions import (MAX_ORBITS, METRIC_NAMES, RegionSpec, augment_from_neighbours,
@@ -33,6 +34,7 @@ __all__ = ["SweepError", "run_region", "records_to_dataset", "sweep_in_memory", 
            "DATASET_NAME"]
 
 DATASET_NAME = "region.nc"
+BOUNDARY_NAME = "boundaries.json"
 SPEC_NAME = "spec.json"
 
 _METRIC_UNITS = {
@@ -95,15 +97,13 @@ def _run_rows(spec: RegionSpec, out: Path, workers: int, scheduler: str | None, 
         bar.refresh()
 
     if scheduler:
-        from distributed import Client, wait
+        from distributed import Client
         with Client(scheduler, timeout="30s") as client:
             futures = client.map(solve_row, [spec_json] * len(rows), rows, [str(out)] * len(rows),
                                  pure=False)
-            pending = set(futures)
-            while pending:
-                done = wait(list(pending), timeout=0.5, return_when="FIRST_COMPLETED")
-                pending = set(done.not_done)
-                poll(done.done)
+            while not all(f.done() for f in futures):
+                time.sleep(0.5)
+                poll(None)
             return client.gather(futures)
     if workers > 1:
         with cf.ProcessPoolExecutor(max_workers=workers) as pool:
@@ -117,7 +117,8 @@ def _run_rows(spec: RegionSpec, out: Path, workers: int, scheduler: str | None, 
 
 
 def run_region(spec: RegionSpec, out, workers: int = 1, scheduler: str | None = None,
-               resume: bool = False, progress: bool | None = None) -> xr.Dataset:
+               resume: bool = False, progress: bool | None = None,
+               boundaries: bool = True) -> xr.Dataset:
     """Sweep a region, write ``DIR/region.nc`` and return the dataset.
 
     Parameters
@@ -129,6 +130,7 @@ def run_region(spec: RegionSpec, out, workers: int = 1, scheduler: str | None = 
         workers write the row logs, so ``out`` must be on storage they share.
     resume : continue the interrupted sweep in ``out``.
     progress : show a progress bar on stderr (default: when it is a terminal).
+    boundaries : locate the exact stability boundaries (:mod:`analysis.boundaries`).
     """
     out = Path(out)
     spec.validate()
@@ -141,9 +143,11 @@ def run_region(spec: RegionSpec, out, workers: int = 1, scheduler: str | None = 
         bar.n = _done_points(out, spec.y.n)
         bar.close()
     augment_from_neighbours(spec, rows)
-    ds = records_to_dataset(spec, rows)
+    points = trace_boundaries(spec, rows) if boundaries else []
+    ds = with_boundaries(records_to_dataset(spec, rows), points)
     ds.attrs["seconds"] = time.perf_counter() - start
     ds.to_netcdf(out / DATASET_NAME, engine="scipy")
+    (out / BOUNDARY_NAME).write_text(json.dumps([p.to_dict() for p in points], indent=1))
     return ds
 
 
@@ -247,10 +251,43 @@ def status_counts(ds: xr.Dataset) -> dict[str, int]:
     return {s: int(np.sum(values == k)) for k, s in enumerate(STATUSES)}
 
 
-def sweep_in_memory(spec: RegionSpec) -> xr.Dataset:
+def sweep_in_memory(spec: RegionSpec, boundaries: bool = False) -> xr.Dataset:
     """A region sweep in this process without files (small grids, studies)."""
     spec.validate()
     spec_json = spec.to_json()
     rows = [solve_row(spec_json, j) for j in range(spec.y.n)]
     augment_from_neighbours(spec, rows)
-    return records_to_dataset(spec, rows)
+    points = trace_boundaries(spec, rows) if boundaries else []
+    return with_boundaries(records_to_dataset(spec, rows), points)
+
+
+def with_boundaries(ds: xr.Dataset, points: list[BoundaryPoint]) -> xr.Dataset:
+    """The dataset with the located boundary points as variables along a
+    ``boundary_point`` dimension (kind as an integer code)."""
+    kinds = np.array([BOUNDARY_TYPES.index(p.kind) for p in points], dtype=np.int8)
+    flags = {"flag_values": np.arange(len(BOUNDARY_TYPES), dtype=np.int8),
+             "flag_meanings": " ".join(k.replace("-", "_") for k in BOUNDARY_TYPES)}
+    dim = "boundary_point"
+    return ds.assign(
+        boundary_kind=(dim, kinds, {**flags, "long_name": "type of the boundary point"}),
+        boundary_x=(dim, np.array([p.x for p in points]), dict(ds["x"].attrs)),
+        boundary_y=(dim, np.array([p.y for p in points]), dict(ds["y"].attrs)),
+        boundary_condition=(dim, np.array([p.condition for p in points]),
+                            {"long_name": "residual of the boundary condition: |λ|−1 of the "
+                                          "critical multiplier, or δ_H [m] for grazing"}),
+        boundary_edge=((dim, "end", "index"), np.array([p.edge for p in points],
+                                                      dtype=np.int32).reshape(-1, 2, 2),
+                       {"long_name": "grid edge ((i, j), (i2, j2)), stable end first"}),
+    )
+
+
+def boundary_points(ds: xr.Dataset) -> list[BoundaryPoint]:
+    """The boundary points stored in a dataset."""
+    out = []
+    for k in range(ds.sizes.get("boundary_point", 0)):
+        edge = ds["boundary_edge"].values[k]
+        out.append(BoundaryPoint(BOUNDARY_TYPES[int(ds["boundary_kind"].values[k])],
+                                 float(ds["boundary_x"].values[k]), float(ds["boundary_y"].values[k]),
+                                 (tuple(int(c) for c in edge[0]), tuple(int(c) for c in edge[1])),
+                                 float("nan"), float(ds["boundary_condition"].values[k]), ()))
+    return out

@@ -52,6 +52,19 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--guess", metavar="A,B", help="start point in section coordinates")
     p.add_argument("--all", action="store_true", help="every distinct dribbling orbit found")
 
+    p = sub.add_parser("region", help="classify a grid of parameter points, with exact boundaries")
+    _common(p)
+    p.add_argument("--x", metavar="KEY=LO:HI:N", required=True, help="first grid axis")
+    p.add_argument("--y", metavar="KEY=LO:HI:N", required=True, help="second grid axis")
+    p.add_argument("--out", metavar="DIR", default="region")
+    p.add_argument("--workers", type=_positive_int("--workers"), default=1, metavar="N",
+                   help="local processes")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask distributed scheduler address")
+    p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in DIR")
+    p.add_argument("--section", choices=("strobe", "floor"), default="strobe")
+    p.add_argument("--period-multiple", type=_positive_int("--period-multiple"), default=1, metavar="K")
+    p.add_argument("--no-boundaries", action="store_true", help="skip the exact boundary tracing")
+
     p = sub.add_parser("report", help="regenerate every figure and table into DIR/index.html")
     _common(p)
     p.add_argument("--out", metavar="DIR", default="report")
@@ -140,6 +153,31 @@ def _cmd_fixed_point(args) -> int:
     return 0
 
 
+def _cmd_region(args) -> int:
+    from analysis.boundaries import boundary_segments
+    from analysis.regions import Axis, GridError, RegionSpec
+    from analysis.sweep import SweepError, boundary_points, run_region, status_counts
+    from reports.region_plots import plot_region
+    params = _resolve_params(args)
+    try:
+        spec = RegionSpec(params, Axis.parse(args.x, "--x"), Axis.parse(args.y, "--y"),
+                          args.section, args.period_multiple)
+        spec.validate()
+        ds = run_region(spec, args.out, workers=args.workers, scheduler=args.scheduler,
+                        resume=args.resume, boundaries=not args.no_boundaries)
+    except (GridError, SweepError) as exc:
+        raise UsageError(str(exc)) from None
+    fig = plot_region(ds, boundary_segments(boundary_points(ds)))
+    fig.savefig(f"{args.out}/region.png", dpi=150)
+    counts = status_counts(ds)
+    payload = {"points": int(ds.sizes["x"] * ds.sizes["y"]), "counts": counts,
+               "seconds": float(ds.attrs["seconds"]), "out": str(args.out)}
+    text = "\n".join([f"{payload['points']} points in {payload['seconds']:.1f} s -> {args.out}"] +
+                     [f"  {k}: {v}" for k, v in counts.items()])
+    _emit(args, payload, text)
+    return 0
+
+
 def _cmd_report(args) -> int:
     from reports import build_report
     params = _resolve_params(args)
@@ -156,8 +194,8 @@ def _cmd_benchmark(args) -> int:
     return 0
 
 
-_COMMANDS = {"params": _cmd_params, "fixed-point": _cmd_fixed_point, "report": _cmd_report,
-             "benchmark": _cmd_benchmark}
+_COMMANDS = {"params": _cmd_params, "fixed-point": _cmd_fixed_point, "region": _cmd_region,
+             "report": _cmd_report, "benchmark": _cmd_benchmark}
 
 
 def main(argv: list[str] | None = None) -> int:
