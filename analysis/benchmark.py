@@ -117,3 +117,69 @@ def format_benchmark(r: dict) -> str:
         f"|multiplier diff| = {r['cross_check_multiplier_error']:.2e}",
     ]
     return "\n".join(lines)
+
+
+def run_region_benchmark(params: ParameterSet, n: int = 100, baseline_points: int = 12,
+                         span: float = 0.25, out=None) -> dict:
+    """Time an n×n (A, z0) map around the nominal point, serially and on two
+    processes, against the scipy baseline on a subsample of its points.
+
+    The map spans ±``span`` of the nominal amplitude and offset. The baseline
+    settles each subsampled point from the generic start and takes finite
+    differences, as a user without this toolkit would.
+    """
+    import tempfile
+    from pathlib import Path
+
+    from analysis.regions import Axis, RegionSpec
+    from analysis.sweep import run_region, status_counts
+
+    a, z0 = params.trajectory.amplitude, params.trajectory.offset
+    spec = RegionSpec(params,
+                      Axis("trajectory.amplitude", a * (1 - span), a * (1 + span), n),
+                      Axis("trajectory.offset", z0 * (1 - span / 2), z0 * (1 + span / 2), n))
+    spec.validate()
+    out = Path(out or tempfile.mkdtemp(prefix="dribble-bench-"))
+    timings, counts = {}, None
+    for workers in (1, 2):
+        t0 = time.perf_counter()
+        ds = run_region(spec, out / f"workers{workers}", workers=workers, progress=False,
+                        boundaries=False)
+        timings[workers] = time.perf_counter() - t0
+        counts = status_counts(ds)
+    rng = np.random.default_rng(0)
+    picks = rng.choice(n * n, size=baseline_points, replace=False)
+    t_base = 0.0
+    agree = 0
+    for flat in picks:
+        j, i = divmod(int(flat), n)
+        p = spec.point_params(i, j)
+        t0 = time.perf_counter()
+        base = ScipyDribbler(p).settle(generic_start(p))
+        t_base += time.perf_counter() - t0
+        states = ds["state"].values[j, i]
+        if base.settled and np.any(np.max(np.abs(states - base.state), axis=-1) < 1e-6):
+            agree += 1
+    per_point = timings[1] / (n * n)
+    per_base = t_base / baseline_points
+    return {
+        "grid": f"{n}x{n}", "x": spec.x.to_text(), "y": spec.y.to_text(), "counts": counts,
+        "serial_s": timings[1], "two_workers_s": timings[2],
+        "serial_per_point_s": per_point, "baseline_per_point_s": per_base,
+        "baseline_points": baseline_points, "baseline_agreeing_orbits": agree,
+        "speedup_per_point": per_base / per_point, "worker_speedup": timings[1] / timings[2],
+        "out": str(out),
+    }
+
+
+def format_region_benchmark(r: dict) -> str:
+    return "\n".join([
+        f"region benchmark: {r['grid']} grid, {r['x']}, {r['y']}",
+        f"  counts: {r['counts']}",
+        f"  serial: {r['serial_s']:.1f} s = {1e3 * r['serial_per_point_s']:.2f} ms per point",
+        f"  2 workers: {r['two_workers_s']:.1f} s (speed-up {r['worker_speedup']:.2f} x)",
+        f"  scipy baseline on {r['baseline_points']} sampled points: "
+        f"{1e3 * r['baseline_per_point_s']:.1f} ms per point "
+        f"({r['baseline_agreeing_orbits']} settled onto an orbit of the map)",
+        f"  speed-up per point: {r['speedup_per_point']:.1f} x",
+    ])

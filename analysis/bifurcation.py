@@ -287,8 +287,8 @@ def _solve_value(solver: FixedPointSolver, i: int, values: list, points: list[_P
                             break
             if not orbit.is_orbit:
                 lost = True
-            elif not known(orbit.state):
-                add(orbit, j, t.branch)
+            elif not known(orbit.state) and not add(orbit, j, t.branch):
+                lost = True
 
     if half is not None:
         for ladder in _flip_guesses(half, i, bool(found)):
@@ -387,7 +387,8 @@ def bifurcation_diagram(params: ParameterSet, key: str, values, period_multiples
     typed = _typed_values(key, values)
     ks = [int(k) for k in period_multiples]
     if not ks or any(k < 1 for k in ks) or len(set(ks)) != len(ks):
-        raise ValueError(f"period_multiples must be distinct integers >= 1, got {period_multiples!r}")
+        raise ValueError(f"period_multiples must be distinct integers >= 1, "
+                         f"got {period_multiples!r}")
     if section not in ("strobe", "floor"):
         raise ValueError(f"section must be 'strobe' or 'floor', got {section!r}")
     point_params = [params.replace(**{key: v}) for v in typed]  # validates every value first
@@ -417,7 +418,9 @@ def _to_dataset(params: ParameterSet, key: str, values: np.ndarray, ks: list[int
     o_status = np.full((nk, nv, no), -1, dtype=np.int8)
     branch = np.full((nk, nv, no), -1, dtype=np.int32)
     apex = np.full((nk, nv, no, nb), np.nan)
-    mult = np.full((nk, nv, no, 2), np.nan, dtype=complex)
+    # Real and imaginary parts apart: a complex NaN fill would have a zero imaginary part.
+    mult_re = np.full((nk, nv, no, 2), np.nan)
+    mult_im = np.full((nk, nv, no, 2), np.nan)
     state = np.full((nk, nv, no, 2), np.nan)
     for a, k in enumerate(ks):
         for i, point in enumerate(results[k]):
@@ -432,13 +435,14 @@ def _to_dataset(params: ParameterSet, key: str, values: np.ndarray, ks: list[int
                 branch[a, i, j] = t.branch
                 apex[a, i, j] = t.apex[np.arange(nb) % k]
                 m = t.orbit.multipliers[:2]
-                mult[a, i, j, :m.size] = m
+                mult_re[a, i, j, :m.size] = m.real
+                mult_im[a, i, j, :m.size] = m.imag
                 state[a, i, j] = t.state
     meta = field_metadata(key)
     flags = {"flag_values": np.arange(len(STATUSES), dtype=np.int8),
              "flag_meanings": " ".join(s.replace("-", "_") for s in STATUSES)}
     dims_o = ("period_multiple", "value", "orbit")
-    moduli = np.abs(mult)
+    moduli = np.hypot(mult_re, mult_im)
     radius = np.where(o_status >= 0, np.max(np.where(np.isnan(moduli), -np.inf, moduli), axis=-1),
                       np.nan)
     data_vars = {
@@ -456,10 +460,11 @@ def _to_dataset(params: ParameterSet, key: str, values: np.ndarray, ks: list[int
         "apex_height": (dims_o + ("bounce",), apex,
                         {"units": "m", "long_name": "apex height of the ball centre z_apex in "
                                                     "hand period n"}),
-        "multiplier_real": (dims_o + ("multiplier",), mult.real,
+        "multiplier_real": (dims_o + ("multiplier",), mult_re,
                             {"units": "1", "long_name": "real part of the multipliers of DP^k"}),
-        "multiplier_imag": (dims_o + ("multiplier",), mult.imag,
-                            {"units": "1", "long_name": "imaginary part of the multipliers of DP^k"}),
+        "multiplier_imag": (dims_o + ("multiplier",), mult_im,
+                            {"units": "1",
+                             "long_name": "imaginary part of the multipliers of DP^k"}),
         "multiplier_modulus": (dims_o + ("multiplier",), moduli,
                                {"units": "1", "long_name": "|lambda|, modulus of the multipliers"}),
         "spectral_radius": (dims_o, radius, {"units": "1", "long_name": "max |lambda|"}),

@@ -74,6 +74,8 @@ def _parser() -> argparse.ArgumentParser:
     _common(p)
     p.add_argument("--repeat", type=_positive_int("--repeat"), default=5, metavar="N",
                    help="repetitions of each timed operation")
+    p.add_argument("--region", type=_positive_int("--region"), metavar="N",
+                   help="instead: time an N×N region map (100 in the issue) against the baseline")
     return parser
 
 
@@ -187,8 +189,15 @@ def _cmd_report(args) -> int:
 
 
 def _cmd_benchmark(args) -> int:
-    from analysis.benchmark import run_benchmark, format_benchmark
+    from analysis.benchmark import (format_benchmark, format_region_benchmark, run_benchmark,
+                                    run_region_benchmark)
     params = _resolve_params(args)
+    if args.region:
+        if args.region < 2:
+            raise UsageError("--region: expected an integer >= 2")
+        result = run_region_benchmark(params, n=args.region)
+        _emit(args, result, format_region_benchmark(result))
+        return 0
     result = run_benchmark(params, repeat=args.repeat)
     _emit(args, result, format_benchmark(result))
     return 0

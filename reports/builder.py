@@ -359,6 +359,47 @@ def _figures(data: ReportData):
     return out
 
 
+# --- stability regions ------------------------------------------------------
+
+#: Region maps of the report: (file stem, x axis, y axis, full grid, quick grid).
+REGION_MAPS = (
+    ("region_A_z0", "trajectory.amplitude", (0.05, 0.35), "trajectory.offset", (0.3, 0.7)),
+    ("region_A_T", "trajectory.amplitude", (0.05, 0.35), "trajectory.period", (0.25, 0.6)),
+)
+_REGION_GRID, _QUICK_REGION_GRID = (40, 32), (9, 7)
+
+
+def _region_figures(params: ParameterSet, quick: bool):
+    """Region maps with exact boundaries: (figures, data files, table rows)."""
+    from analysis.boundaries import boundary_segments
+    from analysis.regions import Axis, RegionSpec
+    from analysis.sweep import boundary_points, status_counts, sweep_in_memory
+    from reports.region_plots import plot_region
+
+    nx, ny = _QUICK_REGION_GRID if quick else _REGION_GRID
+    out, data, rows = [], [], []
+    for stem, xkey, (x0, x1), ykey, (y0, y1) in REGION_MAPS:
+        spec = RegionSpec(params, Axis(xkey, x0, x1, nx), Axis(ykey, y0, y1, ny))
+        ds = sweep_in_memory(spec, boundaries=True)
+        points = boundary_points(ds)
+        fig = plot_region(ds, boundary_segments(points))
+        counts = status_counts(ds)
+        kinds = sorted({p.kind for p in points})
+        worst = max((abs(p.condition) for p in points), default=float("nan"))
+        caption = (f"Stability region of the period-1 orbit over {xkey} × {ykey} on a {nx}×{ny} "
+                   f"grid (continuation along rows, orbits shared between rows). Colour: "
+                   f"spectral radius of the best orbit; grey: no dribbling orbit. Lines: "
+                   f"{len(points)} boundary points located exactly on the grid edges "
+                   f"({', '.join(kinds) or 'none'}; largest residual of the boundary condition "
+                   f"{worst:.1e}), joined cell by cell. Counts: "
+                   + ", ".join(f"{k} {v}" for k, v in counts.items()) + ".")
+        out.append((f"{stem}.png", fig, f"region map {xkey} vs {ykey}", caption))
+        data.append((f"{stem}.nc", ds))
+        rows.append((f"{xkey} × {ykey}", f"{nx}×{ny}", counts["stable"], len(points),
+                     ", ".join(kinds)))
+    return out, data, rows
+
+
 # --- entry point ----------------------------------------------------------
 
 def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
@@ -394,9 +435,14 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
 
     dpi = _QUICK_DPI if quick else _DPI
     captions = []
-    for name, fig, alt, caption in _figures(data):
+    region_figs, region_data, region_rows = _region_figures(params, quick)
+    for name, fig, alt, caption in _figures(data) + region_figs:
         figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))
+    data_files = [ORBIT_DATA]
+    for name, ds in region_data:
+        ds.to_netcdf(out / name, engine="scipy")
+        data_files.append(name)
 
     _write_csv(out / METRICS_TABLE, ("metric", "value", "unit"),
                [row[:3] for row in _metric_rows(data.orbit)])
@@ -407,7 +453,7 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
         encoding="utf-8")
 
     manifest = {"figures": [c[0] for c in captions], "tables": [METRICS_TABLE, PARAMETER_TABLE],
-                "data": [ORBIT_DATA], "index": INDEX}
+                "data": data_files, "index": INDEX}
     (out / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     # The page last: its presence means that everything it links to exists.
     index = out / INDEX
