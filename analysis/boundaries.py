@@ -29,7 +29,7 @@ from scipy.optimize import brentq
 
 from analysis.fixed_points import FixedPointSolver, NewtonFailure, classify
 from analysis.regions import RegionSpec
-from sim import IntegrationFailure
+from sim import IntegrationFailure, ParameterError
 from sim.vertical import HAND
 
 __all__ = ["BOUNDARY_TYPES", "BoundaryPoint", "trace_boundaries", "boundary_segments",
@@ -162,13 +162,27 @@ class _Edge:
         solver.step_tolerance = 0.0  # converge the residual: J belongs to the point
         return solver
 
-    def fixed_point(self, s: float):
-        """(solver, state, Jacobian) of the continued orbit at s (any contact sequence)."""
-        nearest = min(self.known, key=lambda q: abs(q - s))
-        solver = self.solver(s)
-        y, ev, _ = solver.newton(self.known[nearest])
-        self.known[s] = y
-        return solver, y, ev.jacobian
+    def fixed_point(self, s: float, min_step: float = 1e-3):
+        """(solver, state, Jacobian) of the continued orbit at s (any contact
+        sequence). Steps from the nearest solved point, halving the step (down
+        to ``min_step``) where Newton's method fails, so that the branch is
+        followed, not jumped."""
+        s_known = min(self.known, key=lambda q: abs(q - s))
+        step = s - s_known
+        while True:
+            target = s_known + step
+            try:
+                solver = self.solver(target)
+                y, ev, _ = solver.robust_newton(self.known[s_known], max_iterations=8)
+            except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError):
+                if abs(step) < min_step:
+                    raise
+                step /= 2
+                continue
+            self.known[target] = y
+            if target == s:
+                return solver, y, ev.jacobian
+            s_known, step = target, s - target
 
 
 def _char(jac: np.ndarray, which: str) -> float:
@@ -217,16 +231,17 @@ def _locate_grazing(edge: _Edge, n_in: int, n_out: int, s_far: float) -> Boundar
 
 
 def _branch_end(edge: _Edge) -> float:
-    """Largest s (to 1e-7) up to which Newton continues the orbit."""
+    """Largest s (to about 1e-3) up to which the orbit is continued; the exact
+    end follows from the fold's extended system or the grazing function."""
     lo, hi = 0.0, 1.0
-    while hi - lo > 1e-7:
+    while hi - lo > 1e-3:
         mid = 0.5 * (lo + hi)
         try:
             edge.fixed_point(mid)
             lo = mid
         except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError):
             hi = mid
-    return lo
+    return max(q for q in edge.known if q <= hi)
 
 
 def _locate_fold(edge: _Edge, s_end: float) -> BoundaryPoint | None:
@@ -239,9 +254,11 @@ def _locate_fold(edge: _Edge, s_end: float) -> BoundaryPoint | None:
         ev = edge.solver(w[2]).map.evaluate(w[:2], jacobian=True)
         return np.concatenate([ev.residual, [np.linalg.det(ev.jacobian - np.eye(2))]])
 
+    scale = np.array([1.0, 1.0, 1.0])
+    f = residual(w)
     for _ in range(30):
-        f = residual(w)
-        if np.max(np.abs(f)) < 1e-13:
+        norm = np.max(np.abs(f / scale))
+        if norm < 1e-13:
             break
         jac_w = np.zeros((3, 3))
         for c in range(3):
@@ -250,13 +267,26 @@ def _locate_fold(edge: _Edge, s_end: float) -> BoundaryPoint | None:
             e[c] = h
             jac_w[:, c] = (residual(w + e) - residual(w - e)) / (2 * h)
         step = np.linalg.solve(jac_w, -f)
-        w = w + step
-        if np.max(np.abs(step)) < 1e-14:
+        # Damped: the extended system is well defined on both sides of the fold.
+        for _ in range(12):
+            trial = w + step
+            if 0 <= trial[2] <= 1:
+                f_trial = residual(trial)
+                if np.max(np.abs(f_trial / scale)) < norm:
+                    break
+            step = step / 2
+        else:
+            return None
+        w, f = trial, f_trial
+        if np.max(np.abs(step)) < 1e-15:
             break
     if not 0 <= w[2] <= 1:
         return None
     ev = edge.solver(w[2]).map.evaluate(w[:2], jacobian=True)
-    return _point(edge, "fold", float(w[2]), _critical_modulus(ev.jacobian, "fold"), w[:2])
+    condition = _critical_modulus(ev.jacobian, "fold")
+    if np.max(np.abs(ev.residual)) > 1e-9 or condition > 1e-6:
+        return None  # Newton on the extended system did not reach a saddle-node
+    return _point(edge, "fold", float(w[2]), condition, w[:2])
 
 
 def _point(edge: _Edge, kind, s, condition, state) -> BoundaryPoint:
@@ -287,9 +317,9 @@ def locate_on_edge(spec: RegionSpec, a, b, rec_a: dict, rec_b: dict) -> Boundary
     if outside != inside:
         return _locate_grazing(edge, inside[0], outside[0], s_far)
     if s_far < 1.0:
-        if _critical_modulus(jac_b, "fold") < 0.2:
-            return _locate_fold(edge, s_far)
-        return None
+        # Same contacts up to where the branch ends: a saddle-node (the
+        # extended system checks that it really is one).
+        return _locate_fold(edge, s_far)
     kind = {"flip": "flip", "unstable": "fold", "complex-unstable": "neimark-sacker"}.get(
         classify(np.linalg.eigvals(jac_b)))
     return None if kind is None else _locate_multiplier(edge, kind)
@@ -310,8 +340,8 @@ def trace_boundaries(spec: RegionSpec, rows: list[list[dict]]) -> list[BoundaryP
                     (a, ra), (b, rb) = (b, rb), (a, ra)
                 try:
                     point = locate_on_edge(spec, a, b, ra, rb)
-                except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError, ValueError):
-                    point = None
+                except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError, ParameterError):
+                    point = None  # the edge is left without a located point
                 if point is not None:
                     points.append(point)
     return points

@@ -191,12 +191,39 @@ class FixedPointSolver:
             return y, ev, max_iterations
         raise NewtonFailure(f"residual {norm:.3g} after {max_iterations} iterations")
 
+    def robust_newton(self, guess, max_iterations: int | None = None):
+        """:meth:`newton`, and for the strobe section a second try through the
+        touchdown section.
+
+        Where hand phase 0 falls inside the floor contact, the strobe map is
+        strongly nonlinear in z (the stiff floor) and Newton's method may wander
+        although the orbit exists; on the touchdown section it converges. The
+        touchdown fixed point is mapped back to phase 0 and accepted as a strobe
+        fixed point when its strobe residual is below the tolerance.
+        """
+        try:
+            return self.newton(guess, max_iterations)
+        except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError):
+            # Only the pathology above: the ball inside the floor at phase 0.
+            if self.section != "strobe" or not guess[0] < self.params.ball.radius:
+                raise
+        floor = make_map("floor", self.model, self.p, self.k)
+        helper = FixedPointSolver.__new__(FixedPointSolver)
+        helper.__dict__.update(self.__dict__)
+        helper.map, helper.section = floor, "floor"
+        y_floor, _, its = helper.newton(floor.from_strobe(guess), max_iterations)
+        y = floor.to_strobe(y_floor)
+        ev = self.map.evaluate(y, jacobian=True)
+        if np.max(np.abs(ev.residual)) > 1e3 * self.tolerance:
+            raise NewtonFailure("the touchdown fixed point is not a strobe fixed point")
+        return y, ev, its
+
     # --- orbits -------------------------------------------------------------
 
     def refine(self, guess, max_iterations: int | None = None) -> Orbit:
         """Warm start: Newton from a guess in section coordinates."""
         try:
-            y, ev, its = self.newton(guess, max_iterations)
+            y, ev, its = self.robust_newton(guess, max_iterations)
         except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError) as exc:
             return Orbit("no-orbit", f"Newton from the guess did not converge: {exc}",
                          self.section, self.k)
@@ -315,7 +342,7 @@ class FixedPointSolver:
         newton_failures = []
         for y0 in self._distinct(points):
             try:
-                y, ev, its = self.newton(y0, max_iterations=15)
+                y, ev, its = self.robust_newton(y0, max_iterations=15)
             except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError) as exc:
                 newton_failures.append(str(exc))
                 continue

@@ -1,7 +1,7 @@
 """Bifurcation diagram along the hand amplitude A: continuation, flip, period doubling.
 
 On the default parameters the period-1 orbit loses stability in a flip at
-A ≈ 0.2653 m (a real multiplier crosses −1) and a stable period-2 orbit
+A ≈ 0.2650 m (a real multiplier crosses −1) and a stable period-2 orbit
 (two alternating bounce heights) is born there; both continue to the end of
 the range 0.15–0.32 m used here.
 """
@@ -92,7 +92,8 @@ def test_period_1_flip_gives_birth_to_a_period_2_orbit(diagram, params):
     flips = flip_values(ds, 1)
     assert len(flips) == 1
     a_flip = flips[0]
-    assert 0.26 < a_flip < 0.27  # ≈ 0.2653 m (0.2656 from this 12-value grid)
+    # 0.2650 m by bisection; 0.2656 m interpolated linearly on this 12-value grid.
+    assert 0.26 < a_flip < 0.27
     p1 = ds["status"].sel(period_multiple=1).values
     np.testing.assert_array_equal(p1, np.where(VALUES < a_flip, STABLE, FLIP))
 
