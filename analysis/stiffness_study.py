@@ -72,6 +72,11 @@ _METRIC_ATTRS = {
     "apex_height": ("m", "z_apex", "apex height of the ball centre"),
 }
 
+#: Quantities of the best orbit stored per map point: (name, unit, symbol, description).
+_MAP_QUANTITIES = (("spectral_radius", "1", "rho", "spectral radius"),
+                   ("hand_contact_time", "s", "t_H", "hand contact time"),
+                   ("peak_hand_force", "N", "max|F_H|", "peak hand force"))
+
 _STATUS_CODE = {s: k for k, s in enumerate(STATUSES)}
 _FLAGS = {"flag_values": np.arange(len(STATUSES), dtype=np.int8),
           "flag_meanings": " ".join(s.replace("-", "_") for s in STATUSES)}
@@ -151,27 +156,65 @@ class StiffnessStudy:
     @classmethod
     def quick(cls, **changes) -> "StiffnessStudy":
         """Coarse preset: 3 stiffnesses (h = 0.4, 1, 10 mm: K_H/2734 N/m ≈ 1/16, 1,
-        1000) on 7×6 grids; about 20 s on one core."""
+        1000) on 7×6 grids; about 30 s on one core, 25 s with two workers."""
         base = cls(values=(0.4e-3, 1.0e-3, 10.0e-3), n_amplitude=7, n_offset=6, n_period=6)
         return replace(base, **changes)
 
     # --- grids ----------------------------------------------------------------
 
     def axis(self, key: str) -> Axis:
-        """The grid axis of ``trajectory.amplitude``, ``.offset`` or ``.period``."""
+        """The grid axis of one trajectory parameter.
+
+        Parameters
+        ----------
+        key : {"trajectory.amplitude", "trajectory.offset", "trajectory.period"}
+            A [m], z_0 [m] or T [s].
+
+        Returns
+        -------
+        analysis.regions.Axis
+            ``n_<name>`` values from the range ``<name>`` of the settings.
+        """
         name = key.split(".")[-1]
         (lo, hi), n = getattr(self, name), getattr(self, f"n_{name}")
         return Axis.parse(f"{key}={float(lo)!r}:{float(hi)!r}:{int(n)}", f"--{name}")
 
     def region_spec(self, params: ParameterSet, map: str) -> RegionSpec:
-        """The region sweep of one map (``"az"`` or ``"at"``) on the given parameters."""
+        """The region sweep of one map.
+
+        Parameters
+        ----------
+        params : ParameterSet
+            Parameters of the sweep (one stiffness value).
+        map : {"az", "at"}
+            ``"az"``: A [m] (x) against z_0 [m] (y) at the parameters' T;
+            ``"at"``: A [m] (x) against T [s] (y) at the parameters' z_0.
+
+        Returns
+        -------
+        analysis.regions.RegionSpec
+        """
         if map not in MAPS:
             raise ValueError(f"map: got {map!r}; allowed: {', '.join(MAPS)}")
         x_key, y_key, _ = MAPS[map]
         return RegionSpec(params, self.axis(x_key), self.axis(y_key))
 
     def point_params(self, params: ParameterSet, i: int) -> ParameterSet:
-        """Base parameters with the i-th stiffness value."""
+        """Base parameters with the i-th stiffness value.
+
+        Parameters
+        ----------
+        params : ParameterSet
+            Base parameters.
+        i : int
+            Index into :attr:`values`.
+
+        Returns
+        -------
+        ParameterSet
+            A validated copy with ``key`` set to ``values[i]`` (rounded for
+            the integer ``hand.fingers``).
+        """
         value = self.values[i]
         if field_metadata(self.key)["kind"] is int:
             value = int(round(value))
@@ -202,6 +245,7 @@ class StiffnessStudy:
             self.region_spec(params, m).validate()
 
     def to_json(self) -> dict:
+        """The settings as a JSON-serialisable dictionary."""
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
 
 
@@ -294,12 +338,12 @@ def run_stiffness_study(params: ParameterSet, study: StiffnessStudy | None = Non
 
     a_ax = study.axis("trajectory.amplitude")
     data_vars: dict = {}
-    for m, (x_key, y_key, y_dim) in MAPS.items():
+    for m, (_, _, y_dim) in MAPS.items():
         dims = ("stiffness", y_dim, "amplitude")
         stacked = [maps[(i, m)] for i in range(n_s)]
         status = np.stack([d["status"].values for d in stacked]).astype(np.int8)
-        best = {name: np.stack([d[name].isel(orbit=0).values for d in stacked])
-                for name in ("spectral_radius", "hand_contact_time", "peak_hand_force")}
+        best = {q[0]: np.stack([d[q[0]].isel(orbit=0).values for d in stacked])
+                for q in _MAP_QUANTITIES}
         is_orbit = status < _STATUS_CODE["no-orbit"]
         for name, values in best.items():
             # Quantities only where there is an orbit, and always there.
@@ -309,13 +353,11 @@ def run_stiffness_study(params: ParameterSet, study: StiffnessStudy | None = Non
         title = "(A, z_0)" if m == "az" else "(A, T)"
         data_vars[f"{m}_status"] = (dims, status, {
             **_FLAGS, "long_name": f"classification of the best orbit, {title} map"})
-        data_vars[f"{m}_spectral_radius"] = (dims, best["spectral_radius"], {
-            "units": "1", "symbol": "rho", "long_name": f"spectral radius of the best orbit, {title} map"})
-        data_vars[f"{m}_hand_contact_time"] = (dims, best["hand_contact_time"], {
-            "units": "s", "symbol": "t_H", "long_name": f"hand contact time of the best orbit, {title} map"})
-        data_vars[f"{m}_peak_hand_force"] = (dims, best["peak_hand_force"], {
-            "units": "N", "symbol": "max|F_H|", "long_name": f"peak hand force of the best orbit, {title} map"})
-        data_vars[f"{m}_stable_fraction"] = (("stiffness",), np.mean(status == 0, axis=(1, 2)), {
+        for name, unit, symbol, what in _MAP_QUANTITIES:
+            data_vars[f"{m}_{name}"] = (dims, best[name], {
+                "units": unit, "symbol": symbol, "long_name": f"{what} of the best orbit, {title} map"})
+        fraction = np.mean(status == _STATUS_CODE["stable"], axis=(1, 2))
+        data_vars[f"{m}_stable_fraction"] = (("stiffness",), fraction, {
             "units": "1", "long_name": f"stable grid points / grid points, {title} map"})
 
     k_h = np.array([p.hand.stiffness for p in point_params])

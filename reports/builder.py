@@ -400,6 +400,28 @@ def _region_figures(params: ParameterSet, quick: bool):
     return out, data, rows
 
 
+#: Bifurcation diagram of the report: parameter, range, values (full, quick).
+BIFURCATION = ("trajectory.amplitude", (0.08, 0.40), 60, 14)
+
+
+def _bifurcation_figure(params: ParameterSet, quick: bool):
+    """Bifurcation diagram along the amplitude, period-1 and period-2 orbits."""
+    from analysis.bifurcation import bifurcation_diagram, flip_values
+    from reports.bifurcation_plots import plot_bifurcation
+
+    key, (lo, hi), n_full, n_quick = BIFURCATION
+    values = np.linspace(lo, hi, n_quick if quick else n_full)
+    ds = bifurcation_diagram(params, key, values, period_multiples=(1, 2))
+    flips = ", ".join(f"{v:.4g}" for v in flip_values(ds, 1)) or "none"
+    caption = (f"Bifurcation diagram along {key} ({values.size} values, continuation with cold "
+               f"searches where branches end). Top: apex height of the ball centre in each hand "
+               f"period (period-2 orbits show two apexes); bottom: multiplier moduli |λ| with "
+               f"|λ| = 1. Flip of the period-1 branch at {key} ≈ {flips} m, where the "
+               f"period-doubled orbit is born.")
+    return ("bifurcation.png", plot_bifurcation(ds), f"bifurcation diagram along {key}",
+            caption), ("bifurcation.nc", ds)
+
+
 # --- entry point ----------------------------------------------------------
 
 def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
@@ -436,6 +458,9 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     dpi = _QUICK_DPI if quick else _DPI
     captions = []
     region_figs, region_data, region_rows = _region_figures(params, quick)
+    bif_fig, bif_data = _bifurcation_figure(params, quick)
+    region_figs.append(bif_fig)
+    region_data.append(bif_data)
     for name, fig, alt, caption in _figures(data) + region_figs:
         figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))

@@ -243,5 +243,6 @@ def plot_stiffness_trends(ds) -> Figure:
     if missing:
         note += "\nno nominal orbit at " + ", ".join(missing)
     fig.text(0.5, 0.0, note, ha="center", va="bottom", fontsize="small", color="0.25")
-    fig.get_layout_engine().set(rect=(0, 0.06 if missing else 0.04, 1, 0.96 if missing else 0.96))
+    bottom = 0.07 if missing else 0.045  # room for the note [figure fraction]
+    fig.get_layout_engine().set(rect=(0.0, bottom, 1.0, 1.0 - bottom))
     return fig

@@ -1,6 +1,7 @@
 """The hand-stiffness study: dataset layout, K_H, contact-time physics and its figures.
 
-One quick study (3 stiffnesses, 7×6 grids, about 20 s) is shared by the tests.
+One quick study (3 stiffnesses, 7×6 grids; about 25 s on two processes) is shared by
+the tests.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ def study():
 
 @pytest.fixture(scope="module")
 def ds(study):
-    return run_stiffness_study(default_parameters(), study)
+    return run_stiffness_study(default_parameters(), study, workers=2)
 
 
 def test_dimensions_and_coordinates(ds, study):
