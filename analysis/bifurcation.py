@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from analysis.fixed_points import STATUSES, FixedPointSolver, Orbit, _same_orbit, model_for
+from analysis.fixed_points import STATUSES, FixedPointSolver, Orbit, same_orbit, model_for
 from analysis.metrics import refined_peak
 from analysis.regions import COLD_SEARCH_SPACING
 from analysis.return_maps import SectionError, make_map
@@ -246,7 +246,7 @@ def _solve_value(solver: FixedPointSolver, i: int, values: list, points: list[_P
     lost = False
 
     def known(state) -> bool:
-        return any(_same_orbit(t.orbit, state, solver) for t in found)
+        return any(same_orbit(t.orbit, state, solver) for t in found)
 
     def add(orbit: Orbit, slot: int | None, branch: int | None) -> bool:
         """Place an orbit (continued: its slot; new: a free one); False if no room."""

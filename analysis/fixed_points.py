@@ -24,7 +24,7 @@ from analysis.return_maps import ReturnMap, SectionError, make_map
 from sim import IntegrationFailure, ParameterSet, VerticalModel
 from sim.vertical import HAND
 
-__all__ = ["STATUSES", "Orbit", "FixedPointSolver", "classify", "model_for", "find_orbits"]
+__all__ = ["STATUSES", "Orbit", "FixedPointSolver", "classify", "model_for", "find_orbits", "same_orbit"]
 
 STATUSES = ("stable", "unstable", "flip", "complex-unstable", "no-orbit", "failed")
 
@@ -346,7 +346,7 @@ class FixedPointSolver:
             except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError) as exc:
                 newton_failures.append(str(exc))
                 continue
-            if any(_same_orbit(o, y, self) for o in found + rejected):
+            if any(same_orbit(o, y, self) for o in found + rejected):
                 continue
             orbit = self._orbit_from(y, ev, its)
             (found if orbit.is_orbit else rejected).append(orbit)
@@ -399,7 +399,7 @@ def _non_dribbling_reason(metrics: OrbitMetrics, k: int) -> str:
             f"contacts per {k}T, not {k} of each")
 
 
-def _same_orbit(orbit: Orbit, y, solver: FixedPointSolver) -> bool:
+def same_orbit(orbit: Orbit, y, solver: FixedPointSolver) -> bool:
     """Whether section point y lies on a known orbit (any of its k returns)."""
     if orbit.state is None:
         return False
@@ -429,7 +429,7 @@ def find_orbits(params: ParameterSet, section: str = "strobe", period_multiple: 
         orbits, why = solver.solve_all()
         if guess is not None:
             warm = solver.refine(guess)
-            if warm.is_orbit and not any(_same_orbit(o, warm.state, solver) for o in orbits):
+            if warm.is_orbit and not any(same_orbit(o, warm.state, solver) for o in orbits):
                 orbits.append(warm)
                 orbits.sort(key=lambda o: o.spectral_radius)
         return orbits or [why]

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.fixed_points import STATUSES, FixedPointSolver, Orbit, _same_orbit
+from analysis.fixed_points import STATUSES, FixedPointSolver, Orbit, same_orbit
 from analysis.metrics import OrbitMetrics
 from sim import ParameterError, ParameterSet
 from sim.parameters import field_metadata, numeric_keys
@@ -208,7 +208,7 @@ def solve_point(solver: FixedPointSolver, i: int, records: list[dict]) -> dict:
                 found = solver.refine(np.asarray(o["state"]))
             if not found.is_orbit:
                 lost = True
-            elif not any(_same_orbit(k, found.state, solver) for k in orbits):
+            elif not any(same_orbit(k, found.state, solver) for k in orbits):
                 orbits.append(found)
     last_cold = max((r["i"] for r in records if r.get("cold")), default=-COLD_SEARCH_SPACING)
     stable = any(o.status == "stable" for o in orbits)
@@ -219,7 +219,7 @@ def solve_point(solver: FixedPointSolver, i: int, records: list[dict]) -> dict:
     if cold:
         found_all, why = solver.solve_all()
         for o in found_all:
-            if not any(_same_orbit(k, o.state, solver) for k in orbits):
+            if not any(same_orbit(k, o.state, solver) for k in orbits):
                 orbits.append(o)
     rec = point_record(i, orbits, why)
     rec["cold"] = cold
@@ -315,10 +315,10 @@ def augment_from_neighbours(spec: RegionSpec, rows: list[list[dict]], passes: in
                 new = []
                 for donor in donors:
                     for o in donor["orbits"]:
-                        if any(_same_orbit(k, np.asarray(o["state"]), solver) for k in known + new):
+                        if any(same_orbit(k, np.asarray(o["state"]), solver) for k in known + new):
                             continue
                         found = solver.refine(np.asarray(o["state"]), max_iterations=10)
-                        if found.is_orbit and not any(_same_orbit(k, found.state, solver)
+                        if found.is_orbit and not any(same_orbit(k, found.state, solver)
                                                       for k in known + new):
                             new.append(found)
                 if new:
