@@ -325,26 +325,43 @@ def locate_on_edge(spec: RegionSpec, a, b, rec_a: dict, rec_b: dict) -> Boundary
     return None if kind is None else _locate_multiplier(edge, kind)
 
 
-def trace_boundaries(spec: RegionSpec, rows: list[list[dict]]) -> list[BoundaryPoint]:
-    """Every boundary point of the stable region on the grid's edges."""
+def boundary_edges(spec: RegionSpec, rows: list[list[dict]]) -> list[tuple]:
+    """Grid edges between a stable and a non-stable best orbit, as
+    (stable end, other end) index pairs, in grid order."""
     stable = np.array([[rec["status"] == "stable" for rec in row] for row in rows])
-    points = []
+    edges = []
     for j in range(spec.y.n):
         for i in range(spec.x.n):
             for di, dj in ((1, 0), (0, 1)):
                 i2, j2 = i + di, j + dj
                 if i2 >= spec.x.n or j2 >= spec.y.n or stable[j, i] == stable[j2, i2]:
                     continue
-                (a, ra), (b, rb) = ((i, j), rows[j][i]), ((i2, j2), rows[j2][i2])
-                if not stable[j, i]:
-                    (a, ra), (b, rb) = (b, rb), (a, ra)
-                try:
-                    point = locate_on_edge(spec, a, b, ra, rb)
-                except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError, ParameterError):
-                    point = None  # the edge is left without a located point
-                if point is not None:
-                    points.append(point)
-    return points
+                a, b = ((i, j), (i2, j2)) if stable[j, i] else ((i2, j2), (i, j))
+                edges.append((a, b))
+    return edges
+
+
+def locate_edge_task(spec_json: dict, a, b, rec_a: dict, rec_b: dict) -> BoundaryPoint | None:
+    """One edge as an independent task (for process pools and Dask)."""
+    spec = RegionSpec.from_json(spec_json)
+    try:
+        return locate_on_edge(spec, tuple(a), tuple(b), rec_a, rec_b)
+    except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError, ParameterError):
+        return None  # the edge is left without a located point
+
+
+def trace_boundaries(spec: RegionSpec, rows: list[list[dict]], mapper=map) -> list[BoundaryPoint]:
+    """Every boundary point of the stable region on the grid's edges.
+
+    ``mapper(fn, *iterables)`` evaluates the edges (the built-in ``map``, or a
+    parallel one); the result does not depend on it.
+    """
+    edges = boundary_edges(spec, rows)
+    spec_json = spec.to_json()
+    results = mapper(locate_edge_task, [spec_json] * len(edges), [a for a, _ in edges],
+                     [b for _, b in edges], [rows[a[1]][a[0]] for a, _ in edges],
+                     [rows[b[1]][b[0]] for _, b in edges])
+    return [p for p in results if p is not None]
 
 
 def boundary_segments(points: list[BoundaryPoint]) -> dict[str, list[tuple]]:

@@ -116,6 +116,20 @@ def _run_rows(spec: RegionSpec, out: Path, workers: int, scheduler: str | None, 
     return [solve_row(spec_json, j, str(out), progress=bar.update) for j in rows]
 
 
+def _trace_in_parallel(spec: RegionSpec, rows, workers: int, scheduler: str | None):
+    """Boundary tracing with the same engine as the rows (edges are independent)."""
+    if scheduler:
+        from distributed import Client
+        with Client(scheduler, timeout="30s") as client:
+            def mapper(fn, *iterables):
+                return client.gather(client.map(fn, *iterables, pure=False))
+            return trace_boundaries(spec, rows, mapper)
+    if workers > 1:
+        with cf.ProcessPoolExecutor(max_workers=workers) as pool:
+            return trace_boundaries(spec, rows, lambda fn, *it: list(pool.map(fn, *it)))
+    return trace_boundaries(spec, rows)
+
+
 def run_region(spec: RegionSpec, out, workers: int = 1, scheduler: str | None = None,
                resume: bool = False, progress: bool | None = None,
                boundaries: bool = True) -> xr.Dataset:
@@ -143,7 +157,7 @@ def run_region(spec: RegionSpec, out, workers: int = 1, scheduler: str | None = 
         bar.n = _done_points(out, spec.y.n)
         bar.close()
     augment_from_neighbours(spec, rows)
-    points = trace_boundaries(spec, rows) if boundaries else []
+    points = _trace_in_parallel(spec, rows, workers, scheduler) if boundaries else []
     ds = with_boundaries(records_to_dataset(spec, rows), points)
     ds.attrs["seconds"] = time.perf_counter() - start
     ds.to_netcdf(out / DATASET_NAME, engine="scipy")
