@@ -17,7 +17,11 @@ from a very compliant hand to an almost rigid one, and at every value computes
   max|F_H·dz_H/dt| and hand work W_H.
 
 The maps come from :func:`analysis.sweep.sweep_in_memory`, the nominal orbit
-from :meth:`analysis.fixed_points.FixedPointSolver.solve`. The result is one
+from :meth:`analysis.fixed_points.FixedPointSolver.solve` (cold search),
+completed by Newton's method started from the orbits of the map points
+around the nominal point: the cold search settles seeds onto attractors and
+can miss an orbit that continuation across the map found (at K_H ≈ 54 N/m it
+misses the only, unstable, orbit), and the best of all is reported. The result is one
 :class:`xarray.Dataset` with a ``stiffness`` dimension (layout in
 :func:`run_stiffness_study`). Every status is an integer code into
 :data:`analysis.fixed_points.STATUSES`; quantities of an orbit are NaN only
@@ -33,6 +37,7 @@ carries that reference as ``spring_half_period``.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import json
 import math
 import time
@@ -258,9 +263,38 @@ def _map_task(params_tree: dict, x_text: str, y_text: str) -> xr.Dataset:
     return sweep_in_memory(spec)
 
 
-def _nominal_task(params_tree: dict) -> dict:
-    orbit: Orbit = FixedPointSolver(ParameterSet.from_dict(params_tree)).solve()
-    out = {"status": orbit.status, "reason": orbit.reason or "",
+def _map_guesses(ds: xr.Dataset, x: float, y: float) -> list[np.ndarray]:
+    """Strobe states of every orbit at the (up to 4) grid points around (x, y)."""
+    if ds.attrs.get("section") != "strobe":
+        return []
+    guesses = []
+    near = lambda c, v: sorted({int(np.clip(np.searchsorted(c, v) - d, 0, c.size - 1))  # noqa: E731
+                                for d in (0, 1)})
+    for j in near(ds["y"].values, y):
+        for i in near(ds["x"].values, x):
+            for k in np.flatnonzero(ds["orbit_status"].values[j, i] >= 0):
+                guesses.append(np.array(ds["state"].values[j, i, k], dtype=float))
+    return guesses
+
+
+def _nominal_task(params_tree: dict, guesses: list) -> dict:
+    """Best orbit at one nominal point: the cold search of ``solve()``, plus Newton
+    from the orbits of the neighbouring map points (which continuation may have
+    found where the cold search's settling seeds miss them, e.g. unstable ones)."""
+    solver = FixedPointSolver(ParameterSet.from_dict(params_tree))
+    cold: Orbit = solver.solve()
+    candidates = []
+    for guess in guesses:
+        found = solver.refine(np.asarray(guess, dtype=float))
+        if found.is_orbit:
+            candidates.append((found, "continued from the neighbouring map points"))
+    # The same orbit found both ways differs in ρ by Newton's tolerance only:
+    # another one replaces the cold search's only if it is clearly better.
+    orbit, found_by = cold, "cold search" if cold.is_orbit else ""
+    for candidate in candidates:
+        if not orbit.is_orbit or candidate[0].spectral_radius < orbit.spectral_radius - 1e-6:
+            orbit, found_by = candidate
+    out = {"status": orbit.status, "reason": orbit.reason or "", "found_by": found_by,
            "spectral_radius": math.nan, **{m: math.nan for m in NOMINAL_METRICS}}
     if orbit.is_orbit:
         out["spectral_radius"] = orbit.spectral_radius
@@ -268,6 +302,13 @@ def _nominal_task(params_tree: dict) -> dict:
         for m in NOMINAL_METRICS:
             out[m] = float(metrics[m])
     return out
+
+
+def _run_tasks(tasks, pool) -> list:
+    if pool is None:
+        return [f(*args) for f, args in tasks]
+    futures = [pool.submit(f, *args) for f, args in tasks]
+    return [f.result() for f in futures]
 
 
 def run_stiffness_study(params: ParameterSet, study: StiffnessStudy | None = None,
@@ -307,7 +348,9 @@ def run_stiffness_study(params: ParameterSet, study: StiffnessStudy | None = Non
         * ``az_stable_fraction(stiffness)``, ``at_stable_fraction``: stable
           grid points / grid points, in [0, 1];
         * ``nominal_status(stiffness)`` (code), ``nominal_reason`` (why there
-          is no orbit, else empty), ``nominal_spectral_radius`` [-] and the
+          is no orbit, else empty), ``nominal_found_by`` (``"cold search"``
+          or ``"continued from the neighbouring map points"``, empty without
+          an orbit), ``nominal_spectral_radius`` [-] and the
           best orbit's ``nominal_hand_contact_time`` [s],
           ``nominal_peak_hand_force`` [N], ``nominal_peak_hand_power`` [W],
           ``nominal_floor_contact_time`` [s], ``nominal_hand_work`` [J],
@@ -325,16 +368,17 @@ def run_stiffness_study(params: ParameterSet, study: StiffnessStudy | None = Non
     trees = [p.to_dict() for p in point_params]
     axes = {m: (study.axis(MAPS[m][0]).to_text(), study.axis(MAPS[m][1]).to_text()) for m in MAPS}
 
-    tasks = [(_map_task, (trees[i], *axes[m])) for i in range(n_s) for m in MAPS]
-    tasks += [(_nominal_task, (trees[i],)) for i in range(n_s)]
-    if workers > 1:
-        with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(f, *args) for f, args in tasks]
-            results = [f.result() for f in futures]
-    else:
-        results = [f(*args) for f, args in tasks]
-    maps = {(i, m): results[2 * i + k] for i in range(n_s) for k, m in enumerate(MAPS)}
-    nominal = results[2 * n_s:]
+    map_tasks = [(_map_task, (trees[i], *axes[m])) for i in range(n_s) for m in MAPS]
+    nominal_point = {"az": (params.trajectory.amplitude, params.trajectory.offset),
+                     "at": (params.trajectory.amplitude, params.trajectory.period)}
+    pool_context = cf.ProcessPoolExecutor(max_workers=workers) if workers > 1 \
+        else contextlib.nullcontext()
+    with pool_context as pool:
+        results = _run_tasks(map_tasks, pool)
+        maps = {(i, m): results[len(MAPS) * i + k] for i in range(n_s) for k, m in enumerate(MAPS)}
+        guesses = [[g for m in MAPS for g in _map_guesses(maps[(i, m)], *nominal_point[m])]
+                   for i in range(n_s)]
+        nominal = _run_tasks([(_nominal_task, (trees[i], guesses[i])) for i in range(n_s)], pool)
 
     a_ax = study.axis("trajectory.amplitude")
     data_vars: dict = {}
@@ -371,6 +415,9 @@ def run_stiffness_study(params: ParameterSet, study: StiffnessStudy | None = Non
         **_FLAGS, "long_name": "classification of the best orbit at the nominal point"})
     data_vars["nominal_reason"] = (("stiffness",), np.array([r["reason"] for r in nominal], dtype=str),
                                    {"long_name": "why there is no orbit at the nominal point"})
+    data_vars["nominal_found_by"] = (("stiffness",), np.array([r["found_by"] for r in nominal],
+                                                               dtype=str),
+                                     {"long_name": "how the nominal orbit was found"})
     data_vars["nominal_spectral_radius"] = (("stiffness",), np.array(
         [r["spectral_radius"] for r in nominal]), {
         "units": "1", "symbol": "rho", "long_name": "spectral radius of the best orbit at the nominal point"})

@@ -422,6 +422,37 @@ def _bifurcation_figure(params: ParameterSet, quick: bool):
             caption), ("bifurcation.nc", ds)
 
 
+def _stiffness_figures(params: ParameterSet, quick: bool):
+    """The hand-stiffness study: stable regions and contact metrics against K_H."""
+    from analysis.stiffness_study import StiffnessStudy, run_stiffness_study
+    from reports.stiffness_plots import plot_stiffness_regions, plot_stiffness_trends
+
+    if quick:
+        study = StiffnessStudy.quick()
+    else:
+        # h from 0.4 mm to 10 mm: K_H from about 1/16 to 1000 times the default hand.
+        study = StiffnessStudy(values=(0.4e-3, 0.63e-3, 1.0e-3, 2.0e-3, 4.0e-3, 10.0e-3),
+                               n_amplitude=16, n_offset=12, n_period=12)
+    ds = run_stiffness_study(params, study, workers=2)
+    k = ds["hand_stiffness"].values
+    frac = ", ".join(f"{a:.2f}" for a in ds["az_stable_fraction"].values)
+    common = (f"Hand stiffness K_H = {k.min():.3g} to {k.max():.3g} N/m, changed through "
+              f"{study.key} ({len(study.values)} values).")
+    out = [
+        ("stiffness_regions_A_z0.png", plot_stiffness_regions(ds, "az"),
+         "stable (A, z0) regions against hand stiffness",
+         f"Stable region in (A, z_0) for each hand stiffness. {common} Stable area fraction: "
+         f"{frac}."),
+        ("stiffness_regions_A_T.png", plot_stiffness_regions(ds, "at"),
+         "stable (A, T) regions against hand stiffness",
+         f"Stable region in (A, T) for each hand stiffness. {common}"),
+        ("stiffness_trends.png", plot_stiffness_trends(ds), "stiffness trends",
+         f"Against K_H: stable area fraction of both maps, and at the nominal point the hand "
+         f"contact time, peak hand force and peak hand power. {common}"),
+    ]
+    return out, ("stiffness_study.nc", ds)
+
+
 # --- entry point ----------------------------------------------------------
 
 def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
@@ -461,6 +492,9 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     bif_fig, bif_data = _bifurcation_figure(params, quick)
     region_figs.append(bif_fig)
     region_data.append(bif_data)
+    stiff_figs, stiff_data = _stiffness_figures(params, quick)
+    region_figs += stiff_figs
+    region_data.append(stiff_data)
     for name, fig, alt, caption in _figures(data) + region_figs:
         figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))

@@ -101,6 +101,9 @@ def test_contact_time_decreases_with_stiffness(ds):
     assert np.all(np.diff(ds["nominal_peak_hand_power"].values[order]) > 0)
     for name in ("nominal_spectral_radius", "nominal_floor_contact_time", "nominal_hand_work"):
         assert np.all(np.isfinite(ds[name].values))
+    assert set(ds["nominal_found_by"].values) <= {"cold search",
+                                                  "continued from the neighbouring map points"}
+    assert np.all(ds["nominal_reason"].values == "")
 
 
 def test_figures_save_to_png(ds, tmp_path):
