@@ -145,12 +145,20 @@ def _refine_maximum(model, p, times, states, lo, hi, rate):
 class _Edge:
     """Continuation of the stable orbit along a grid edge, s ∈ [0, 1]."""
 
-    def __init__(self, spec: RegionSpec, a: tuple[int, int], b: tuple[int, int], state_a):
+    def __init__(self, spec: RegionSpec, a: tuple[int, int], b: tuple[int, int], state_a,
+                 force_floor: bool = False):
         self.spec = spec
         self.a, self.b = a, b
         self.xa, self.ya = spec.x.values[a[0]], spec.y.values[a[1]]
         self.xb, self.yb = spec.x.values[b[0]], spec.y.values[b[1]]
-        self.known = {0.0: np.asarray(state_a, dtype=float)}
+        self.section = spec.section
+        state_a = np.asarray(state_a, dtype=float)
+        if spec.section == "strobe" and (force_floor or state_a[0] < spec.params.ball.radius):
+            # Phase 0 inside the floor contact: the strobe map is strongly
+            # nonlinear there; continue on the touchdown section (same multipliers).
+            self.section = "floor"
+            state_a = self.solver(0.0).map.from_strobe(state_a)
+        self.known = {0.0: state_a}
 
     def params(self, s: float):
         return self.spec.params.replace(**{
@@ -158,7 +166,7 @@ class _Edge:
             self.spec.y.key: self.ya + s * (self.yb - self.ya)})
 
     def solver(self, s: float) -> FixedPointSolver:
-        solver = FixedPointSolver(self.params(s), self.spec.section, self.spec.period_multiple)
+        solver = FixedPointSolver(self.params(s), self.section, self.spec.period_multiple)
         solver.step_tolerance = 0.0  # converge the residual: J belongs to the point
         return solver
 
@@ -290,6 +298,8 @@ def _locate_fold(edge: _Edge, s_end: float) -> BoundaryPoint | None:
 
 
 def _point(edge: _Edge, kind, s, condition, state) -> BoundaryPoint:
+    if edge.section != edge.spec.section:
+        state = edge.solver(s).map.to_strobe(state)
     return BoundaryPoint(kind, float(edge.xa + s * (edge.xb - edge.xa)),
                          float(edge.ya + s * (edge.yb - edge.ya)), (edge.a, edge.b), float(s),
                          float(condition), tuple(float(c) for c in state))
@@ -303,9 +313,24 @@ def _contacts(edge: _Edge, s: float) -> tuple[int, int]:
 
 
 def locate_on_edge(spec: RegionSpec, a, b, rec_a: dict, rec_b: dict) -> BoundaryPoint | None:
-    """Boundary point between grid point a (best orbit stable) and b (not)."""
+    """Boundary point between grid point a (best orbit stable) and b (not).
+
+    On the strobe section, an edge left without a point is tried again on the
+    touchdown section, which is better conditioned where hand phase 0 falls
+    into the floor contact somewhere along the edge.
+    """
+    try:
+        point = _locate_on_edge(spec, a, b, rec_a, rec_b, force_floor=False)
+    except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError, ParameterError):
+        point = None
+    if point is None and spec.section == "strobe":
+        point = _locate_on_edge(spec, a, b, rec_a, rec_b, force_floor=True)
+    return point
+
+
+def _locate_on_edge(spec, a, b, rec_a, rec_b, force_floor) -> BoundaryPoint | None:
     orbit_a = rec_a["orbits"][0]
-    edge = _Edge(spec, a, b, orbit_a["state"])
+    edge = _Edge(spec, a, b, orbit_a["state"], force_floor)
     inside = (orbit_a["metrics"]["hand_contacts"], orbit_a["metrics"]["floor_contacts"])
     try:
         _, _, jac_b = edge.fixed_point(1.0)
