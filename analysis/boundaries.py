@@ -30,7 +30,6 @@ from scipy.optimize import brentq
 from analysis.fixed_points import FixedPointSolver, NewtonFailure, classify
 from analysis.regions import RegionSpec
 from sim import IntegrationFailure, ParameterError
-from sim.vertical import HAND
 
 __all__ = ["BOUNDARY_TYPES", "BoundaryPoint", "trace_boundaries", "boundary_segments",
            "hand_penetration_maxima"]
@@ -85,8 +84,7 @@ def hand_penetration_maxima(solver: FixedPointSolver, strobe_state) -> list[floa
     keep = np.concatenate([[True], np.diff(times) > 0])
     times, states = times[keep], states[:, keep]
     sig = model.signals(times, states, p)
-    pen = sig["hand_penetration"]
-    rate = states[1] - sig["hand_velocity"]
+    rate = states[1] - sig["hand_velocity"]  # dδ_H/dt
     maxima = []
     n = times.size
     # The orbit is periodic: treat the samples cyclically.

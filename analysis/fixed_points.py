@@ -207,12 +207,9 @@ class FixedPointSolver:
             # Only the pathology above: the ball inside the floor at phase 0.
             if self.section != "strobe" or not guess[0] < self.params.ball.radius:
                 raise
-        floor = make_map("floor", self.model, self.p, self.k)
-        helper = FixedPointSolver.__new__(FixedPointSolver)
-        helper.__dict__.update(self.__dict__)
-        helper.map, helper.section = floor, "floor"
-        y_floor, _, its = helper.newton(floor.from_strobe(guess), max_iterations)
-        y = floor.to_strobe(y_floor)
+        floor = FixedPointSolver(self.params, "floor", self.k, model=self.model)
+        y_floor, _, its = floor.newton(floor.map.from_strobe(guess), max_iterations)
+        y = floor.map.to_strobe(y_floor)
         ev = self.map.evaluate(y, jacobian=True)
         if np.max(np.abs(ev.residual)) > 1e3 * self.tolerance:
             raise NewtonFailure("the touchdown fixed point is not a strobe fixed point")

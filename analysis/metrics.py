@@ -64,10 +64,10 @@ def orbit_metrics(model: VerticalModel, traj: HybridTrajectory) -> OrbitMetrics:
     """Metrics of a trajectory that spans exactly one period of an orbit."""
     # Peaks are refined segment by segment: each segment is smooth, so no
     # parabola spans a contact switch.
-    apex = peak_hand = peak_floor = peak_power = 0.0
+    apex = -np.inf
+    peak_hand = peak_floor = peak_power = 0.0
     for seg in traj.segments:
-        apex = max(apex, refined_peak(seg.times, seg.samples[0])) if apex else \
-            refined_peak(seg.times, seg.samples[0])
+        apex = max(apex, refined_peak(seg.times, seg.samples[0]))
         if not any(seg.mode):
             continue
         s = model.signals(seg.times, seg.samples, traj.p)
