@@ -96,8 +96,9 @@ def compute_results(params: ParameterSet, quick: bool = False) -> ReportData:
     params : ParameterSet
         The resolved parameter set.
     quick : bool, optional
-        Accepted for the coarse grids of later report sections; the nominal
-        orbit is always solved to full accuracy (it takes a few seconds).
+        Unused here: the nominal orbit is always solved to full accuracy (the
+        grids of the region, bifurcation and stiffness sections are coarse in
+        quick mode).
 
     Returns
     -------
@@ -298,7 +299,7 @@ def _render_index(data: ReportData, figure_captions, generated: str, quick: bool
 </head>
 <body>
 <h1>{_esc(TITLE)}</h1>
-<p class="meta">Generated {_esc(generated)}{" (quick mode: reduced figure resolution)" if quick else ""}.<br>
+<p class="meta">Generated {_esc(generated)}{" (quick mode: coarse grids, reduced figure resolution)" if quick else ""}.<br>
 Software: {versions}.</p>
 
 <h2>1. Nominal orbit</h2>
@@ -466,9 +467,10 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
         Output directory, created if missing; existing report files are
         overwritten.
     quick : bool, optional
-        Quick mode for CI: figures are written at a lower resolution
-        (100 instead of 200 dpi). Results and tables are identical to a full
-        report; later sections with parameter grids will use coarse grids here.
+        Quick mode for CI: coarse grids for the region maps (9×7), the
+        bifurcation diagram (14 values) and the stiffness study (3 stiffnesses,
+        7×6 maps), and figures at 100 instead of 200 dpi. The nominal orbit,
+        its metrics and the tables are the same as in a full report.
 
     Returns
     -------
