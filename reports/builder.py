@@ -370,18 +370,21 @@ REGION_MAPS = (
 _REGION_GRID, _QUICK_REGION_GRID = (40, 32), (9, 7)
 
 
-def _region_figures(params: ParameterSet, quick: bool):
-    """Region maps with exact boundaries: (figures, data files, table rows)."""
+def _region_figures(params: ParameterSet, quick: bool, work_dir: Path):
+    """Region maps with exact boundaries: (figures, data files, table rows).
+
+    The sweeps run on two local processes; their row logs stay in ``work_dir``.
+    """
     from analysis.boundaries import boundary_segments
     from analysis.regions import Axis, RegionSpec
-    from analysis.sweep import boundary_points, status_counts, sweep_in_memory
+    from analysis.sweep import boundary_points, run_region, status_counts
     from reports.region_plots import plot_region
 
     nx, ny = _QUICK_REGION_GRID if quick else _REGION_GRID
     out, data, rows = [], [], []
     for stem, xkey, (x0, x1), ykey, (y0, y1) in REGION_MAPS:
         spec = RegionSpec(params, Axis(xkey, x0, x1, nx), Axis(ykey, y0, y1, ny))
-        ds = sweep_in_memory(spec, boundaries=True)
+        ds = run_region(spec, work_dir / stem, workers=2, progress=False)
         points = boundary_points(ds)
         fig = plot_region(ds, boundary_segments(points))
         counts = status_counts(ds)
@@ -490,7 +493,7 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
 
     dpi = _QUICK_DPI if quick else _DPI
     captions = []
-    region_figs, region_data, region_rows = _region_figures(params, quick)
+    region_figs, region_data, region_rows = _region_figures(params, quick, out / "sweeps")
     bif_fig, bif_data = _bifurcation_figure(params, quick)
     region_figs.append(bif_fig)
     region_data.append(bif_data)
