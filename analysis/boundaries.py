@@ -22,7 +22,10 @@ through exactly located edge points), for plotting over the map.
 
 from __future__ import annotations
 
+import json
+import os
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
@@ -364,27 +367,57 @@ def boundary_edges(spec: RegionSpec, rows: list[list[dict]]) -> list[tuple]:
     return edges
 
 
-def locate_edge_task(spec_json: dict, a, b, rec_a: dict, rec_b: dict) -> BoundaryPoint | None:
-    """One edge as an independent task (for process pools and Dask)."""
+def locate_edge_task(spec_json: dict, a, b, rec_a: dict, rec_b: dict,
+                     log_path: str | None = None) -> BoundaryPoint | None:
+    """One edge as an independent task (for process pools and Dask).
+
+    With ``log_path`` the result is also written there (atomically), so that a
+    resumed sweep does not trace the edge again.
+    """
     spec = RegionSpec.from_json(spec_json)
     try:
-        return locate_on_edge(spec, tuple(a), tuple(b), rec_a, rec_b)
+        point = locate_on_edge(spec, tuple(a), tuple(b), rec_a, rec_b)
     except (NewtonFailure, IntegrationFailure, np.linalg.LinAlgError, ParameterError):
-        return None  # the edge is left without a located point
+        point = None  # the edge is left without a located point
+    if log_path is not None:
+        tmp = Path(log_path).with_suffix(".tmp")
+        tmp.write_text(json.dumps(None if point is None else point.to_dict()))
+        os.replace(tmp, log_path)
+    return point
 
 
-def trace_boundaries(spec: RegionSpec, rows: list[list[dict]], mapper=map) -> list[BoundaryPoint]:
+def _from_log(path: Path) -> BoundaryPoint | None:
+    data = json.loads(path.read_text())
+    if data is None:
+        return None
+    data["edge"] = tuple(tuple(e) for e in data["edge"])
+    data["state"] = tuple(data["state"])
+    return BoundaryPoint(**data)
+
+
+def trace_boundaries(spec: RegionSpec, rows: list[list[dict]], mapper=map,
+                     log_dir=None) -> list[BoundaryPoint]:
     """Every boundary point of the stable region on the grid's edges.
 
     ``mapper(fn, *iterables)`` evaluates the edges (the built-in ``map``, or a
-    parallel one); the result does not depend on it.
+    parallel one); the result does not depend on it. With ``log_dir``, every
+    traced edge is logged there and edges already logged are not traced again.
     """
     edges = boundary_edges(spec, rows)
     spec_json = spec.to_json()
-    results = mapper(locate_edge_task, [spec_json] * len(edges), [a for a, _ in edges],
-                     [b for _, b in edges], [rows[a[1]][a[0]] for a, _ in edges],
-                     [rows[b[1]][b[0]] for _, b in edges])
-    return [p for p in results if p is not None]
+    logs: list[Path | None] = [None] * len(edges)
+    if log_dir is not None:
+        Path(log_dir).mkdir(parents=True, exist_ok=True)
+        logs = [Path(log_dir) / f"edge_{a[0]}_{a[1]}_{b[0]}_{b[1]}.json" for a, b in edges]
+    todo = [k for k, path in enumerate(logs) if path is None or not path.exists()]
+    computed = mapper(locate_edge_task, [spec_json] * len(todo), [edges[k][0] for k in todo],
+                      [edges[k][1] for k in todo],
+                      [rows[edges[k][0][1]][edges[k][0][0]] for k in todo],
+                      [rows[edges[k][1][1]][edges[k][1][0]] for k in todo],
+                      [None if logs[k] is None else str(logs[k]) for k in todo])
+    results = dict(zip(todo, computed))
+    points = [results[k] if k in results else _from_log(logs[k]) for k in range(len(edges))]
+    return [p for p in points if p is not None]
 
 
 def boundary_segments(points: list[BoundaryPoint]) -> dict[str, list[tuple]]:

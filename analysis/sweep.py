@@ -63,8 +63,9 @@ def _prepare_directory(spec: RegionSpec, out: Path, resume: bool) -> None:
             raise SweepError("--resume", f"{out} holds a different sweep ({previous['x']}, "
                                          f"{previous['y']}); resume with the same options")
         return
-    if (out / "rows").exists():
-        shutil.rmtree(out / "rows")
+    for logs in ("rows", "edges"):
+        if (out / logs).exists():
+            shutil.rmtree(out / logs)
     out.mkdir(parents=True, exist_ok=True)
     spec_path.write_text(json.dumps(spec.to_json(), indent=1))
 
@@ -116,18 +117,21 @@ def _run_rows(spec: RegionSpec, out: Path, workers: int, scheduler: str | None, 
     return [solve_row(spec_json, j, str(out), progress=bar.update) for j in rows]
 
 
-def _trace_in_parallel(spec: RegionSpec, rows, workers: int, scheduler: str | None):
-    """Boundary tracing with the same engine as the rows (edges are independent)."""
+def _trace_in_parallel(spec: RegionSpec, rows, workers: int, scheduler: str | None, out: Path):
+    """Boundary tracing with the same engine as the rows (edges are independent);
+    traced edges are logged under ``DIR/edges`` for ``--resume``."""
+    log_dir = out / "edges"
     if scheduler:
         from distributed import Client
         with Client(scheduler, timeout="30s") as client:
             def mapper(fn, *iterables):
-                return client.gather(client.map(fn, *iterables, pure=False))
-            return trace_boundaries(spec, rows, mapper)
+                return client.gather(client.map(fn, *iterables, pure=False)) if iterables[0] \
+                    else []
+            return trace_boundaries(spec, rows, mapper, log_dir)
     if workers > 1:
         with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            return trace_boundaries(spec, rows, lambda fn, *it: list(pool.map(fn, *it)))
-    return trace_boundaries(spec, rows)
+            return trace_boundaries(spec, rows, lambda fn, *it: list(pool.map(fn, *it)), log_dir)
+    return trace_boundaries(spec, rows, log_dir=log_dir)
 
 
 def run_region(spec: RegionSpec, out, workers: int = 1, scheduler: str | None = None,
@@ -157,7 +161,7 @@ def run_region(spec: RegionSpec, out, workers: int = 1, scheduler: str | None = 
         bar.n = _done_points(out, spec.y.n)
         bar.close()
     augment_from_neighbours(spec, rows)
-    points = _trace_in_parallel(spec, rows, workers, scheduler) if boundaries else []
+    points = _trace_in_parallel(spec, rows, workers, scheduler, out) if boundaries else []
     ds = with_boundaries(records_to_dataset(spec, rows), points)
     ds.attrs["seconds"] = time.perf_counter() - start
     ds.to_netcdf(out / DATASET_NAME, engine="scipy")

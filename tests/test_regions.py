@@ -181,3 +181,14 @@ def test_resume_of_another_sweep_is_refused(params, tmp_path):
                     "trajectory.offset=0.44:0.46:2", "--out", str(out), "--resume")
     assert other.returncode == 2 and "--resume" in other.stderr
     assert Path(out / "region.png").stat().st_size > 1000
+
+
+def test_resumed_boundary_tracing_reuses_logged_edges(params, tmp_path):
+    spec = small_spec(params, "trajectory.amplitude=0.2:0.3:3", "trajectory.offset=0.4:0.5:2")
+    first = run_region(spec, tmp_path / "r", progress=False)
+    logs = sorted((tmp_path / "r" / "edges").glob("edge_*.json"))
+    assert logs, "the map crosses the flip boundary"
+    stamps = {p: p.stat().st_mtime_ns for p in logs}
+    again = run_region(spec, tmp_path / "r", resume=True, progress=False)
+    assert {p: p.stat().st_mtime_ns for p in logs} == stamps  # not traced again
+    assert_same_dataset(first, again)
