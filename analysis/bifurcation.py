@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from analysis.fixed_points import STATUSES, FixedPointSolver, Orbit, same_orbit, model_for
+from analysis.fixed_points import STATUS_CODES, STATUSES, FixedPointSolver, Orbit, same_orbit, model_for
 from analysis.metrics import refined_peak
 from analysis.regions import COLD_SEARCH_SPACING
 from analysis.return_maps import SectionError, make_map
@@ -59,7 +59,6 @@ FLIP_PERTURBATIONS = (1e-3, 1e-2, 3e-2, 1e-1)
 #: real multiplier crosses −1 between neighbouring values, or is below −1.
 _FLIP = -1.0
 
-_STATUS_CODES = {s: i for i, s in enumerate(STATUSES)}
 
 
 @dataclass
@@ -424,14 +423,14 @@ def _to_dataset(params: ParameterSet, key: str, values: np.ndarray, ks: list[int
     state = np.full((nk, nv, no, 2), np.nan)
     for a, k in enumerate(ks):
         for i, point in enumerate(results[k]):
-            status[a, i] = _STATUS_CODES[point.status]
+            status[a, i] = STATUS_CODES[point.status]
             reason[a, i] = point.reason
             cold[a, i] = int(point.cold)
             for j, t in enumerate(point.slots):
                 if t is None:
                     continue
                 count[a, i] += 1
-                o_status[a, i, j] = _STATUS_CODES[t.orbit.status]
+                o_status[a, i, j] = STATUS_CODES[t.orbit.status]
                 branch[a, i, j] = t.branch
                 apex[a, i, j] = t.apex[np.arange(nb) % k]
                 m = t.orbit.multipliers[:2]

@@ -309,7 +309,7 @@ def _point(edge: _Edge, kind, s, condition, state) -> BoundaryPoint:
 def _contacts(edge: _Edge, s: float) -> tuple[int, int]:
     solver = edge.solver(s)
     y = edge.known[s]
-    m = solver._orbit_from(y, solver.map.evaluate(y, jacobian=True), 0).metrics
+    m = solver.orbit_from(y, solver.map.evaluate(y, jacobian=True), 0).metrics
     return m.hand_contacts, m.floor_contacts
 
 

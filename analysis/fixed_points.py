@@ -24,9 +24,11 @@ from analysis.return_maps import ReturnMap, SectionError, make_map
 from sim import IntegrationFailure, ParameterSet, VerticalModel
 from sim.vertical import HAND
 
-__all__ = ["STATUSES", "Orbit", "FixedPointSolver", "classify", "model_for", "find_orbits", "same_orbit"]
+__all__ = ["STATUSES", "STATUS_CODES", "Orbit", "FixedPointSolver", "classify", "model_for", "find_orbits", "same_orbit"]
 
 STATUSES = ("stable", "unstable", "flip", "complex-unstable", "no-orbit", "failed")
+#: Integer code of each status in datasets (its index in STATUSES).
+STATUS_CODES = {s: k for k, s in enumerate(STATUSES)}
 
 
 @lru_cache(maxsize=8)
@@ -224,9 +226,9 @@ class FixedPointSolver:
         except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError) as exc:
             return Orbit("no-orbit", f"Newton from the guess did not converge: {exc}",
                          self.section, self.k)
-        return self._orbit_from(y, ev, its)
+        return self.orbit_from(y, ev, its)
 
-    def _orbit_from(self, y, ev, iterations) -> Orbit:
+    def orbit_from(self, y, ev, iterations) -> Orbit:
         """Check that a fixed point is a dribbling orbit of minimal period k."""
         strobe = self.map.to_strobe(y)
         if self.section == "strobe":
@@ -345,7 +347,7 @@ class FixedPointSolver:
                 continue
             if any(same_orbit(o, y, self) for o in found + rejected):
                 continue
-            orbit = self._orbit_from(y, ev, its)
+            orbit = self.orbit_from(y, ev, its)
             (found if orbit.is_orbit else rejected).append(orbit)
         found.sort(key=lambda o: o.spectral_radius)
         if found:

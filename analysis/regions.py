@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.fixed_points import STATUSES, FixedPointSolver, Orbit, same_orbit
+from analysis.fixed_points import FixedPointSolver, Orbit, same_orbit
 from analysis.metrics import OrbitMetrics
 from sim import ParameterError, ParameterSet
 from sim.parameters import field_metadata, numeric_keys
@@ -285,8 +285,6 @@ def solve_row(spec_json: dict, j: int, out: str | None = None, progress=None) ->
             log.close()
     return records
 
-
-STATUS_CODES = {s: k for k, s in enumerate(STATUSES)}
 
 
 def augment_from_neighbours(spec: RegionSpec, rows: list[list[dict]], passes: int = 3) -> int:

@@ -24,10 +24,10 @@ import numpy as np
 import xarray as xr
 
 from analysis.boundaries import BOUNDARY_TYPES, BoundaryPoint, trace_boundaries
-from analysis.fixed_points import STATUSES
+from analysis.fixed_points import STATUS_CODES, STATUSES
 from analysis.metrics import OrbitMetrics
 from analysis.regions import (MAX_ORBITS, METRIC_NAMES, RegionSpec, augment_from_neighbours,
-                              read_row_log, row_log_path, solve_row)
+                              row_log_path, solve_row)
 from sim.parameters import field_metadata
 
 __all__ = ["SweepError", "run_region", "records_to_dataset", "sweep_in_memory", "status_counts",
@@ -169,11 +169,6 @@ def run_region(spec: RegionSpec, out, workers: int = 1, scheduler: str | None = 
     return ds
 
 
-def load_rows(spec: RegionSpec, out) -> list[list[dict]]:
-    """The row logs of a finished sweep."""
-    return [read_row_log(row_log_path(Path(out), j)) for j in range(spec.y.n)]
-
-
 def _versions() -> str:
     names = ("elastic-dribbling", "casadi", "numpy", "scipy", "xarray")
     out = {}
@@ -200,7 +195,7 @@ def records_to_dataset(spec: RegionSpec, rows: list[list[dict]]) -> xr.Dataset:
     state = np.full((ny, nx, no, 2), np.nan)
     mult = np.full((ny, nx, no, 2, 2), np.nan)  # (multiplier index, re/im)
     metrics = {m: np.full((ny, nx, no), np.nan) for m in METRIC_NAMES}
-    codes = {s: k for k, s in enumerate(STATUSES)}
+    codes = STATUS_CODES
     for j, row in enumerate(rows):
         if len(row) != nx:
             raise ValueError(f"row {j} has {len(row)} of {nx} points")

@@ -293,11 +293,6 @@ class VerticalModel:
         """The parameter vector p (ordered as :data:`MODEL_KEYS`) of a set."""
         return np.array([float(params.get(k)) for k in MODEL_KEYS])
 
-    def hand_height(self, t, p: np.ndarray) -> np.ndarray:
-        """z_H(t) [m] at the times ``t``."""
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        return self._aux_on(t.size)(np.zeros((2, t.size)), t, p)[6]
-
     def signals(self, times: np.ndarray, states: np.ndarray, p: np.ndarray) -> dict:
         """Contact forces and hand motion on a time grid.
 
