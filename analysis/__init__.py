@@ -9,6 +9,8 @@
 * :mod:`analysis.boundaries` — exact flip, fold, Neimark–Sacker and grazing boundaries;
 * :mod:`analysis.bifurcation` — bifurcation diagrams along one parameter;
 * :mod:`analysis.stiffness_study` — how the hand stiffness shapes regions and contact;
+* :mod:`analysis.optimal` — optimal hand trajectories, co-design and the comparison;
+* :mod:`analysis.validation` — the 1-DoF orbit and its decay on the 6-DoF simulation;
 * :mod:`analysis.scipy_baseline`, :mod:`analysis.benchmark` — the plain scipy
   implementation used as baseline and cross-check, and the benchmarks.
 """

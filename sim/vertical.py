@@ -3,7 +3,10 @@
 Model (MODEL.md Section 3): state ``x = (z, v)``, height of the ball centre
 and its velocity; floor contact by Hunt-Crossley while ``δ_F = r − z > 0``;
 hand contact by the cantilever fingers while ``δ_H = z + r − z_H(t) > 0``;
-``m·dv/dt = −m·g + F_F + F_H``.
+``m·dv/dt = −m·g + F_F + F_H``. It is the 6-DoF ball of :mod:`sim.ball`
+restricted to the hand's axis, without spin, touching the fingers at the
+contact distance l: both evaluate the same laws of :mod:`sim.contact`
+(``tests/test_ball.py`` checks the accelerations agree).
 
 The integration exploits the structure of the three contact modes (both
 contacts at once cannot happen: the parameter checks keep the hand's lowest
