@@ -201,10 +201,10 @@ def decay_figure(decay):
     return fig
 
 
-def animate(result, path, fps: int = 15, speed: float = 1.0, dpi: int = 60) -> str:
+def animate(result, path, fps: int = 25, speed: float = 1.0, dpi: int = 72) -> str:
     """A GIF of a run: top view and side view of the ball, the fingers and the
     set-point, at ``speed`` times real time."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from PIL import Image
 
     from controllers.hand_pose import euler_rotation
 
@@ -253,7 +253,23 @@ def animate(result, path, fps: int = 15, speed: float = 1.0, dpi: int = 60) -> s
         label.set_text(f"t = {t[k]:5.2f} s")
         return ball_top, ball_side, fingers_top, fingers_side, target_top, label
 
-    anim = FuncAnimation(fig, draw, frames=len(idx), blit=True)
-    anim.save(str(path), writer=PillowWriter(fps=fps), dpi=dpi)
+    # Blitting by hand: the axes are drawn once, each frame redraws only the
+    # moving artists (matplotlib's writers redraw the whole figure twice).
+    fig.set_dpi(dpi)
+    canvas = fig.canvas
+    animated = draw(0)
+    for artist in animated:
+        artist.set_animated(True)
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for j in range(len(idx)):
+        canvas.restore_region(background)
+        for artist in draw(j):
+            fig.draw_artist(artist)
+        rgb = np.asarray(canvas.buffer_rgba())[..., :3]
+        images.append(Image.fromarray(rgb).quantize(colors=64))
     plt.close(fig)
+    images[0].save(str(path), save_all=True, append_images=images[1:],
+                   duration=round(1000 / fps), loop=0)
     return str(path)

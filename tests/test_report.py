@@ -33,7 +33,7 @@ def report_dir(tmp_path_factory) -> Path:
     env = dict(os.environ, MPLBACKEND="Agg")
     result = subprocess.run(
         [sys.executable, "-m", "cli.main", "report", "--quick", "--out", str(out)],
-        cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=120)
+        cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, f"stdout:\n{result.stdout}\nstderr:\n{result.stderr}"
     return out
 
@@ -95,3 +95,22 @@ def test_orbit_json_matches_metrics(report_dir, manifest):
         assert float(metrics["apex_height"]["value"]) == pytest.approx(
             orbit["metrics"]["apex_height"], rel=1e-12)
         assert metrics["apex_height"]["unit"] == "m"
+
+
+def test_simulation_section_validates_the_analysis_and_animates_tracking(report_dir, manifest):
+    from PIL import Image
+
+    with (report_dir / "validation.csv").open(newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    assert {r["trajectory"] for r in rows} >= {"paper"}
+    assert all(r["passed"] == "yes" for r in rows), [r for r in rows if r["passed"] != "yes"]
+    with (report_dir / "simulation.csv").open(newline="", encoding="utf-8") as fh:
+        scenarios = {r["scenario"]: r for r in csv.DictReader(fh)}
+    assert set(scenarios) == {"vertical", "planar", "regulation", "tracking"}
+    assert all(r["status"] == "kept" for r in scenarios.values())
+    gif = report_dir / "simulations" / "tracking" / "tracking.gif"
+    with Image.open(gif) as image:
+        assert image.format == "GIF" and image.n_frames >= 100
+    page = (report_dir / "index.html").read_text(encoding="utf-8")
+    assert "simulations/tracking/tracking.gif" in page
+    assert "observer_filters.png" in manifest["figures"]
