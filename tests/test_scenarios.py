@@ -19,7 +19,7 @@ from tests.conftest import run_cli
 
 #: After settling, the ball stays this close to the set-point (at its apexes).
 LATERAL_TOLERANCE = 0.01
-#: From the third cycle on, the observer's estimate stays this close to the ball.
+#: From the second cycle on, the observer's estimate stays this close to the ball.
 OBSERVER_TOLERANCE = 0.005
 
 
@@ -87,9 +87,20 @@ def test_tracking_keeps_the_cycle_through_both_set_point_changes(params):
     assert sp[-1, 0] - sp[0, 0] == pytest.approx(0.07)
     # The ball reaches the final set-point after the second ramp (ends at 12 s).
     assert max(c["lateral_error"] for c in _settled(result, 14.0)) <= LATERAL_TOLERANCE
-    # While the set-point moves the ball rolls and spins more, which the
-    # observer's rough-floor prediction captures less well (about 1.3 cm at worst).
-    assert max(c["observer_error"] for c in cycles[1:]) <= 4 * OBSERVER_TOLERANCE
+    # The observer keeps up while the set-point moves.
+    assert max(c["observer_error"] for c in cycles[1:]) <= OBSERVER_TOLERANCE
+
+
+@pytest.mark.parametrize("name", ["planar", "regulation", "tracking"])
+def test_the_observer_converges_for_every_draw_of_the_sensor_noise(params, name):
+    """Not one lucky noise sequence: five more seeds of the sensor noise."""
+    settle = 14.0 if name == "tracking" else 2.5
+    for seed in range(1, 6):
+        result = simulate(params.replace(**{"sensor.seed": seed}), name, progress=False)
+        assert result.status == "kept", (seed, result.reason)
+        cycles = result.cycle_metrics()
+        assert max(c["observer_error"] for c in cycles[1:]) <= OBSERVER_TOLERANCE, seed
+        assert max(c["lateral_error"] for c in _settled(result, settle)) <= LATERAL_TOLERANCE, seed
 
 
 def test_a_blind_observer_loses_the_ball_with_time_and_reason(params):
