@@ -100,14 +100,16 @@ class TiltController:
         names = [f.name for f in fields(LateralGains)]
         return cls(LateralGains(**{n: vector[i] for i, n in enumerate(names)}))
 
-    def step(self, state, position, velocity, setpoint, dt):
-        """One control period.
+    def step(self, state, position, velocity, setpoint, dt, setpoint_rate=(0.0, 0.0)):
+        """One control period: PID on the errors, the D term on the errors'
+        rates (eq. 24–25), so that a moving set-point is fed forward.
 
         Parameters
         ----------
         state : (∫e_d, ∫e_φ).
         position, velocity : the ball estimate [m, m/s].
         setpoint : (d_B,des [m], φ_B,des [rad]).
+        setpoint_rate : their rates [m/s, rad/s] (smooth set-points: no kick).
 
         Returns
         -------
@@ -123,8 +125,10 @@ class TiltController:
         bound_phi = k.max_tilt / ca.fmax(k.ki_azimuth, 1e-12)
         int_d = ca.fmin(ca.fmax(int_d, -bound_d), bound_d)
         int_phi = ca.fmin(ca.fmax(int_phi, -bound_phi), bound_phi)
-        theta1 = k.kp_distance * e_d + k.ki_distance * int_d - k.kd_distance * d_rate
-        theta2 = k.kp_azimuth * e_phi + k.ki_azimuth * int_phi - k.kd_azimuth * phi_rate
+        theta1 = (k.kp_distance * e_d + k.ki_distance * int_d
+                  + k.kd_distance * (setpoint_rate[0] - d_rate))
+        theta2 = (k.kp_azimuth * e_phi + k.ki_azimuth * int_phi
+                  + k.kd_azimuth * (setpoint_rate[1] - phi_rate))
         limit = k.max_tilt
         theta1 = ca.fmin(ca.fmax(theta1, -limit), limit)
         theta2 = ca.fmin(ca.fmax(theta2, -limit), limit)

@@ -65,8 +65,9 @@ LOG_FIELDS = (
     ("peak_floor_force", 1), ("peak_hand_force", 1), ("max_height", 1),
 )
 LOG_SIZE = sum(n for _, n in LOG_FIELDS)
-#: Per-tick inputs: noise (6), set-point (d, φ), trajectory (z_H, dz_H/dt) now and next.
-INPUT_SIZE = 12
+#: Per-tick inputs: noise (6), set-point (d, φ), trajectory (z_H, dz_H/dt) now and
+#: next, the set-point's rate.
+INPUT_SIZE = 14
 
 
 def log_slices() -> dict[str, slice]:
@@ -222,6 +223,7 @@ class ClosedLoop:
         tilt = TiltController.symbolic(gain_p)
         noise, setpoint = u[0:6], u[6:8]
         z_now, zdot_now, z_next, zdot_next = u[8], u[9], u[10], u[11]
+        setpoint_rate = u[12:14]
         measured = a["wrench"] + noise
         hand, hand_rate = a["hand"], a["hand_rate"]
         obs_state, obs_out = observer.step(a["observer"], measured, hand, hand_rate)
@@ -236,7 +238,8 @@ class ClosedLoop:
         flat_v = ca.vertcat(ca.dot(use_v[0:2], radial[0:2]) * radial[0:2], use_v[2])
         use_p = ca.if_else(planar, flat_p, use_p)
         use_v = ca.if_else(planar, flat_v, use_v)
-        tilt_state, angles, errors = tilt.step(a["tilt"], use_p, use_v, setpoint, dt)
+        tilt_state, angles, errors = tilt.step(a["tilt"], use_p, use_v, setpoint, dt,
+                                                 setpoint_rate)
         angles = ca.vertcat(angles[0], angles[1] * (1 - planar))
         _, phi, _, _ = ball_polar(use_p, use_v)
         psi = hand[3] + wrap_angle(phi - hand[3])  # continuous yaw

@@ -67,6 +67,16 @@ class SetpointSchedule:
             phi = phi + dphi * smooth
         return np.column_stack([d, phi])
 
+    def rate(self, times: np.ndarray) -> np.ndarray:
+        """(n, 2) rates of the set-points [m/s, rad/s] at the given times."""
+        rate = np.zeros((times.size, 2))
+        for t0, t1, dd, dphi in self.ramps:
+            s = np.clip((times - t0) / (t1 - t0), 0.0, 1.0)
+            slope = 6 * s * (1 - s) / (t1 - t0)
+            rate[:, 0] += dd * slope
+            rate[:, 1] += dphi * slope
+        return rate
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -447,6 +457,7 @@ def simulate(params: ParameterSet, name: str, duration: float | None = None,
     inputs[:, 6:8] = setpoints[:-1]
     inputs[:, 8], inputs[:, 9] = z_h[:-1], zdot_h[:-1]
     inputs[:, 10], inputs[:, 11] = z_h[1:], zdot_h[1:]
+    inputs[:, 12:14] = schedule.rate(times[:-1])
     # Observer guess: off by the scenario's error, radially outward and up.
     guess_p = ball[0:3].copy()
     guess_v = ball[3:6].copy()
