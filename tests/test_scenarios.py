@@ -14,7 +14,7 @@ from analysis.optimal import OptimalControlProblem
 from analysis.optimal.workflow import optimize, write_optimum
 from analysis.validation import TOLERANCES, validate_decay, validate_orbit
 from sim.parameters import load_parameters
-from sim.scenarios import simulate
+from sim.scenarios import SetpointSchedule, simulate
 from tests.conftest import run_cli
 
 #: After settling, the ball stays this close to the set-point (at its apexes).
@@ -54,6 +54,15 @@ def test_vertical_with_an_optimum_trajectory_file(params, tmp_path):
     for row in check.rows:
         assert row["passed"], row
     assert check.orbit.spectral_radius == pytest.approx(result.spectral_radius, abs=1e-6)
+
+
+def test_the_set_point_rate_is_the_derivative_of_the_schedule():
+    schedule = SetpointSchedule(0.6, 0.0, ((3.0, 7.0, 0.0, 0.8), (5.0, 12.0, 0.07, 0.0)))
+    t, h = np.linspace(0.0, 14.0, 701), 1e-6
+    numeric = (schedule.at(t + h) - schedule.at(t - h)) / (2 * h)
+    # Central differences are O(h²) inside a ramp, O(h) where the smoothstep's
+    # second derivative jumps (its ends): h·|d²/dt²|/2 ≤ 3e-7 here.
+    assert np.max(np.abs(schedule.rate(t) - numeric)) <= 1e-6
 
 
 def _settled(result, after: float):
