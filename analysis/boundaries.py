@@ -118,7 +118,6 @@ def hand_penetration_maxima(solver: FixedPointSolver, strobe_state) -> list[floa
     exact flow, so the values are accurate to the integration tolerance.
     """
     model, p, k = solver.model, solver.p, solver.k
-    period = solver.period
     traj = model.integrate(np.asarray(strobe_state), 0.0, p, periods=k, dense=True)
     times, states = traj.dense()
     # Drop duplicate times at segment joins.

@@ -114,12 +114,6 @@ def period_apexes(traj: HybridTrajectory, period: float, periods: int) -> np.nda
     return apex
 
 
-def _integral(coeffs: np.ndarray, duration: float) -> float:
-    """∫_0^duration Σ c_n s^n ds."""
-    n = np.arange(1, coeffs.size + 1)
-    return float(np.sum(coeffs * duration ** n / n))
-
-
 def _open_contact(traj: HybridTrajectory, contact: int) -> int:
     """1 if the contact lasts through the whole trajectory without a switch
     (e.g. a ball resting on the floor), else 0."""

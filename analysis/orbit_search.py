@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from analysis.fixed_points import (FixedPointSolver, NewtonFailure, Orbit, same_orbit)
-from analysis.return_maps import SectionError, make_map
+from analysis.return_maps import SectionError
 from sim import MODEL_KEYS, IntegrationFailure, ParameterSet
 
 __all__ = ["SearchBox", "SearchResult", "search_box", "search_orbits", "SPEED_MARGIN",
@@ -137,9 +137,6 @@ class _FloorCurve:
 
     speeds: np.ndarray
     lift: np.ndarray
-
-    def lift_at(self, s: float) -> float:
-        return float(np.interp(np.log(s), np.log(self.speeds), self.lift))
 
     def speed_where(self, values: np.ndarray, target: float) -> float | None:
         """Touchdown speed where an increasing function of the table reaches target."""

@@ -92,23 +92,24 @@ class ScipyDribbler:
             f -= self.kh * (z + self.r - self.hand_height(t))
         return [v, f / self.m]
 
-    def flow(self, x0, t0: float, t1: float) -> np.ndarray:
-        """State at t1 from x0 at t0, restarting the integrator at every switch."""
-        def floor_event(t, x, *_):
-            return self.r - x[0]
+    def _switched(self, rhs, y, t: float, t1: float) -> np.ndarray:
+        """Integrate ``rhs(t, y, floor_on, hand_on)`` from t to t1 (y[0] is the
+        height), restarting DOP853 at every contact switch."""
+        def floor_event(t, y, *_):
+            return self.r - y[0]
 
-        def hand_event(t, x, *_):
-            return x[0] + self.r - self.hand_height(t)
+        def hand_event(t, y, *_):
+            return y[0] + self.r - self.hand_height(t)
 
         floor_event.terminal = hand_event.terminal = True
-        t, x = t0, np.asarray(x0, dtype=float)
-        floor_on = floor_event(t, x) > 0
-        hand_on = hand_event(t, x) > 0
+        y = np.asarray(y, dtype=float)
+        floor_on = floor_event(t, y) > 0
+        hand_on = hand_event(t, y) > 0
         while t < t1:
-            sol = solve_ivp(self._rhs, (t, t1), x, method="DOP853", rtol=self.rtol, atol=self.atol,
+            sol = solve_ivp(rhs, (t, t1), y, method="DOP853", rtol=self.rtol, atol=self.atol,
                             events=(floor_event, hand_event), args=(floor_on, hand_on),
                             max_step=self.max_step)
-            t, x = sol.t[-1], sol.y[:, -1]
+            t, y = sol.t[-1], sol.y[:, -1]
             if sol.status == 1:
                 if sol.t_events[0].size:
                     floor_on = not floor_on
@@ -116,11 +117,15 @@ class ScipyDribbler:
                     hand_on = not hand_on
                 # Step past the located root so the same event does not fire again.
                 t_next = min(t + 1e-12, t1)
-                x = np.asarray(self._rhs(t, x, floor_on, hand_on)) * (t_next - t) + x
+                y = np.asarray(rhs(t, y, floor_on, hand_on)) * (t_next - t) + y
                 t = t_next
             elif sol.status < 0:
                 raise RuntimeError(sol.message)
-        return x
+        return y
+
+    def flow(self, x0, t0: float, t1: float) -> np.ndarray:
+        """State at t1 from x0 at t0, restarting the integrator at every switch."""
+        return self._switched(self._rhs, x0, t0, t1)
 
     def strobe(self, x0) -> np.ndarray:
         return self.flow(x0, 0.0, self.period)
@@ -141,32 +146,8 @@ class ScipyDribbler:
 
     def strobe_jacobian(self, x0, periods: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """State after ``periods``·T and its Jacobian from the variational equations."""
-        def floor_event(t, y, *_):
-            return self.r - y[0]
-
-        def hand_event(t, y, *_):
-            return y[0] + self.r - self.hand_height(t)
-
-        floor_event.terminal = hand_event.terminal = True
-        t1 = periods * self.period
-        t, y = 0.0, np.concatenate([np.asarray(x0, dtype=float), np.eye(2).ravel()])
-        floor_on = floor_event(t, y) > 0
-        hand_on = hand_event(t, y) > 0
-        while t < t1:
-            sol = solve_ivp(self._jacobian_rhs, (t, t1), y, method="DOP853", rtol=self.rtol,
-                            atol=self.atol, events=(floor_event, hand_event),
-                            args=(floor_on, hand_on), max_step=self.max_step)
-            t, y = sol.t[-1], sol.y[:, -1]
-            if sol.status == 1:
-                if sol.t_events[0].size:
-                    floor_on = not floor_on
-                if sol.t_events[1].size:
-                    hand_on = not hand_on
-                t_next = min(t + 1e-12, t1)
-                y = np.asarray(self._jacobian_rhs(t, y, floor_on, hand_on)) * (t_next - t) + y
-                t = t_next
-            elif sol.status < 0:
-                raise RuntimeError(sol.message)
+        y0 = np.concatenate([np.asarray(x0, dtype=float), np.eye(2).ravel()])
+        y = self._switched(self._jacobian_rhs, y0, 0.0, periods * self.period)
         return y[:2], y[2:].reshape(2, 2)
 
     def settle(self, x0, tol: float = 1e-10, max_iterations: int = 400) -> BaselineResult:

@@ -401,7 +401,7 @@ _REGION_GRID, _QUICK_REGION_GRID = (40, 32), (9, 7)
 
 
 def _region_figures(params: ParameterSet, quick: bool, work_dir: Path):
-    """Region maps with exact boundaries: (figures, data files, table rows).
+    """Region maps with exact boundaries: (figures, data files).
 
     The sweeps run on two local processes; their row logs stay in ``work_dir``.
     """
@@ -411,7 +411,7 @@ def _region_figures(params: ParameterSet, quick: bool, work_dir: Path):
     from reports.region_plots import plot_region
 
     nx, ny = _QUICK_REGION_GRID if quick else _REGION_GRID
-    out, data, rows = [], [], []
+    out, data = [], []
     for stem, xkey, (x0, x1), ykey, (y0, y1) in REGION_MAPS:
         spec = RegionSpec(params, Axis(xkey, x0, x1, nx), Axis(ykey, y0, y1, ny))
         ds = run_region(spec, work_dir / stem, workers=2, progress=False)
@@ -429,9 +429,7 @@ def _region_figures(params: ParameterSet, quick: bool, work_dir: Path):
                    + ", ".join(f"{k} {v}" for k, v in counts.items()) + ".")
         out.append((f"{stem}.png", fig, f"region map {xkey} vs {ykey}", caption))
         data.append((f"{stem}.nc", ds))
-        rows.append((f"{xkey} × {ykey}", f"{nx}×{ny}", counts["stable"], len(points),
-                     ", ".join(kinds)))
-    return out, data, rows
+    return out, data
 
 
 #: Bifurcation diagram of the report: parameter, range, values (full, quick).
@@ -617,7 +615,7 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
 
     dpi = _QUICK_DPI if quick else _DPI
     captions = []
-    region_figs, region_data, region_rows = _region_figures(params, quick, out / "sweeps")
+    region_figs, region_data = _region_figures(params, quick, out / "sweeps")
     bif_fig, bif_data = _bifurcation_figure(params, quick)
     region_figs.append(bif_fig)
     region_data.append(bif_data)

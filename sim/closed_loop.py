@@ -29,10 +29,10 @@ trajectory samples, stores the log and checks whether the ball is lost.
 
 from __future__ import annotations
 
+import copy
 import sys
-import time
-from dataclasses import dataclass, field
-from functools import cached_property
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
 from typing import Callable
 
 import casadi as ca
@@ -47,8 +47,7 @@ from sim.compiled import compile_functions, source_digest
 from sim.contact import finger_stiffness, hunt_crossley_force
 from sim.fastcall import BufferedFunction
 from sim.hand import HandPose
-from sim.integrator import (FULL_STATE, HAND_COEFFICIENTS, TICK_STATUS, WRENCH_IMPULSE,
-                            BallIntegrator, IntegratorSettings)
+from sim.integrator import FULL_STATE, WRENCH_IMPULSE, BallIntegrator, IntegratorSettings
 from sim.parameters import ParameterSet
 
 __all__ = ["ClosedLoop", "LoopConfig", "LOG_FIELDS", "LoopLog"]
@@ -70,7 +69,9 @@ LOG_SIZE = sum(n for _, n in LOG_FIELDS)
 INPUT_SIZE = 14
 
 
+@lru_cache(maxsize=None)
 def log_slices() -> dict[str, slice]:
+    """Field name → its columns in a log row (one dict, shared: do not modify)."""
     out, k = {}, 0
     for name, n in LOG_FIELDS:
         out[name] = slice(k, k + n)
@@ -152,6 +153,16 @@ class ClosedLoop:
         self.tilt = TiltController(_gains(params))
         self.integrator = BallIntegrator(settings)
 
+    def with_parameters(self, params: ParameterSet) -> "ClosedLoop":
+        """This loop, its compiled functions shared, for other values of a
+        parameter set with the same centre direction and control rate."""
+        self._buffered()  # compile (or load) once, before the copy shares it
+        other = copy.copy(self)
+        other.params = params
+        other.observer = _observer_for(params, self.dt)
+        other.tilt = TiltController(_gains(params))
+        return other
+
     # --- sizes and vectors ------------------------------------------------
 
     @property
@@ -222,7 +233,7 @@ class ClosedLoop:
         observer = self.observer.symbolic(obs_p)
         tilt = TiltController.symbolic(gain_p)
         noise, setpoint = u[0:6], u[6:8]
-        z_now, zdot_now, z_next, zdot_next = u[8], u[9], u[10], u[11]
+        z_now, z_next, zdot_next = u[8], u[10], u[11]
         setpoint_rate = u[12:14]
         measured = a["wrench"] + noise
         hand, hand_rate = a["hand"], a["hand_rate"]

@@ -68,17 +68,24 @@ def past_extremum(slope: Callable, curvature: Callable, lo, hi, rising_to_positi
     """
     s_lo = slope(lo)
     wrong_way = s_lo < 0 if rising_to_positive else s_lo > 0
-    a, b = lo, hi
-    sa = s_lo
-    s = 0.5 * (a + b)
-    for _ in range(iterations):
-        ds = slope(s)
-        same = ca.sign(ds) == ca.sign(sa)
-        a, sa = ca.if_else(same, s, a), ca.if_else(same, ds, sa)
-        b = ca.if_else(same, b, s)
-        newton = s - ds / curvature(s)
-        s = ca.if_else((newton > a) * (newton < b), newton, 0.5 * (a + b))
+    s = _safeguarded_newton(slope, curvature, lo, hi, s_lo, 0.5 * (lo + hi), iterations,
+                            closed=False)
     return ca.if_else(wrong_way, s, lo)
+
+
+def _safeguarded_newton(f: Callable, df: Callable, a, b, fa, s, iterations: int, closed: bool):
+    """Newton from s on f in the bracket [a, b] (f(a) = fa), shrinking the
+    bracket at every iterate and bisecting where a step would leave it
+    (``closed``: a step onto an end is kept)."""
+    for _ in range(iterations):
+        fs = f(s)
+        same = ca.sign(fs) == ca.sign(fa)
+        a, fa = ca.if_else(same, s, a), ca.if_else(same, fs, fa)
+        b = ca.if_else(same, b, s)
+        newton = s - fs / df(s)
+        inside = (newton >= a) * (newton <= b) if closed else (newton > a) * (newton < b)
+        s = ca.if_else(inside, newton, 0.5 * (a + b))
+    return s
 
 
 def locate_root(f: Callable, df: Callable, lo, hi, f_lo, f_hi, iterations: int):
@@ -92,14 +99,7 @@ def locate_root(f: Callable, df: Callable, lo, hi, f_lo, f_hi, iterations: int):
     denom = f_lo - f_hi
     s = ca.if_else(denom != 0, lo + (hi - lo) * f_lo / denom, 0.5 * (lo + hi))
     s = ca.fmin(ca.fmax(s, lo), hi)
-    a, b, fa = lo, hi, f_lo
-    for _ in range(iterations):
-        fs = f(s)
-        same = ca.sign(fs) == ca.sign(fa)
-        a, fa = ca.if_else(same, s, a), ca.if_else(same, fs, fa)
-        b = ca.if_else(same, b, s)
-        newton = s - fs / df(s)
-        s = ca.if_else((newton >= a) * (newton <= b), newton, 0.5 * (a + b))
+    s = _safeguarded_newton(f, df, lo, hi, f_lo, s, iterations, closed=True)
     return s - f(s) / df(s)
 
 

@@ -79,7 +79,7 @@ class PackedFunction:
         # (n, n_in) in C order is CasADi's column-major (n_in, n).
         self.input = np.zeros(shape_in)
         self.output = np.zeros(shape_out)
-        self._evaluated = evaluated
+        self._evaluated = evaluated  # kept alive: the buffer refers to it
         self._buffer, self._run = evaluated.buffer()
         self._buffer.set_arg(0, memoryview(self.input.reshape(-1)))
         self._buffer.set_res(0, memoryview(self.output.reshape(-1)))

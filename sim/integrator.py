@@ -163,8 +163,8 @@ class BallIntegrator:
         """[y (19), t, mode, Δt, hand coefficients (24), p]."""
         return FULL_STATE + 3 + HAND_COEFFICIENTS + len(BALL_KEYS)
 
-    #: [y (19), t, mode, event code, peak floor force, peak finger force, max height, status]
-    SEGMENT_OUTPUT = FULL_STATE + 7
+    # A segment's output: [y (19), t, mode, event code, peak floor force,
+    # peak finger force, max height, status].
 
     def _split_segment_input(self, inp):
         n = FULL_STATE
@@ -486,7 +486,7 @@ class BallIntegrator:
             choosers.append(ca.Function(f"choose_{md}", [inp], [branch, stiff]))
         chooser = ca.Function.conditional("choose", choosers, choosers[0])
         idle_in = ca.MX.sym("inp", size)
-        iy, it, imode, idt, _, _ = self._split_segment_input(idle_in)
+        iy, it, imode, _, _, _ = self._split_segment_input(idle_in)
         idle = ca.Function("idle", [idle_in], [ca.vertcat(iy, it, imode, 0, 0, 0, iy[2], 0)])
         branches = [idle, self.flight_segment(False), self.flight_segment(True)]
         for md, watch in self._VARIANTS:

@@ -31,11 +31,11 @@ from __future__ import annotations
 import math
 import sys
 import time
-from dataclasses import dataclass, field
-from typing import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
+from sim.ball import BALL_KEYS, STATE_SIZE
 from sim.closed_loop import INPUT_SIZE, LOG_FIELDS, ClosedLoop, LoopConfig, LoopLog, log_slices
 from sim.integrator import FULL_STATE, TICK_STATUS
 from sim.parameters import ParameterError, ParameterSet
@@ -133,17 +133,8 @@ def closed_loop_for(params: ParameterSet) -> ClosedLoop:
     if key not in _LOOPS:
         _LOOPS[key] = ClosedLoop(params)
     loop = _LOOPS[key]
-    if loop.params != params:
-        # Same graph; the values are inputs.
-        fresh = ClosedLoop.__new__(ClosedLoop)
-        fresh.__dict__.update(loop.__dict__)
-        fresh.params = params
-        from sim.closed_loop import _gains, _observer_for
-        from controllers.lateral import TiltController
-        fresh.observer = _observer_for(params, loop.dt)
-        fresh.tilt = TiltController(_gains(params))
-        return fresh
-    return loop
+    # Same graph for other values: they are inputs.
+    return loop if loop.params == params else loop.with_parameters(params)
 
 
 @dataclass
@@ -213,7 +204,8 @@ class SimulationResult:
 
     def metrics(self, last: int = 5) -> dict:
         """INTERFACE.md metrics: means (errors: maxima) over the last cycles."""
-        cycles = self.cycle_metrics()[-last:]
+        every = self.cycle_metrics()
+        cycles = every[-last:]
         if not cycles:
             return {"apex_height": None, "period": None, "peak_hand_force": None,
                     "lateral_error": None, "observer_error": None, "cycles": 0}
@@ -227,7 +219,7 @@ class SimulationResult:
             "hand_work": mean("hand_work"), "floor_dissipation": mean("floor_dissipation"),
             "lateral_error": float(max(c["lateral_error"] for c in cycles)),
             "observer_error": float(max(c["observer_error"] for c in cycles)),
-            "cycles": len(self.cycle_metrics()),
+            "cycles": len(every),
             "realtime_factor": self.duration / self.wall_seconds if self.wall_seconds > 0 else None,
         }
 
@@ -315,8 +307,6 @@ def _contact_time(events, contact: int, t0: float, t1: float) -> float:
 
 def _initial(params: ParameterSet, sc: Scenario, model_state):
     """Initial ball state, hand pose and set-point schedule."""
-    from analysis.fixed_points import FixedPointSolver
-
     lat = params.lateral
     d0, phi0 = lat.distance, lat.azimuth
     d_ball, phi_ball = d0 + sc.offset[0], phi0 + sc.offset[1]
@@ -343,7 +333,6 @@ def lost_reason(params: ParameterSet, period: float):
     times) returning (row index, status, reason) or None."""
     slices = log_slices()
     reach = (params.robot.reach_min, params.robot.reach_max)
-    r = params.ball.radius
     state = {"last_hand": 0.0, "floor_since": None}
 
     def check(rows: np.ndarray, times: np.ndarray):
@@ -466,11 +455,12 @@ def simulate(params: ParameterSet, name: str, duration: float | None = None,
     guess_p += err_p * (radial + np.array([0, 0, 1.0])) / math.sqrt(2)
     guess_v += err_v * radial
     mode = 0.0
-    wrench, _, _ = loop.initial_wrench(ball[0:17], mode, hand, loop.config_vector(config)[:26])
+    config_vector = loop.config_vector(config)
+    wrench, _, _ = loop.initial_wrench(ball[0:STATE_SIZE], mode, hand,
+                                       config_vector[:len(BALL_KEYS)])
     acc0 = np.concatenate([ball, [mode], hand, wrench,
                            loop.observer.initial_state(guess_p, guess_v), np.zeros(2)])
     check = lost_reason(params, period)
-    first_rows = None
     outcome: dict = {}
 
     def stop(rows, tick0):
@@ -493,7 +483,7 @@ def simulate(params: ParameterSet, name: str, duration: float | None = None,
 
     loop.functions  # build or load before the clock starts
     start = time.perf_counter()
-    _, rows, ended = loop.run(acc0, inputs, loop.config_vector(config), stop, advance)
+    _, rows, ended = loop.run(acc0, inputs, config_vector, stop, advance)
     wall = time.perf_counter() - start
     if bar is not None:
         bar.close()
@@ -530,12 +520,8 @@ def _initial_row(loop: ClosedLoop, acc0: np.ndarray, config: LoopConfig, setpoin
 
 def _events(log: LoopLog) -> list[tuple[float, int]]:
     """Contact events (time, code) from the per-tick event slots."""
-    times, codes = log["event_times"], log["event_codes"]
-    out = []
-    dt = np.diff(log.time).mean() if log.time.size > 1 else 0.0
-    for k in range(1, log.time.size):
-        t0 = log.time[k - 1]
-        for tau, code in zip(times[k], codes[k]):
-            if code != 0:
-                out.append((float(t0 + tau), int(code)))
-    return out
+    # Row k holds the events of the tick that began at time[k − 1], in order.
+    offsets, codes = log["event_times"][1:], log["event_codes"][1:]
+    rows, slots = np.nonzero(codes)
+    at = log.time[rows] + offsets[rows, slots]
+    return [(float(t), int(c)) for t, c in zip(at, codes[rows, slots])]

@@ -40,7 +40,7 @@ from __future__ import annotations
 import math
 import operator
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
 import casadi as ca
@@ -53,7 +53,7 @@ from sim.events import (first_crossing, gauss_legendre, hermite_graze, locate_ro
                         past_extremum)
 from sim.fastcall import FastFunction, PackedFunction
 from sim.parameters import ParameterSet
-from sim.taylor import coefficients_of, horner, horner_derivative, known, taylor_coefficients
+from sim.taylor import horner, horner_derivative, known, taylor_coefficients
 
 __all__ = [
     "BatchResult",

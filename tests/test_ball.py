@@ -4,8 +4,6 @@ integrator against the 1-DoF engine."""
 
 from __future__ import annotations
 
-import math
-
 import casadi as ca
 import numpy as np
 import pytest

@@ -279,7 +279,7 @@ def sine_for_task(params: ParameterSet, apex_height: float,
                 continue
             gap = orbit.metrics.apex_height - apex_height
             if previous is not None and previous[2] * gap <= 0:
-                (a0, o0, g0), (a1, o1, g1) = previous, (a, orbit, gap)
+                (a0, _, g0), (a1, o1, g1) = previous, (a, orbit, gap)
                 for _ in range(30):  # secant, kept inside the bracket
                     am = a1 - g1 * (a1 - a0) / (g1 - g0) if g1 != g0 else 0.5 * (a0 + a1)
                     if not min(a0, a1) < am < max(a0, a1):
@@ -293,7 +293,7 @@ def sine_for_task(params: ParameterSet, apex_height: float,
                     if g0 * gm < 0:
                         a1, o1, g1 = am, om, gm
                     else:
-                        a0, o0, g0 = am, om, gm
+                        a0, g0 = am, gm
                 break
             previous = (a, orbit, gap)
         return np.inf, None

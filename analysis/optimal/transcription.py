@@ -32,7 +32,6 @@ monodromy matrix are those of that point.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
@@ -258,7 +257,6 @@ class Transcription:
         floor_step = self._step_function(FLOOR_MODE)
         hand_step = self._step_function(HAND_MODE)
         hand = self._hand_function()
-        self._hand = hand
         c, d = self.c, self.d
         n = disc.samples
 
