@@ -203,7 +203,8 @@ class SimulationResult:
         return out
 
     def metrics(self, last: int = 5) -> dict:
-        """INTERFACE.md metrics: means (errors: maxima) over the last cycles."""
+        """INTERFACE.md metrics: means (errors: maxima) over the last cycles,
+        and the errors' maxima after the first cycle."""
         every = self.cycle_metrics()
         cycles = every[-last:]
         if not cycles:
@@ -219,6 +220,10 @@ class SimulationResult:
             "hand_work": mean("hand_work"), "floor_dissipation": mean("floor_dissipation"),
             "lateral_error": float(max(c["lateral_error"] for c in cycles)),
             "observer_error": float(max(c["observer_error"] for c in cycles)),
+            # The whole run after the first cycle (which starts from the guess):
+            # the worst the observer and the lateral control did.
+            "observer_error_after_first_cycle": _worst(every[1:], "observer_error"),
+            "peak_lateral_error_after_first_cycle": _worst(every[1:], "lateral_error"),
             "cycles": len(every),
             "realtime_factor": self.duration / self.wall_seconds if self.wall_seconds > 0 else None,
         }
@@ -288,6 +293,10 @@ class SimulationResult:
                    "description": self.scenario.description},
         )
         return ds
+
+
+def _worst(cycles: list[dict], key: str) -> float | None:
+    return float(max(c[key] for c in cycles)) if cycles else None
 
 
 def _contact_time(events, contact: int, t0: float, t1: float) -> float:

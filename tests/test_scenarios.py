@@ -141,7 +141,9 @@ def test_cli_simulate_writes_the_interface_time_series(tmp_path):
     assert payload["scenario"] == "regulation" and payload["robot"] == "ideal"
     assert payload["status"] == "kept" and payload["reason"] is None
     assert set(payload["metrics"]) >= {"apex_height", "period", "peak_hand_force",
-                                       "lateral_error", "observer_error"}
+                                       "lateral_error", "observer_error",
+                                       "observer_error_after_first_cycle",
+                                       "peak_lateral_error_after_first_cycle"}
     ds = xr.open_dataset(out / "timeseries.nc")
     for name in ("ball_position", "ball_velocity", "hand_position", "estimated_ball_position",
                  "hand_force", "floor_force"):
