@@ -102,9 +102,9 @@ def test_tracking_keeps_the_cycle_through_both_set_point_changes(params):
 
 @pytest.mark.parametrize("name", ["planar", "regulation", "tracking"])
 def test_the_observer_converges_for_every_draw_of_the_sensor_noise(params, name):
-    """Not one lucky noise sequence: five more seeds of the sensor noise."""
+    """Not one lucky noise sequence: five seeds of the sensor noise besides the default."""
     settle = 14.0 if name == "tracking" else 2.5
-    for seed in range(1, 6):
+    for seed in range(2, 7):  # the default is 1
         result = simulate(params.replace(**{"sensor.seed": seed}), name, progress=False)
         assert result.status == "kept", (seed, result.reason)
         cycles = result.cycle_metrics()
