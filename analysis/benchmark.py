@@ -14,7 +14,9 @@ shared machine hits both alike:
 * :func:`run_region_benchmark` — an n×n map around the nominal point, serial
   and on two processes, against the baseline on sampled points;
 * :func:`run_map_benchmark` — a realistic map with its exact boundaries on two
-  processes (the 40×40 amplitude-offset map of the region issue).
+  processes (the 40×40 amplitude-offset map of the region issue);
+* :func:`run_optimize_benchmark` — every optimal-control solve, cold and warm;
+* :func:`run_simulation_benchmark` — the 6-DoF closed loop against real time.
 """
 
 from __future__ import annotations
@@ -27,14 +29,20 @@ from pathlib import Path
 import numpy as np
 
 from analysis.fixed_points import FixedPointSolver
-from analysis.orbit_search import search_box, search_orbits
+from analysis.optimal import OBJECTIVES, OptimalControlProblem, workflow
+from analysis.orbit_search import best_orbit, search_box, search_orbits
+from analysis.regions import Axis, RegionSpec
 from analysis.return_maps import StroboscopicMap
 from analysis.scipy_baseline import ScipyDribbler, brute_force_orbits, touchdown_starts
-from controllers.trajectories import trajectory_for
+from analysis.sweep import run_region, status_counts
+from analysis.validation import orbit_start
 from sim import ParameterSet, VerticalModel
+from sim.scenarios import closed_loop_for, simulate
 
 __all__ = ["run_benchmark", "format_benchmark", "run_region_benchmark", "format_region_benchmark",
-           "run_map_benchmark", "format_map_benchmark", "generic_start"]
+           "run_map_benchmark", "format_map_benchmark", "run_optimize_benchmark",
+           "format_optimize_benchmark", "run_simulation_benchmark", "format_simulation_benchmark",
+           "generic_start"]
 
 #: Relative change of the amplitude for the warm-start neighbour.
 NEIGHBOUR_STEP = 0.01
@@ -72,12 +80,12 @@ def _baseline_newton(baseline: ScipyDribbler, guess, tolerance: float = 1e-11):
 def run_benchmark(params: ParameterSet, repeat: int = 5, brute_force_starts: int = 40) -> dict:
     """Every point timing; returns a JSON-ready dict (times in seconds)."""
     shape = params.trajectory.shape
-    t_build, model = _best_time(lambda: VerticalModel(trajectory_for(shape, params.trajectory.file)), 1)
+    t_build, model = _best_time(lambda: VerticalModel(params.trajectory.hand_trajectory()), 1)
     t_first, _ = _best_time(lambda: model.integrate(generic_start(params), 0.0,
                                                     model.parameter_vector(params), periods=1,
                                                     jacobian="state"), 1)
     solver = FixedPointSolver(params, model=model)
-    orbit = solver.solve()
+    orbit = best_orbit(solver)
     if not orbit.is_orbit:
         raise RuntimeError(f"no orbit at the benchmark point: {orbit.reason}")
     strobe = StroboscopicMap(model, solver.p)
@@ -206,8 +214,6 @@ def run_region_benchmark(params: ParameterSet, n: int = 100, baseline_points: in
     offset. The baseline settles each subsampled point from the generic start
     and takes finite differences, as a user without this toolkit would.
     """
-    from analysis.regions import Axis, RegionSpec
-    from analysis.sweep import run_region, status_counts
 
     a, z0 = params.trajectory.amplitude, params.trajectory.offset
     spec = RegionSpec(params,
@@ -255,8 +261,6 @@ def run_map_benchmark(params: ParameterSet, axes=MAP_AXES, workers: int = 2,
                       baseline_points: int = 12, out=None) -> dict:
     """Time a map with its exact boundaries on ``workers`` processes, against
     the baseline on sampled points (per point, one core)."""
-    from analysis.regions import Axis, RegionSpec
-    from analysis.sweep import run_region, status_counts
 
     spec = RegionSpec(params, Axis.parse(axes[0], "--x"), Axis.parse(axes[1], "--y"))
     spec.validate()
@@ -298,8 +302,6 @@ def run_optimize_benchmark(params: ParameterSet, warm_apex_step: float = 0.005) 
     ``warm_apex_step`` and the problem re-solved from the optimum on the same
     transcription. IPOPT runs on one core.
     """
-    from analysis.optimal import OBJECTIVES, OptimalControlProblem
-    from analysis.optimal import workflow
 
     rows = []
     for codesign, objectives in ((False, OBJECTIVES), (True, ("energy", "stability"))):
@@ -343,8 +345,7 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
     (a floor contact, a finger contact, flight only), so the cost per tick of
     each kind is measured, not estimated.
     """
-    from sim.scenarios import closed_loop_for, simulate
-
+    start = orbit_start(params)
     t0 = time.perf_counter()
     loop = closed_loop_for(params)
     loop.functions
@@ -362,7 +363,7 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
     walls, result = [], None
     try:
         for _ in range(repeat):
-            result = simulate(params, "regulation", duration=duration, progress=False)
+            result = simulate(params, "regulation", start, duration=duration, progress=False)
             walls.append(result.wall_seconds)
     finally:
         loop.run = original

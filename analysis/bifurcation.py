@@ -2,15 +2,17 @@
 
 For each period multiple k, the period-k orbits (fixed points of the return
 map ``P^k``, MODEL.md Section 3) are followed along increasing values of one
-parameter by *continuation*, the pattern of :func:`analysis.regions.solve_point`
-along a grid row:
+parameter by *continuation* (:func:`analysis.continuation.continue_orbits`,
+as a region map along a grid row):
 
 - at the first value, wherever a continued branch is lost, and every
-  :data:`~analysis.regions.COLD_SEARCH_SPACING` values while no stable orbit is
-  tracked, the complete search (:meth:`FixedPointSolver.solve_all`) runs and
-  its orbits join the continued ones;
+  :data:`~analysis.continuation.COLD_SEARCH_SPACING` values while no stable
+  orbit is tracked, the complete search
+  (:func:`analysis.orbit_search.search_orbits`) runs and its orbits join the
+  continued ones;
 - otherwise Newton's method starts from the orbits of the previous value
-  (secant predictor from the two values before, then the plain previous state).
+  (secant predictor from the two values before, then the plain previous state
+  and its other cycle points).
 
 Period-doubled orbits are born where a period-m orbit has a real multiplier
 crossing −1 (a *flip*). For k = 2m, the period-m orbits near a flip also give
@@ -36,12 +38,11 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from analysis.fixed_points import (STATUS_CODES, STATUSES, FixedPointSolver, Orbit, model_of,
-                                   same_orbit)
+from analysis.continuation import Start, continue_orbits, secant_predictor
+from analysis.fixed_points import STATUS_CODES, STATUSES, FixedPointSolver, Orbit
 from analysis.metrics import period_apexes
-from analysis.regions import COLD_SEARCH_SPACING
 from analysis.return_maps import SectionError, make_map
-from sim import IntegrationFailure, ParameterError, ParameterSet
+from sim import IntegrationFailure, ParameterError, ParameterSet, model_of
 from sim.parameters import field_metadata
 
 __all__ = ["MAX_ORBITS", "FLIP_PERTURBATIONS", "bifurcation_diagram", "flip_values"]
@@ -202,18 +203,6 @@ def _flip_guesses(half: list[_Point], i: int, have_orbits: bool) -> list[np.ndar
     return guesses
 
 
-def _predictor(t_last: _Tracked, t_before: _Tracked | None, v: float, v_last: float,
-               v_before: float | None) -> np.ndarray:
-    """Secant predictor along a branch (raw Newton states, not the canonical ones)."""
-    state = np.asarray(t_last.orbit.state, dtype=float)
-    if t_before is None or v_before is None:
-        return state
-    prev = np.asarray(t_before.orbit.state, dtype=float)
-    if np.max(np.abs(state - prev)) > 0.05:  # another cycle point or a jump: no secant
-        return state
-    return state + (state - prev) * (v - v_last) / (v_last - v_before)
-
-
 def _cycle_points(solver: FixedPointSolver | None, t: _Tracked) -> list[np.ndarray]:
     """The k section points of an orbit, starting with the Newton state."""
     points = [np.asarray(t.orbit.state, dtype=float)]
@@ -239,23 +228,20 @@ def _solve_value(solver: FixedPointSolver, i: int, values: list, points: list[_P
     before = points[i - 2] if i > 1 else None
     slots: list = [None] * MAX_ORBITS
     found: list[_Tracked] = []
-    lost = False
 
-    def known(state) -> bool:
-        return any(same_orbit(t.orbit, state, solver) for t in found)
-
-    def add(orbit: Orbit, slot: int | None, branch: int | None) -> bool:
-        """Place an orbit (continued: its slot; new: a free one); False if no room."""
-        if slot is None:
+    def place(orbit: Orbit, tag) -> bool:
+        """Put an orbit in a slot (continued: its own slot and branch, ``tag``;
+        new: a free slot, preferably one empty at the value before)."""
+        if tag is None:
             empty_before = [j for j in range(MAX_ORBITS) if slots[j] is None
                             and (last is None or last.slots[j] is None)]
             free = [j for j in range(MAX_ORBITS) if slots[j] is None]
             if not free:
                 return False
-            slot = (empty_before or free)[0]
-        if branch is None:
-            branch = next_branch[0]
+            slot, branch = (empty_before or free)[0], next_branch[0]
             next_branch[0] += 1
+        else:
+            slot, branch = tag
         try:
             tracked = _track(solver, orbit, branch)
         except (IntegrationFailure, SectionError):
@@ -264,56 +250,30 @@ def _solve_value(solver: FixedPointSolver, i: int, values: list, points: list[_P
         found.append(tracked)
         return True
 
-    if last is not None:
-        for j, t in enumerate(last.slots):
-            if t is None:
-                continue
-            t_before = _branch_orbit(before, t.branch)
-            guess = _predictor(t, t_before, values[i], values[i - 1],
-                               values[i - 2] if i > 1 else None)
-            orbit = solver.refine(guess)
-            if not orbit.is_orbit:
-                # The plain previous state, then its other cycle points: near the
-                # birth of a period-2m orbit, Newton from one of them can fall onto
-                # the period-m orbit while another one continues the branch.
-                for start in _cycle_points(last_solver, t):
-                    if not np.array_equal(start, guess):
-                        orbit = solver.refine(start)
-                        if orbit.is_orbit:
-                            break
-            if not orbit.is_orbit:
-                lost = True
-            elif not known(orbit.state) and not add(orbit, j, t.branch):
-                lost = True
-
-    if half is not None:
-        for ladder in _flip_guesses(half, i, bool(found)):
-            for guess in ladder:
-                orbit = solver.refine(guess)
-                if orbit.is_orbit:
-                    if not known(orbit.state):
-                        add(orbit, None, None)
-                    break
-
-    last_cold = max((j for j, p in enumerate(points) if p.cold), default=-COLD_SEARCH_SPACING)
-    stable = any(t.orbit.status == "stable" for t in found)
-    cold = last is None or lost or not found or \
-        (not stable and i - last_cold >= COLD_SEARCH_SPACING)
-    why = None
-    if cold:
-        orbits, why = solver.solve_all()
-        for orbit in orbits:  # sorted by spectral radius: the least unstable get room first
-            if not known(orbit.state):
-                add(orbit, None, None)
-
+    starts = []
+    for j, t in enumerate(last.slots if last is not None else ()):
+        if t is None:
+            continue
+        t_before = _branch_orbit(before, t.branch)
+        ratio = (values[i] - values[i - 1]) / (values[i - 1] - values[i - 2]) if i > 1 else 1.0
+        previous = None if t_before is None or i < 2 else t_before.orbit.state
+        # The plain previous state, then its other cycle points: near the birth
+        # of a period-2m orbit, Newton from one of them can fall onto the
+        # period-m orbit while another one continues the branch.
+        starts.append(Start(secant_predictor(t.orbit.state, previous, ratio),
+                            lambda t=t: _cycle_points(last_solver, t), (j, t.branch)))
+    ladders = None if half is None else (lambda have: _flip_guesses(half, i, have))
+    last_cold = max((j for j, p in enumerate(points) if p.cold), default=None)
+    step = continue_orbits(solver, starts, i, last_cold, first=last is None,
+                           extra_ladders=ladders, place=place)
     if found:
         best = min(found, key=lambda t: t.orbit.spectral_radius)
         status, reason = best.orbit.status, ""
-    elif why is not None:
-        status, reason = why.status, why.reason or ""
+    elif step.explanation is not None:
+        status, reason = step.explanation.status, step.explanation.reason or ""
     else:
         status, reason = "failed", "the orbits found could not be integrated for their apexes"
-    return _Point(slots, cold, status, reason)
+    return _Point(slots, step.cold, status, reason)
 
 
 # --- public -------------------------------------------------------------------

@@ -155,8 +155,7 @@ def _refine_maximum(model, p, times, states, lo, hi, rate):
             x = x0
         else:
             x = model.integrate(x0, t0, p, t_end=t).final_state
-        aux = model._aux(x, t, p)
-        return aux[1], aux[3]
+        return model.hand_penetration_at(x, t, p)
 
     a, b = times[lo], times[hi]
     ra, rb = rate[lo], rate[hi]

@@ -8,45 +8,26 @@ eigenvalues of ``DP^k`` at the fixed point (MODEL.md Section 3).
 with the exact Jacobian from a guess (the fast path of continuation), checks
 that a fixed point is a dribbling orbit and classifies it. Finding *every*
 orbit of a parameter point, without a guess, is the complete search of
-:mod:`analysis.orbit_search`, which :meth:`FixedPointSolver.solve_all` runs.
+:mod:`analysis.orbit_search` (:func:`~analysis.orbit_search.search_orbits`,
+and :func:`~analysis.orbit_search.best_orbit` for the least unstable one).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
 from analysis.metrics import OrbitMetrics, orbit_metrics
 from analysis.return_maps import ReturnMap, SectionError, make_map
-from controllers.trajectories import trajectory_for
-from sim import IntegrationFailure, ParameterSet, VerticalModel
+from sim import IntegrationFailure, ParameterSet, VerticalModel, model_of
 
-__all__ = ["STATUSES", "STATUS_CODES", "Orbit", "FixedPointSolver", "classify", "model_for", "find_orbits", "same_orbit"]
+__all__ = ["STATUSES", "STATUS_CODES", "Orbit", "FixedPointSolver", "NewtonFailure", "classify",
+           "same_orbit"]
 
 STATUSES = ("stable", "unstable", "flip", "complex-unstable", "no-orbit", "failed")
 #: Integer code of each status in datasets (its index in STATUSES).
 STATUS_CODES = {s: k for k, s in enumerate(STATUSES)}
-
-
-def model_for(shape: str, contacts: tuple[str, ...] = ("floor", "hand"),
-              file: str = "") -> VerticalModel:
-    """The CasADi model of a trajectory shape (of a trajectory file's contents
-    for shape ``"file"``), built once per process."""
-    trajectory = trajectory_for(shape, file)
-    # One model per kind of trajectory: a file's coefficients are inputs.
-    return _model(trajectory.template_identity(), contacts, trajectory)
-
-
-@lru_cache(maxsize=16)
-def _model(identity: str, contacts: tuple[str, ...], trajectory) -> VerticalModel:
-    return VerticalModel(trajectory, contacts=contacts)
-
-
-def model_of(params: ParameterSet) -> VerticalModel:
-    """The model of a parameter set's trajectory."""
-    return model_for(params.trajectory.shape, file=params.trajectory.file)
 
 
 def classify(multipliers: np.ndarray) -> str:
@@ -291,31 +272,6 @@ class FixedPointSolver:
                     return d
         return None
 
-    def solve_all(self):
-        """Every period-k dribbling orbit in the search box of
-        :mod:`analysis.orbit_search`, smallest spectral radius first.
-
-        Returns (orbits, explanation): the explanation is an Orbit with status
-        ``no-orbit``/``failed`` saying why when there is none (its reason names
-        the box that was searched), else None.
-        """
-        from analysis.orbit_search import search_orbits
-        result = search_orbits(self)
-        return result.orbits, result.explanation
-
-    def solve(self, guess=None) -> Orbit:
-        """The orbit with the smallest spectral radius (or why there is none).
-
-        With a guess, Newton starts there (warm start) and falls back to the
-        cold search only if that fails.
-        """
-        if guess is not None:
-            orbit = self.refine(guess)
-            if orbit.is_orbit:
-                return orbit
-        orbits, why = self.solve_all()
-        return orbits[0] if orbits else why
-
 
 def _non_dribbling_reason(metrics: OrbitMetrics, k: int) -> str:
     if metrics.hand_contacts == 0 and metrics.floor_contacts <= 1 and metrics.floor_contact_time > 0 \
@@ -342,23 +298,3 @@ def same_orbit(orbit: Orbit, y, solver: FixedPointSolver) -> bool:
         if solver.k > 1:
             point = make_map(solver.section, solver.model, solver.p, 1)(point)
     return False
-
-
-def find_orbits(params: ParameterSet, section: str = "strobe", period_multiple: int = 1,
-                guess=None, all_orbits: bool = False) -> list[Orbit]:
-    """Convenience front end of :class:`FixedPointSolver` (used by the CLI).
-
-    Returns every orbit found (``all_orbits``) or the one with the smallest
-    spectral radius; a single no-orbit/failed result when there is none.
-    """
-    solver = FixedPointSolver(params, section, period_multiple)
-    if all_orbits:
-        orbits, why = solver.solve_all()
-        if guess is not None:
-            warm = solver.refine(guess)
-            if warm.is_orbit and not any(same_orbit(o, warm.state, solver) for o in orbits):
-                orbits.append(warm)
-                orbits.sort(key=lambda o: o.spectral_radius)
-        return orbits or [why]
-    return [solver.solve(guess)]
-

@@ -29,6 +29,10 @@ then polishes every candidate by Newton's method (:meth:`FixedPointSolver.newton
 on the touchdown section), removes duplicates (the k touchdowns of one orbit
 included) and keeps the dribbling orbits of minimal period k. A start that
 fails to integrate is reported, not hidden.
+
+:func:`search_orbits` returns every orbit found (``dribble fixed-point --all``);
+:func:`best_orbit` the one with the smallest spectral radius, or why there is
+none (``dribble fixed-point``), trying Newton's method from a guess first.
 """
 
 from __future__ import annotations
@@ -42,8 +46,8 @@ from analysis.fixed_points import (FixedPointSolver, NewtonFailure, Orbit, same_
 from analysis.return_maps import SectionError
 from sim import MODEL_KEYS, IntegrationFailure, ParameterSet
 
-__all__ = ["SearchBox", "SearchResult", "search_box", "search_orbits", "SPEED_MARGIN",
-           "PREDICTION_REACH", "floor_restitution"]
+__all__ = ["SearchBox", "SearchResult", "search_box", "search_orbits", "best_orbit",
+           "SPEED_MARGIN", "PREDICTION_REACH", "floor_restitution", "hand_reach_speed"]
 
 #: s_high = SPEED_MARGIN · s* (see the module documentation).
 SPEED_MARGIN = 1.5
@@ -226,11 +230,50 @@ def _max_hand_speed(solver: FixedPointSolver) -> float:
 _HAND_SPEEDS: dict[tuple, float] = {}
 
 
-def search_orbits(solver: FixedPointSolver, box: SearchBox | None = None) -> SearchResult:
+def search_orbits(solver: FixedPointSolver, box: SearchBox | None = None,
+                  guess=None) -> SearchResult:
     """Every period-k dribbling orbit of the solver's parameter point in the box.
 
-    The orbits are returned in the solver's section coordinates.
+    Parameters
+    ----------
+    solver : the parameter point, section and period multiple.
+    box : the part of the touchdown section to search (default:
+        :func:`search_box`).
+    guess : optionally a point in section coordinates: the orbit Newton's
+        method reaches from it joins the result if the search missed it (it
+        may lie outside the box).
+
+    Returns
+    -------
+    SearchResult
+        The orbits in the solver's section coordinates, smallest spectral
+        radius first, or the explanation why there is none.
     """
+    result = _search(solver, box)
+    if guess is not None:
+        warm = solver.refine(guess)
+        if warm.is_orbit and not any(same_orbit(o, warm.state, solver) for o in result.orbits):
+            result.orbits.append(warm)
+            result.orbits.sort(key=lambda o: o.spectral_radius)
+            result.explanation = None
+    return result
+
+
+def best_orbit(solver: FixedPointSolver, guess=None) -> Orbit:
+    """The orbit with the smallest spectral radius, or why there is none.
+
+    With a guess, Newton's method starts there (warm start) and the complete
+    search (:func:`search_orbits`) runs only if that fails.
+    """
+    if guess is not None:
+        orbit = solver.refine(guess)
+        if orbit.is_orbit:
+            return orbit
+    result = _search(solver, None)
+    return result.orbits[0] if result.orbits else result.explanation
+
+
+def _search(solver: FixedPointSolver, box: SearchBox | None) -> SearchResult:
     box = box or search_box(solver)
     if box is None:
         return SearchResult([], None, _unreachable(solver))
@@ -501,9 +544,3 @@ def _explain(solver: FixedPointSolver, box: SearchBox, batch, rejected: list[Orb
                      solver.section, k)
     note = f" ({failed} starts failed: {failure})" if failed else ""
     return Orbit("no-orbit", f"no period-{k} dribbling orbit: {where}{note}", solver.section, k)
-
-
-def find_all(params: ParameterSet, section: str = "strobe", period_multiple: int = 1,
-             box: SearchBox | None = None) -> SearchResult:
-    """:func:`search_orbits` for a parameter set."""
-    return search_orbits(FixedPointSolver(params, section, period_multiple), box)

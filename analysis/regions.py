@@ -2,15 +2,16 @@
 
 A region map classifies every point of a grid over any two numeric
 parameters (``--x KEY=LO:HI:N --y KEY=LO:HI:N``). The grid is swept row by
-row by *continuation*: the first point of a row gets the complete orbit
-search of :mod:`analysis.orbit_search` (every orbit in the search box), and
-each next point starts Newton's method from the orbits of its neighbour
-(secant predictor), so a row costs little more than one warm-started Newton
-solve per point and orbit branch. Wherever a tracked branch is lost and at
-every point without a stable orbit among the tracked ones, the complete
-search runs again, so that no point is called unstable or orbit-free while
-a stable orbit exists in the box. Coexisting orbits are kept, up to
-:data:`MAX_ORBITS` per point, sorted by spectral radius.
+row by *continuation* (:mod:`analysis.continuation`): the first point of a
+row gets the complete orbit search of :mod:`analysis.orbit_search` (every
+orbit in the search box), and each next point starts Newton's method from
+the orbits of its neighbour (secant predictor), so a row costs little more
+than one warm-started Newton solve per point and orbit branch. Wherever a
+tracked branch is lost and at every point without a stable orbit among the
+tracked ones, the complete search runs again, so that no point is called
+unstable or orbit-free while a stable orbit exists in the box. Coexisting
+orbits are kept, up to :data:`MAX_ORBITS` per point, sorted by spectral
+radius.
 
 Rows are independent tasks, so the result does not depend on how they are
 distributed (serial, local processes or a Dask cluster, see
@@ -27,13 +28,14 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.continuation import Start, continue_orbits, secant_predictor
 from analysis.fixed_points import FixedPointSolver, Orbit, same_orbit
 from analysis.metrics import OrbitMetrics
 from sim import ParameterError, ParameterSet
 from sim.parameters import field_metadata, numeric_keys
 
-__all__ = ["GridError", "Axis", "RegionSpec", "MAX_ORBITS", "METRIC_NAMES", "solve_row",
-           "read_row_log"]
+__all__ = ["GridError", "Axis", "RegionSpec", "MAX_ORBITS", "METRIC_NAMES", "solve_point",
+           "solve_row", "read_row_log", "row_log_path", "point_record", "augment_from_neighbours"]
 
 #: Keys that a trajectory file fixes (a sweep over them is bad input).
 FILE_FIXED_KEYS = ("trajectory.amplitude", "trajectory.offset", "trajectory.period")
@@ -181,60 +183,40 @@ def point_record(i: int, orbits: list[Orbit], why: Orbit | None) -> dict:
             "orbits": [_orbit_record(o) for o in orbits]}
 
 
-def _predictor(state: np.ndarray, previous: dict | None) -> np.ndarray:
-    """Secant predictor from the same branch at the point before (if found)."""
+def _previous_state(state: np.ndarray, previous: dict | None) -> np.ndarray | None:
+    """The state of the same branch at the point before: the nearest of its
+    orbits (records carry no branch identity), or None."""
     if previous is None:
-        return state
+        return None
     best, dist = None, math.inf
     for o in previous["orbits"]:
         d = float(np.max(np.abs(np.asarray(o["state"]) - state)))
         if d < dist:
             best, dist = np.asarray(o["state"]), d
-    if best is None or dist > 0.05:
-        return state
-    return 2 * state - best
+    return best
 
 
-#: Without a stable orbit among the continued ones, the complete search runs
-#: again after this many points (1: at every such point).
-COLD_SEARCH_SPACING = 1
-
-
-def solve_point(solver: FixedPointSolver, i: int, records: list[dict]) -> dict:
+def solve_point(solver: FixedPointSolver, i: int, records: list[dict], ratio: float = 1.0) -> dict:
     """Orbits at one grid point, continued from the records of the row so far.
 
     The complete search runs at the row start, wherever a continued branch is
-    lost, and every :data:`COLD_SEARCH_SPACING` points while no stable orbit
-    is tracked; its orbits join the continued ones. A point is only reported
-    without a stable orbit after a complete search of its own.
+    lost, and every :data:`~analysis.continuation.COLD_SEARCH_SPACING` points
+    while no stable orbit is tracked (:func:`analysis.continuation.continue_orbits`);
+    its orbits join the continued ones. A point is only reported without a
+    stable orbit after a complete search of its own. ``ratio`` is the grid
+    step to this point over the step before (the secant predictor's scale).
     """
     last = records[-1] if records else None
     before_last = records[-2] if len(records) > 1 else None
-    orbits: list[Orbit] = []
-    lost = False
-    if last is not None:
-        for o in last["orbits"]:
-            guess = _predictor(np.asarray(o["state"]), before_last)
-            found = solver.refine(guess)
-            if not found.is_orbit and not np.array_equal(guess, o["state"]):
-                found = solver.refine(np.asarray(o["state"]))
-            if not found.is_orbit:
-                lost = True
-            elif not any(same_orbit(k, found.state, solver) for k in orbits):
-                orbits.append(found)
-    last_cold = max((r["i"] for r in records if r.get("cold")), default=-COLD_SEARCH_SPACING)
-    stable = any(o.status == "stable" for o in orbits)
-    # A point is only called orbit-free after a cold search of its own.
-    cold = last is None or lost or not orbits or \
-        (not stable and i - last_cold >= COLD_SEARCH_SPACING)
-    why = None
-    if cold:
-        found_all, why = solver.solve_all()
-        for o in found_all:
-            if not any(same_orbit(k, o.state, solver) for k in orbits):
-                orbits.append(o)
-    rec = point_record(i, orbits, why)
-    rec["cold"] = cold
+    starts = []
+    for o in (last["orbits"] if last is not None else ()):
+        state = np.asarray(o["state"])
+        guess = secant_predictor(state, _previous_state(state, before_last), ratio)
+        starts.append(Start(guess, lambda state=state: [state]))
+    last_cold = max((r["i"] for r in records if r.get("cold")), default=None)
+    step = continue_orbits(solver, starts, i, last_cold, first=last is None)
+    rec = point_record(i, step.orbits, step.explanation)
+    rec["cold"] = step.cold
     return rec
 
 
@@ -283,9 +265,11 @@ def solve_row(spec_json: dict, j: int, out: str | None = None, progress=None) ->
                 f.write(json.dumps(rec) + "\n")
         log = path.open("a", encoding="utf-8")
     try:
+        values = spec.x.values
         for i in range(len(records), spec.x.n):
             solver = FixedPointSolver(spec.point_params(i, j), spec.section, spec.period_multiple)
-            rec = solve_point(solver, i, records)
+            ratio = (values[i] - values[i - 1]) / (values[i - 1] - values[i - 2]) if i > 1 else 1.0
+            rec = solve_point(solver, i, records, ratio)
             records.append(rec)
             if log is not None:
                 log.write(json.dumps(rec) + "\n")

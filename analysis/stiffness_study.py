@@ -17,7 +17,7 @@ from a very compliant hand to an almost rigid one, and at every value computes
   max|F_H·dz_H/dt| and hand work W_H.
 
 The maps come from :func:`analysis.sweep.sweep_in_memory`, the nominal orbit
-from :meth:`analysis.fixed_points.FixedPointSolver.solve` (the complete search
+from :func:`analysis.orbit_search.best_orbit` (the complete search
 of :mod:`analysis.orbit_search`), cross-checked by Newton's method started
 from the orbits of the map points around the nominal point (an orbit outside
 the search box may still be found that way), and the best of all is
@@ -47,8 +47,10 @@ import numpy as np
 import xarray as xr
 
 from analysis.fixed_points import STATUSES, FixedPointSolver, Orbit
+from analysis.orbit_search import best_orbit
 from analysis.regions import Axis, RegionSpec
 from analysis.sweep import sweep_in_memory
+from sim.contact import finger_thickness
 from sim.parameters import ParameterSet, field_metadata
 
 __all__ = ["STIFFNESS_KEYS", "MAPS", "NOMINAL_METRICS", "StiffnessStudy", "run_stiffness_study",
@@ -90,7 +92,7 @@ _FLAGS = {"flag_values": np.arange(len(STATUSES), dtype=np.int8),
 def thickness_for_stiffness(params: ParameterSet, stiffness: float) -> float:
     """Finger thickness that gives a hand stiffness, the other hand values fixed.
 
-    Inverts K_H = n_f·3·E·b·h³/(12·l³) for h.
+    Inverts K_H = n_f·3·E·b·h³/(12·l³) for h (:func:`sim.contact.finger_thickness`).
 
     Parameters
     ----------
@@ -107,8 +109,8 @@ def thickness_for_stiffness(params: ParameterSet, stiffness: float) -> float:
     if not stiffness > 0:
         raise ValueError(f"stiffness: got {stiffness!r}; allowed: > 0 N/m")
     hand = params.hand
-    return (12.0 * hand.contact_distance**3 * stiffness
-            / (3.0 * hand.fingers * hand.youngs_modulus * hand.finger_width)) ** (1.0 / 3.0)
+    return finger_thickness(hand.fingers, hand.youngs_modulus, hand.finger_width,
+                            hand.contact_distance, stiffness)
 
 
 # Finger thicknesses h [m] of the full study: K_H / K_H(1 mm) = (h / 1 mm)³ is about
@@ -282,7 +284,7 @@ def _nominal_task(params_tree: dict, guesses: list) -> dict:
     Newton from the orbits of the neighbouring map points (continuation may
     reach an orbit outside the search box)."""
     solver = FixedPointSolver(ParameterSet.from_dict(params_tree))
-    cold: Orbit = solver.solve()
+    cold: Orbit = best_orbit(solver)
     candidates = []
     for guess in guesses:
         found = solver.refine(np.asarray(guess, dtype=float))

@@ -31,9 +31,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from analysis.fixed_points import FixedPointSolver, Orbit
-from sim.parameters import ParameterSet
+from analysis.orbit_search import best_orbit
+from sim.parameters import ParameterError, ParameterSet
+from sim.scenarios import SimulationResult, simulate
 
-__all__ = ["TOLERANCES", "OrbitComparison", "DecayComparison", "validate_orbit",
+__all__ = ["TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "validate_orbit",
            "validate_decay"]
 
 #: metric → (tolerance, "abs" or "rel", why)
@@ -58,10 +60,13 @@ class OrbitComparison:
     params: ParameterSet
     orbit: Orbit
     rows: list[dict]
-    simulation: object
+    """Per metric: ``metric``, ``one_dof``, ``six_dof`` (the worst of the
+    cycles), ``difference``, ``tolerance``, ``kind`` (abs/rel), ``why``, ``passed``."""
+    simulation: SimulationResult
 
     @property
     def passed(self) -> bool:
+        """Whether every metric agrees within its tolerance."""
         return all(r["passed"] for r in self.rows)
 
 
@@ -84,24 +89,43 @@ class DecayComparison:
     """max |6-DoF − 1-DoF iterates| [m or m/s]."""
     modal_amplitude: np.ndarray
     """(K + 1,) the 6-DoF deviation's amplitude along M's slowest eigenvector."""
-    simulation: object
+    simulation: SimulationResult
 
 
-def _cycle_metrics(result) -> list[dict]:
-    return result.cycle_metrics()
+def orbit_start(params: ParameterSet, orbit: Orbit | None = None) -> tuple[float, float]:
+    """The ball's state (z [m], v [m/s]) at hand phase 0 on the 1-DoF orbit
+    (:func:`analysis.orbit_search.best_orbit`, unless given): where the
+    scenarios of :mod:`sim.scenarios` start.
+
+    Raises
+    ------
+    sim.ParameterError
+        Naming ``trajectory`` when there is no orbit to start from.
+    """
+    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
+    if not orbit.is_orbit:
+        raise ParameterError("trajectory", f"no 1-DoF dribbling orbit to start from: "
+                                           f"{orbit.reason}")
+    return tuple(float(c) for c in orbit.strobe_state)
 
 
-def validate_orbit(params: ParameterSet, cycles: int = 5) -> OrbitComparison:
-    """The ``vertical`` scenario from the 1-DoF fixed point against that orbit."""
-    from sim.scenarios import simulate
-
+def _nominal(params: ParameterSet, orbit: Orbit | None) -> tuple[FixedPointSolver, Orbit]:
     solver = FixedPointSolver(params)
-    orbit = solver.solve()
+    orbit = orbit if orbit is not None else best_orbit(solver)
     if not orbit.is_orbit:
         raise ValueError(f"no 1-DoF orbit to validate: {orbit.reason}")
+    return solver, orbit
+
+
+def validate_orbit(params: ParameterSet, cycles: int = 5,
+                   orbit: Orbit | None = None) -> OrbitComparison:
+    """The ``vertical`` scenario from the 1-DoF fixed point against that orbit
+    (the least unstable one, :func:`analysis.orbit_search.best_orbit`, unless given)."""
+    solver, orbit = _nominal(params, orbit)
     period = solver.period
-    result = simulate(params, "vertical", duration=(cycles + 1) * period, progress=False)
-    sim_cycles = _cycle_metrics(result)[-cycles:]
+    result = simulate(params, "vertical", orbit_start(params, orbit),
+                      duration=(cycles + 1) * period, progress=False)
+    sim_cycles = result.cycle_metrics()[-cycles:]
     ref = orbit.metrics.to_dict()
     ref["period"] = period
     rows = []
@@ -116,21 +140,18 @@ def validate_orbit(params: ParameterSet, cycles: int = 5) -> OrbitComparison:
     return OrbitComparison(params, orbit, rows, result)
 
 
-def validate_decay(params: ParameterSet, perturbation=(0.005, 0.0),
-                   periods: int = 8) -> DecayComparison:
-    """A vertical perturbation δ of the fixed point, followed for ``periods``."""
-    from sim.scenarios import simulate
-
-    solver = FixedPointSolver(params)
-    orbit = solver.solve()
-    if not orbit.is_orbit:
-        raise ValueError(f"no 1-DoF orbit to validate: {orbit.reason}")
+def validate_decay(params: ParameterSet, perturbation=(0.005, 0.0), periods: int = 8,
+                   orbit: Orbit | None = None) -> DecayComparison:
+    """A vertical perturbation δ = (δz [m], δv [m/s]) of the fixed point,
+    followed for ``periods`` periods in the 6-DoF ``vertical`` scenario and
+    by the 1-DoF return map."""
+    solver, orbit = _nominal(params, orbit)
     x_star = np.asarray(orbit.strobe_state)
     delta = np.asarray(perturbation, dtype=float)
     start = x_star + delta
     period = solver.period
-    result = simulate(params, "vertical", duration=periods * period, progress=False,
-                      initial_state=tuple(start))
+    result = simulate(params, "vertical", tuple(start), duration=periods * period,
+                      progress=False)
     t = result.log.time
     ball = result.log["ball_state"]
     ks = np.arange(periods + 1)

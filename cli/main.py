@@ -48,7 +48,7 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("fixed-point", help="period-k dribbling orbit and its multipliers")
     _common(p)
     p.add_argument("--section", choices=("strobe", "floor"), default="strobe")
-    p.add_argument("--period-multiple", type=_positive_int("--period-multiple"), default=1, metavar="K")
+    p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1, metavar="K")
     p.add_argument("--guess", metavar="A,B", help="start point in section coordinates")
     p.add_argument("--all", action="store_true", help="every distinct dribbling orbit found")
 
@@ -57,12 +57,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--x", metavar="KEY=LO:HI:N", required=True, help="first grid axis")
     p.add_argument("--y", metavar="KEY=LO:HI:N", required=True, help="second grid axis")
     p.add_argument("--out", metavar="DIR", default="region")
-    p.add_argument("--workers", type=_positive_int("--workers"), default=1, metavar="N",
+    p.add_argument("--workers", type=_positive(int, "--workers"), default=1, metavar="N",
                    help="local processes")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask distributed scheduler address")
     p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in DIR")
     p.add_argument("--section", choices=("strobe", "floor"), default="strobe")
-    p.add_argument("--period-multiple", type=_positive_int("--period-multiple"), default=1, metavar="K")
+    p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1, metavar="K")
     p.add_argument("--no-boundaries", action="store_true", help="skip the exact boundary tracing")
 
     p = sub.add_parser("optimize", help="optimal periodic hand trajectory for one objective")
@@ -72,14 +72,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--codesign", action="store_true",
                    help="optimise the finger thickness and contact distance too")
     p.add_argument("--out", metavar="DIR", default="optimum")
-    p.add_argument("--harmonics", type=_positive_int("--harmonics"), default=10, metavar="K",
+    p.add_argument("--harmonics", type=_positive(int, "--harmonics"), default=10, metavar="K",
                    help="harmonics of the Fourier series of the hand motion")
 
     p = sub.add_parser("compare", help="every optimum against the sinusoidal feed-forward")
     _common(p)
     p.add_argument("--out", metavar="DIR", default="compare")
     p.add_argument("--quick", action="store_true", help="coarse basin grid and fewer samples")
-    p.add_argument("--workers", type=_positive_int("--workers"), default=1, metavar="N",
+    p.add_argument("--workers", type=_positive(int, "--workers"), default=1, metavar="N",
                    help="local processes")
 
     p = sub.add_parser("simulate", help="run a closed-loop scenario of the 6-DoF ball")
@@ -88,7 +88,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="vertical, planar, regulation or tracking")
     p.add_argument("--robot", default="ideal", metavar="KIND",
                    help="ideal (the hand follows the command exactly); lwr is not built yet")
-    p.add_argument("--duration", type=_positive_float("--duration"), metavar="S",
+    p.add_argument("--duration", type=_positive(float, "--duration"), metavar="S",
                    help="simulated time [s] (default: the scenario's)")
     p.add_argument("--out", metavar="DIR", default="simulation")
     p.add_argument("--oracle", action="store_true",
@@ -102,9 +102,9 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("benchmark", help="time the analysis against a plain scipy baseline")
     _common(p)
-    p.add_argument("--repeat", type=_positive_int("--repeat"), default=5, metavar="N",
+    p.add_argument("--repeat", type=_positive(int, "--repeat"), default=5, metavar="N",
                    help="repetitions of each timed operation")
-    p.add_argument("--region", type=_positive_int("--region"), metavar="N",
+    p.add_argument("--region", type=_positive(int, "--region"), metavar="N",
                    help="instead: time an N×N region map (100 in the issue) against the baseline")
     p.add_argument("--map", action="store_true",
                    help="instead: time the 40×40 amplitude-offset map with boundaries on 2 workers")
@@ -115,27 +115,18 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _positive_int(option: str):
-    def convert(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-        if value < 1:
-            raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
-        return value
-    convert.__name__ = option
-    return convert
+def _positive(kind: type, option: str):
+    """An argparse type: a number of ``kind`` (int or float) that is > 0 and finite;
+    an integer must be >= 1."""
+    allowed = "an integer >= 1" if kind is int else "a number > 0"
 
-
-def _positive_float(option: str):
-    def convert(text: str) -> float:
+    def convert(text: str):
         try:
-            value = float(text)
+            value = kind(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"expected {allowed}, got {text!r}") from None
         if not (value > 0 and math.isfinite(value)):
-            raise argparse.ArgumentTypeError(f"expected a number > 0, got {value}")
+            raise argparse.ArgumentTypeError(f"expected {allowed}, got {value}")
         return value
     convert.__name__ = option
     return convert
@@ -192,15 +183,17 @@ def _orbit_text(o: dict) -> str:
 
 
 def _cmd_fixed_point(args) -> int:
-    from analysis import find_orbits
+    from analysis import FixedPointSolver, best_orbit, search_orbits
     params = _resolve_params(args)
     guess = _parse_guess(args.guess, args.section, params) if args.guess else None
-    orbits = find_orbits(params, args.section, args.period_multiple, guess, args.all)
-    payloads = [o.to_json(params) for o in orbits]
+    solver = FixedPointSolver(params, args.section, args.period_multiple)
     if args.all:
+        result = search_orbits(solver, guess=guess)
+        payloads = [o.to_json(params) for o in (result.orbits or [result.explanation])]
         _emit(args, {"orbits": payloads}, "\n\n".join(_orbit_text(o) for o in payloads))
     else:
-        _emit(args, payloads[0], _orbit_text(payloads[0]))
+        payload = best_orbit(solver, guess).to_json(params)
+        _emit(args, payload, _orbit_text(payload))
     return 0
 
 
@@ -277,16 +270,13 @@ def _cmd_optimize(args) -> int:
 
 
 def _cmd_compare(args) -> int:
-    from analysis.optimal.comparison import BasinSettings, RobustnessSettings, compare
-    from reports.optimal_plots import comparison_table
+    from analysis import studies
     from reports.optimal_figures import save_comparison_figures
+    from reports.tables import comparison_table
     params = _resolve_params(args)
-    quick = args.quick
     say = (lambda m: print(m, file=sys.stderr)) if sys.stderr.isatty() else None
-    comparison = compare(params, args.out,
-                         basin=BasinSettings(points=9, max_periods=200) if quick else BasinSettings(),
-                         robust=RobustnessSettings(samples=40) if quick else RobustnessSettings(),
-                         workers=args.workers, progress=say)
+    comparison = studies.comparison(params, args.out, args.quick, workers=args.workers,
+                                    progress=say)
     figures = save_comparison_figures(comparison, args.out, params)
     payload = comparison.to_json()
     payload["out"] = str(args.out)
@@ -299,6 +289,7 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
+    from analysis.validation import orbit_start
     from reports.simulation_figures import save_simulation
     from sim.scenarios import ROBOTS, SCENARIOS, simulate
     params = _resolve_params(args)
@@ -309,8 +300,8 @@ def _cmd_simulate(args) -> int:
     if args.robot == "lwr":
         raise UsageError("--robot: 'lwr' (the flexible-joint arm of MODEL.md Section 6) is not "
                          "built yet; allowed now: ideal")
-    result = simulate(params, args.scenario, duration=args.duration, robot=args.robot,
-                      oracle=args.oracle)
+    result = simulate(params, args.scenario, orbit_start(params), duration=args.duration,
+                      robot=args.robot, oracle=args.oracle)
     files = save_simulation(result, args.out, animation=not args.no_animation)
     payload = result.to_json(args.robot)
     payload["out"] = str(args.out)

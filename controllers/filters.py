@@ -46,11 +46,19 @@ class DiscreteFilter:
 
     @property
     def order(self) -> int:
+        """Order of the filter (states per channel)."""
         return self.a.shape[0]
 
     @property
     def dt(self) -> float:
+        """Sample time of the discrete filter [s]."""
         return float(self.discrete.dt)
+
+    def frequency_response(self, omega) -> tuple[np.ndarray, np.ndarray]:
+        """G(jω) of the continuous filter and of its discretisation at angular
+        frequencies ω [rad/s] (python-control), as complex arrays."""
+        return tuple(np.squeeze(control.frequency_response(system, omega).complex)
+                     for system in (self.continuous, self.discrete))
 
     def initial_state(self, value) -> np.ndarray:
         """Filter states (order × channels) at rest at a constant input ``value``."""
@@ -95,6 +103,7 @@ def unpack_coefficients(vector, order: int):
 
 
 def coefficient_count(order: int) -> int:
+    """Length of :meth:`DiscreteFilter.coefficients` for a filter of this order."""
     return order * order + 2 * order + 1
 
 

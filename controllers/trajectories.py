@@ -11,12 +11,14 @@ Taylor-series integration of the hand contact needs.
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable
 
 import casadi as ca
+import numpy as np
 
 __all__ = ["HandTrajectory", "PaperTrajectory", "SineTrajectory", "FourierTrajectory", "trajectory_for",
            "Piece"]
@@ -66,7 +68,6 @@ class HandTrajectory:
 
     def data(self):
         """The numeric data values (a numpy vector of :attr:`data_size`)."""
-        import numpy as np
         return np.zeros(0)
 
     def with_data(self, values) -> "HandTrajectory":
@@ -151,17 +152,16 @@ class SineTrajectory(HandTrajectory):
 _SHAPES = {"paper": PaperTrajectory(), "sine": SineTrajectory()}
 
 
-def trajectory_for(shape: str, file: str = "") -> HandTrajectory:
-    """The trajectory object for ``trajectory.shape`` (and ``trajectory.file``
-    for shape ``"file"``)."""
-    if shape == "file":
-        from controllers.trajectory_file import read_trajectory_file
-        return read_trajectory_file(file).trajectory
+def trajectory_for(shape: str) -> HandTrajectory:
+    """The built-in trajectory of a ``trajectory.shape`` name (``"paper"`` or
+    ``"sine"``); a trajectory file's motion is
+    ``read_trajectory_file(path).trajectory`` (:mod:`controllers.trajectory_file`)."""
     try:
         return _SHAPES[shape]
     except KeyError:
-        raise ValueError(f"trajectory.shape: unknown shape {shape!r}; allowed: "
-                         f"{', '.join(_SHAPES)}, file") from None
+        raise ValueError(f"trajectory.shape: unknown built-in shape {shape!r}; allowed: "
+                         f"{', '.join(_SHAPES)} (a trajectory file is read by "
+                         "controllers.trajectory_file.read_trajectory_file)") from None
 
 
 class FourierTrajectory(HandTrajectory):
@@ -201,10 +201,11 @@ class FourierTrajectory(HandTrajectory):
         return 2 * self.harmonics + 1
 
     def data(self):
-        import numpy as np
+        """The coefficients ``[c_0, a_1..a_K, b_1..b_K]`` [m] (numpy)."""
         return np.array([self.mean, *self.cosines, *self.sines], dtype=float)
 
     def with_data(self, values) -> "FourierTrajectory":
+        """The series of K harmonics with other coefficients ``[c_0, a_k, b_k]``."""
         k = self.harmonics
         if hasattr(values, "nnz"):  # a CasADi vector
             values = ca.vertsplit(values)
@@ -215,16 +216,39 @@ class FourierTrajectory(HandTrajectory):
         return FourierTrajectory(values[0], values[1:k + 1], values[k + 1:])
 
     def template_identity(self) -> str:
+        """``fourier-K<harmonics>``: one model serves every series of K harmonics."""
         return f"fourier-K{self.harmonics}"
 
-    def _height(self, tau, amplitude, period, offset):
-        omega = 2 * ca.pi / period
-        out = self.mean
+    def series(self, tau, period, derivative: int = 0, math_module=ca):
+        """z_H (``derivative`` 0), dz_H/dt (1) or d²z_H/dt² (2) at phases τ [s].
+
+        The one definition of the series: with ``math_module=casadi`` (the
+        default) for symbols, with ``math_module=numpy`` for arrays of phases.
+        """
+        if derivative not in (0, 1, 2):
+            raise ValueError(f"derivative: got {derivative!r}; allowed: 0, 1, 2")
+        omega = 2 * math_module.pi / period
+        out = self.mean if derivative == 0 else 0.0
         for k, (a, b) in enumerate(zip(self.cosines, self.sines), start=1):
-            out = out + a * ca.cos(k * omega * tau) + b * ca.sin(k * omega * tau)
+            w = k * omega
+            c, s = math_module.cos(w * tau), math_module.sin(w * tau)
+            if derivative == 0:
+                out = out + (a * c + b * s)
+            elif derivative == 1:
+                out = out + w * (-a * s + b * c)
+            else:
+                out = out + -w * w * (a * c + b * s)
         return out
 
+    def motion(self, tau, period) -> tuple:
+        """(z_H [m], dz_H/dt [m/s], d²z_H/dt² [m/s²]) at a phase τ [s] (CasADi)."""
+        return tuple(self.series(tau, period, n) for n in range(3))
+
+    def _height(self, tau, amplitude, period, offset):
+        return self.series(tau, period)
+
     def max_frequency(self, amplitude, period, offset):
+        """KΩ = 2πK/T, the highest harmonic's frequency [rad/s]."""
         return 2 * ca.pi * self.harmonics / period
 
     def taylor(self, t0, t_select, order: int, amplitude, period, offset) -> list:
@@ -246,25 +270,35 @@ class FourierTrajectory(HandTrajectory):
         return coeffs
 
     def identity(self) -> str:
-        import hashlib
+        """``fourier-`` and a digest of the coefficients."""
         values = [self.mean, *self.cosines, *self.sines]
         return "fourier-" + hashlib.sha256(repr([float(c) for c in values]).encode()).hexdigest()[:16]
 
-    def evaluate(self, tau, period: float, derivative: int = 0):
+    def evaluate(self, tau, period: float, derivative: int = 0) -> np.ndarray:
         """z_H and its time derivatives of the numeric series at phases τ [s]
-        (numpy): ``derivative`` 0, 1 or 2 for height, velocity, acceleration."""
-        import numpy as np
-
+        (numpy): ``derivative`` 0, 1 or 2 for height [m], velocity [m/s],
+        acceleration [m/s²]."""
         tau = np.asarray(tau, dtype=float)
-        omega = 2 * np.pi / period
-        out = np.full(tau.shape, float(self.mean) if derivative == 0 else 0.0)
-        for k, (a, b) in enumerate(zip(self.cosines, self.sines), start=1):
-            w = k * omega
-            c, s = np.cos(w * tau), np.sin(w * tau)
-            if derivative == 0:
-                out += a * c + b * s
-            elif derivative == 1:
-                out += w * (-a * s + b * c)
-            else:
-                out += -w * w * (a * c + b * s)
-        return out
+        return np.broadcast_to(self.series(tau, period, derivative, np), tau.shape).copy()
+
+    def shifted(self, shift: float, period: float) -> "FourierTrajectory":
+        """The numeric series delayed in phase, ``z_H(t + shift)`` [s]: each
+        harmonic k rotated by k·Ω·shift."""
+        k = np.arange(1, self.harmonics + 1)
+        angle = 2 * np.pi * k * shift / period
+        a, b = np.asarray(self.cosines, dtype=float), np.asarray(self.sines, dtype=float)
+        return FourierTrajectory(float(self.mean), (a * np.cos(angle) + b * np.sin(angle)).tolist(),
+                                 (b * np.cos(angle) - a * np.sin(angle)).tolist())
+
+    @classmethod
+    def fit(cls, height: Callable, period: float, harmonics: int,
+            samples: int = 4096) -> "FourierTrajectory":
+        """Least-squares series of K harmonics of a periodic function
+        ``height(t)`` [m] of period T [s], on ``samples`` uniform times."""
+        t = period * np.arange(samples) / samples
+        w = 2 * np.pi / period
+        columns = [np.ones_like(t)] + [np.cos(k * w * t) for k in range(1, harmonics + 1)] + \
+            [np.sin(k * w * t) for k in range(1, harmonics + 1)]
+        coeffs = np.linalg.lstsq(np.column_stack(columns), height(t), rcond=None)[0]
+        return cls(float(coeffs[0]), coeffs[1:harmonics + 1].tolist(),
+                   coeffs[harmonics + 1:].tolist())

@@ -22,11 +22,12 @@ CODESIGN_FIGURE = "compare_codesign.png"
 
 
 def save_comparison_figures(comparison, out_dir, params, study=None, dpi: int = 150) -> list[str]:
-    """Draw and save the comparison's figures; with a stiffness study also the
+    """Draw and save the figures of a :class:`analysis.optimal.comparison.Comparison`
+    (each row's cycle, multipliers and basin); with a stiffness study also the
     co-designed hands on its axes. Returns the file names."""
     out_dir = Path(out_dir)
     rows = comparison.rows + comparison.codesign_rows
-    series = [row.series() for row in rows]
+    series = [row.cycle for row in rows]
     figures = {
         "compare_trajectories.png": plots.plot_hand_trajectories(rows, series, HandLimits.of(params)),
         "compare_forces.png": plots.plot_contact_forces(rows, series),

@@ -15,7 +15,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 
 __all__ = ["plot_hand_trajectories", "plot_contact_forces", "plot_hand_power",
-           "plot_comparison_multipliers", "plot_basins", "plot_codesign", "comparison_table"]
+           "plot_comparison_multipliers", "plot_basins", "plot_codesign"]
 
 # Okabe-Ito, colour-blind safe; the sinusoids in grey and black.
 _COLOURS = {"paper": "#000000", "sine": "#7F7F7F", "energy": "#0072B2", "peak-power": "#E69F00",
@@ -29,10 +29,6 @@ def _figure(width=7.0, height=4.0):
     return fig
 
 
-def _label(row) -> str:
-    return f"{row.name} (co-design)" if row.codesign else row.name
-
-
 def _draw(rows, series, key, ax, labels=True, width=None):
     for row, s in zip(rows, series):
         if s is None:
@@ -40,7 +36,7 @@ def _draw(rows, series, key, ax, labels=True, width=None):
         lw = width or (1.4 if row.name in ("paper", "sine") else 1.1)
         ax.plot(s["time"] * 1e3, s[key], _STYLE[row.codesign],
                 color=_COLOURS.get(row.name, "#CC79A7"), lw=lw,
-                label=_label(row) if labels else None)
+                label=row.label if labels else None)
 
 
 def plot_hand_trajectories(rows, series, limits) -> Figure:
@@ -102,7 +98,7 @@ def plot_comparison_multipliers(rows) -> Figure:
         if m.size:
             ax.plot(m.real, m.imag, markers[k % len(markers)], ls="none", mfc="none",
                     color=_COLOURS.get(row.name, "#CC79A7"),
-                    label=f"{_label(row)}: ρ = {row.orbit.spectral_radius:.4f}")
+                    label=f"{row.label}: ρ = {row.orbit.spectral_radius:.4f}")
     ax.set_aspect("equal")
     ax.set_xlabel("Re λ")
     ax.set_ylabel("Im λ")
@@ -124,7 +120,7 @@ def plot_basins(rows) -> Figure:
         ax.pcolormesh(b.speeds, b.times * 1e3, b.converged.astype(float), cmap=cmap, vmin=0,
                       vmax=1, shading="nearest")
         ax.plot(0, 0, "+", color="#D55E00")
-        ax.set_title(f"{_label(row)}: {100 * b.share:.0f} %", fontsize=8)
+        ax.set_title(f"{row.label}: {100 * b.share:.0f} %", fontsize=8)
         ax.set_xlabel("Δ touchdown speed [m/s]", fontsize=7)
         ax.set_ylabel("Δ touchdown time [ms]", fontsize=7)
         ax.tick_params(labelsize=6)
@@ -154,7 +150,7 @@ def plot_codesign(study, rows) -> Figure:
         m = row.orbit.metrics
         colour = _COLOURS.get(row.name, "#CC79A7")
         style = dict(marker="*" if row.codesign else "x", ms=11, ls="none", color=colour,
-                     label=_label(row))
+                     label=row.label)
         axes[1].plot(kh, m.hand_contact_time * 1e3, **style)
         axes[2].plot(kh, m.peak_hand_force, **style)
         axes[0].axvline(kh, color=colour, lw=0.8, ls="--" if row.codesign else ":")
@@ -167,36 +163,3 @@ def plot_codesign(study, rows) -> Figure:
     axes[0].legend(fontsize=7)
     axes[2].legend(fontsize=7, ncol=2)
     return fig
-
-
-#: Columns of the comparison table: (header, row → value, format).
-_TABLE = (
-    ("trajectory", lambda r, m: _label(r), "{}"),
-    ("W_H [J]", lambda r, m: m and m.hand_work, "{:.4f}"),
-    ("max|F_H| [N]", lambda r, m: m and m.peak_hand_force, "{:.2f}"),
-    ("max F_F [N]", lambda r, m: m and m.peak_floor_force, "{:.1f}"),
-    ("max|P_H| [W]", lambda r, m: m and m.peak_hand_power, "{:.2f}"),
-    ("max|a_H| [m/s²]", lambda r, m: r.peak_hand_acceleration, "{:.1f}"),
-    ("t_H [ms]", lambda r, m: m and 1e3 * m.hand_contact_time, "{:.2f}"),
-    ("t_F [ms]", lambda r, m: m and 1e3 * m.floor_contact_time, "{:.2f}"),
-    ("ρ", lambda r, m: r.orbit.spectral_radius, "{:.4f}"),
-    ("multipliers", lambda r, m: ", ".join(f"{z.real:.3f}{z.imag:+.3f}j" for z in r.orbit.multipliers), "{}"),
-    ("basin", lambda r, m: None if r.basin is None else 100 * r.basin.share, "{:.0f} %"),
-    ("robust", lambda r, m: None if r.robustness is None else 100 * r.robustness, "{:.0f} %"),
-    ("verified", lambda r, m: "yes" if r.verified else "no", "{}"),
-)
-
-
-def comparison_table(rows) -> tuple[list[str], list[list[str]]]:
-    """(header, rows of formatted cells) of the comparison."""
-    header = [h for h, _, _ in _TABLE]
-    body = []
-    for row in rows:
-        m = row.orbit.metrics if row.orbit.is_orbit else None
-        cells = []
-        for _, value, fmt in _TABLE:
-            v = value(row, m)
-            cells.append("—" if v is None or (isinstance(v, float) and not np.isfinite(v))
-                         else fmt.format(v))
-        body.append(cells)
-    return header, body

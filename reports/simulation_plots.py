@@ -2,8 +2,8 @@
 observer's filters and the validation against the 1-DoF analysis.
 
 Every function takes result objects (:class:`sim.scenarios.SimulationResult`,
-:class:`analysis.validation.DecayComparison`, the observer) and returns a
-matplotlib figure; :func:`animate` writes a GIF.
+:class:`analysis.validation.DecayComparison`, the filters' frequency
+responses) and returns a matplotlib figure; :func:`animate` writes a GIF.
 """
 
 from __future__ import annotations
@@ -142,24 +142,20 @@ def observer_error_figure(results: list):
     return fig
 
 
-def bode_figure(observer):
+def bode_figure(responses):
     """Bode plots of the observer's PT2 (wrench) and PT3 (estimate), continuous
-    and as discretised at the control rate (python-control)."""
-    import control
-
-    wrench, estimate = observer.designed_filters
-    dt = wrench.dt
-    w = np.logspace(0, math.log10(math.pi / dt), 400)
+    and as discretised at the control rate, from their frequency responses
+    (:func:`analysis.studies.observer_filters`)."""
     fig, axes = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
-    for filt, color in ((wrench, "C0"), (estimate, "C1")):
-        for system, ls, tag in ((filt.continuous, "-", "continuous"),
-                                (filt.discrete, "--", f"Tustin, {1 / dt:g} Hz")):
-            resp = control.frequency_response(system, w)
-            mag = np.squeeze(np.abs(resp.complex))
-            phase = np.unwrap(np.squeeze(np.angle(resp.complex)))
-            axes[0].semilogx(w / (2 * math.pi), 20 * np.log10(mag), color=color, ls=ls,
-                             label=f"{filt.name} {tag}")
-            axes[1].semilogx(w / (2 * math.pi), np.degrees(phase), color=color, ls=ls)
+    for response, color in zip(responses, ("C0", "C1")):
+        for values, ls, tag in ((response.continuous, "-", "continuous"),
+                                (response.discrete, "--",
+                                 f"Tustin, {1 / response.sample_time:g} Hz")):
+            mag = np.abs(values)
+            phase = np.unwrap(np.angle(values))
+            axes[0].semilogx(response.frequencies, 20 * np.log10(mag), color=color, ls=ls,
+                             label=f"{response.name} {tag}")
+            axes[1].semilogx(response.frequencies, np.degrees(phase), color=color, ls=ls)
     axes[0].set_ylabel("gain [dB]")
     axes[0].set_ylim(-80, 5)
     axes[0].legend(fontsize=8)

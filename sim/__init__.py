@@ -22,11 +22,11 @@ from sim.contact import finger_stiffness, hunt_crossley_force, spring_force
 from sim.parameters import (ParameterError, ParameterSet, default_parameters,
                             load_parameters, parse_assignment)
 from sim.vertical import (CONTACTS, MODEL_KEYS, HybridTrajectory, IntegrationFailure,
-                          Segment, Sensitivity, VerticalModel)
+                          Segment, Sensitivity, VerticalModel, model_of)
 
 __all__ = [
     "CONTACTS", "MODEL_KEYS", "HybridTrajectory", "IntegrationFailure", "ParameterError",
     "ParameterSet", "Segment", "Sensitivity", "VerticalModel", "default_parameters",
-    "finger_stiffness", "hunt_crossley_force", "load_parameters", "parse_assignment",
-    "spring_force",
+    "finger_stiffness", "hunt_crossley_force", "load_parameters", "model_of",
+    "parse_assignment", "spring_force",
 ]

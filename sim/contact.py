@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import casadi as ca
 
-__all__ = ["hunt_crossley_force", "hunt_crossley_polynomial", "finger_stiffness", "spring_force",
-           "stribeck_coefficient", "slip_speed", "lugre_bristle_rate", "lugre_force",
-           "SLIP_SPEED_REGULARISATION"]
+__all__ = ["hunt_crossley_force", "hunt_crossley_polynomial", "hunt_crossley_rates",
+           "finger_stiffness", "finger_thickness", "spring_force", "stribeck_coefficient",
+           "slip_speed", "lugre_bristle_rate", "lugre_force", "SLIP_SPEED_REGULARISATION"]
 
 #: ε in the slip speed sqrt(|v|² + ε²) − ε [m/s]: keeps the LuGre law
 #: differentiable at zero slip, where the vertical motion of the 1-DoF
@@ -30,6 +30,20 @@ def hunt_crossley_polynomial(penetration, penetration_rate, stiffness, damping):
     polynomial (which the Taylor integration of :mod:`sim.taylor` needs).
     """
     return penetration * (stiffness + damping * penetration_rate)
+
+
+def hunt_crossley_rates(penetration, rate, acceleration, jerk, stiffness, damping):
+    """First and second time derivatives of :func:`hunt_crossley_polynomial` [N/s, N/s²].
+
+    With ``F = δ·(K + D·δ̇)``: ``dF/dt = δ̇·(K + D·δ̇) + δ·D·δ̈`` and
+    ``d²F/dt² = δ̈·(K + D·δ̇) + 2·D·δ̇·δ̈ + δ·D·δ⃛``, for a penetration δ [m]
+    and its rate δ̇ [m/s], acceleration δ̈ [m/s²] and jerk δ⃛ [m/s³]. Locating
+    the peak floor force needs them (Newton's method on dF/dt).
+    """
+    spring = stiffness + damping * rate
+    first = rate * spring + penetration * damping * acceleration
+    second = acceleration * spring + 2 * damping * rate * acceleration + penetration * damping * jerk
+    return first, second
 
 
 def hunt_crossley_force(penetration, penetration_rate, stiffness, damping):
@@ -61,6 +75,12 @@ def finger_stiffness(fingers, youngs_modulus, width, thickness, distance):
     """
     area_moment = width * thickness**3 / 12
     return fingers * 3 * youngs_modulus * area_moment / distance**3
+
+
+def finger_thickness(fingers, youngs_modulus, width, distance, stiffness):
+    """The finger thickness h [m] that gives a hand stiffness K_H [N/m]: the
+    inverse of :func:`finger_stiffness` in h, ``h = (12·l³·K_H/(3·n_f·E·b))^(1/3)``."""
+    return (12.0 * distance**3 * stiffness / (3.0 * fingers * youngs_modulus * width)) ** (1.0 / 3.0)
 
 
 def spring_force(penetration, stiffness):

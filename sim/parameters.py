@@ -20,6 +20,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
+from controllers.trajectories import HandTrajectory, trajectory_for
+from controllers.trajectory_file import TrajectoryFile, TrajectoryFileError, read_trajectory_file
+from sim.contact import finger_stiffness
+
 __all__ = [
     "ParameterError",
     "FrictionParams",
@@ -137,14 +141,11 @@ class HandParams:
     """Tangential LuGre friction of the fingers."""
 
     @property
-    def area_moment(self) -> float:
-        """I_y = b·h³/12, second moment of area of one finger [m⁴]."""
-        return self.finger_width * self.finger_thickness**3 / 12.0
-
-    @property
     def stiffness(self) -> float:
-        """K_H(l) = n_f·3·E·I_y/l³, hand stiffness at the contact distance [N/m]."""
-        return self.fingers * 3.0 * self.youngs_modulus * self.area_moment / self.contact_distance**3
+        """K_H(l) = n_f·3·E·I_y/l³ with I_y = b·h³/12, the hand stiffness at the
+        contact distance [N/m] (:func:`sim.contact.finger_stiffness`)."""
+        return finger_stiffness(self.fingers, self.youngs_modulus, self.finger_width,
+                                self.finger_thickness, self.contact_distance)
 
 
 @dataclass(frozen=True)
@@ -165,9 +166,8 @@ class TrajectoryParams:
     """z_0, mean height of the finger plane above the floor [m] (not used by a
     file trajectory)."""
 
-    def loaded_file(self):
+    def loaded_file(self) -> TrajectoryFile:
         """The trajectory file of shape ``"file"`` (read and checked, cached)."""
-        from controllers.trajectory_file import TrajectoryFileError, read_trajectory_file
         if not self.file:
             raise ParameterError("trajectory.file", "missing: trajectory.shape = 'file' needs "
                                                     "the path of a trajectory file")
@@ -175,6 +175,11 @@ class TrajectoryParams:
             return read_trajectory_file(self.file)
         except TrajectoryFileError as exc:
             raise ParameterError("trajectory.file", str(exc)) from None
+
+    def hand_trajectory(self) -> HandTrajectory:
+        """The hand motion: the built-in shape, or the exact representation of
+        the trajectory file of shape ``"file"``."""
+        return self.loaded_file().trajectory if self.shape == "file" else trajectory_for(self.shape)
 
     @property
     def lowest_height(self) -> float:
@@ -607,7 +612,6 @@ def _apply_trajectory_file(tree: dict, explicit: set[str]) -> None:
     traj = tree.get("trajectory", {})
     if traj.get("shape") != "file" or not isinstance(traj.get("file"), str) or not traj["file"]:
         return
-    from controllers.trajectory_file import TrajectoryFileError, read_trajectory_file
     try:
         loaded = read_trajectory_file(traj["file"])
     except TrajectoryFileError as exc:

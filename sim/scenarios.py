@@ -14,8 +14,10 @@
                while the ball is dribbled (paper Fig. 15)
 =============  ==============================================================
 
-The ball starts at hand phase 0 in the state of the 1-DoF fixed point (its
-height and vertical velocity), so only the lateral offsets are transients.
+The ball starts at hand phase 0 in a given vertical state (z, v); the caller
+passes the state of the 1-DoF fixed point (:func:`analysis.validation.orbit_start`),
+so that only the lateral offsets are transients. The simulation layer does
+not solve for it: it knows the models, not the analysis.
 The observer starts from a guess 1 cm and 0.05 m/s off the true ball (none in
 ``vertical``, where it only watches). The planar ball stays in its plane by
 symmetry: in ``planar`` the azimuth law is off and the yaw is held, so every
@@ -40,6 +42,7 @@ from sim.closed_loop import INPUT_SIZE, LOG_FIELDS, ClosedLoop, LoopConfig, Loop
 from sim.integrator import FULL_STATE, TICK_STATUS
 from sim.parameters import ParameterError, ParameterSet
 from sim.sensor import sensor_noise
+from sim.vertical import model_of
 
 __all__ = ["SCENARIOS", "ROBOTS", "Scenario", "SimulationResult", "simulate", "scenario",
            "SetpointSchedule", "closed_loop_for"]
@@ -330,11 +333,9 @@ def _initial(params: ParameterSet, sc: Scenario, model_state):
 
 def _trajectory_samples(params: ParameterSet, times: np.ndarray):
     """z_H and dz_H/dt of the vertical trajectory (any shape, files included)."""
-    from analysis.fixed_points import FixedPointSolver
-
-    solver = FixedPointSolver(params)
-    sig = solver.model.signals(times, np.zeros((2, times.size)), solver.p)
-    return sig["hand_height"], sig["hand_velocity"], solver
+    model = model_of(params)
+    sig = model.signals(times, np.zeros((2, times.size)), model.parameter_vector(params))
+    return sig["hand_height"], sig["hand_velocity"]
 
 
 def lost_reason(params: ParameterSet, period: float):
@@ -395,21 +396,22 @@ def lost_reason(params: ParameterSet, period: float):
     return check
 
 
-def simulate(params: ParameterSet, name: str, duration: float | None = None,
-             robot: str = "ideal", oracle: bool = False, progress: bool | None = None,
-             initial_state: tuple[float, float] | None = None) -> SimulationResult:
+def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float], *,
+             duration: float | None = None, robot: str = "ideal", oracle: bool = False,
+             progress: bool | None = None) -> SimulationResult:
     """Run a scenario.
 
     Parameters
     ----------
     params : the parameter set (trajectory, ball, hand, sensor, observer, lateral).
     name : one of :data:`SCENARIOS`.
+    initial_state : (z [m], v [m/s]) of the ball at hand phase 0, e.g. the
+        1-DoF fixed point (:func:`analysis.validation.orbit_start`).
     duration : simulated time [s] (default: the scenario's).
     robot : ``"ideal"`` (the hand follows the command exactly). ``"lwr"``, the
         flexible-joint arm of MODEL.md Section 6, is not built yet.
     oracle : the controllers see the true ball state instead of the estimate.
     progress : show a progress bar (default: when stderr is a terminal).
-    initial_state : (z, v) of the ball at hand phase 0 (default: the 1-DoF fixed point).
     """
     sc = scenario(name)
     if robot not in ROBOTS:
@@ -423,14 +425,8 @@ def simulate(params: ParameterSet, name: str, duration: float | None = None,
     dt = 1.0 / params.sensor.rate
     ticks = int(round(duration / dt))
     times = np.arange(ticks + 1) * dt
-    z_h, zdot_h, solver = _trajectory_samples(params, times)
-    period = solver.period
-    if initial_state is None:
-        orbit = solver.solve()
-        if not orbit.is_orbit:
-            raise ParameterError("trajectory", f"no 1-DoF dribbling orbit to start from: "
-                                               f"{orbit.reason}")
-        initial_state = tuple(orbit.strobe_state)
+    z_h, zdot_h = _trajectory_samples(params, times)
+    period = params.trajectory.period
     ball, schedule = _initial(params, sc, initial_state)
     setpoints = schedule.at(times)
     h = params.hand

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from analysis import FixedPointSolver
+from analysis import FixedPointSolver, best_orbit
 from sim.ball import STATE_SIZE, ball_derivatives, ball_parameter_vector, ball_symbols
 from sim.contact import stribeck_coefficient
 from sim.fastcall import PackedFunction
@@ -219,7 +219,7 @@ def test_the_tick_integrator_reproduces_the_one_dof_map(tick, params):
     trajectory (cubic per tick): the 6-DoF state at kT is the 1-DoF one to
     1e-9 (two integrators: RK4 substeps here, Taylor series there)."""
     solver = FixedPointSolver(params)
-    orbit = solver.solve()
+    orbit = best_orbit(solver)
     z0, v0 = orbit.strobe_state
     ticks = 3 * 400
     times = np.arange(ticks + 1) * DT

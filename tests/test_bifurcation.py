@@ -16,6 +16,7 @@ import xarray as xr
 
 from analysis.bifurcation import MAX_ORBITS, bifurcation_diagram, flip_values
 from analysis.fixed_points import STATUSES, FixedPointSolver
+from analysis.orbit_search import best_orbit
 from analysis.return_maps import make_map
 from reports.bifurcation_plots import plot_bifurcation
 from reports.figures import save_figure
@@ -75,7 +76,7 @@ def test_dataset_round_trips_through_netcdf(diagram, tmp_path):
 @pytest.mark.parametrize("i", [0, 6, 9, 11])
 def test_period_1_agrees_with_a_direct_solve(diagram, params, i):
     v = float(VALUES[i])
-    direct = FixedPointSolver(params.replace(**{KEY: v})).solve()
+    direct = best_orbit(FixedPointSolver(params.replace(**{KEY: v})))
     assert direct.is_orbit, direct.reason
     sub = diagram.sel(period_multiple=1).isel(value=i, orbit=_best_slot(diagram, 1, i))
     assert STATUSES[int(sub["orbit_status"])] == direct.status

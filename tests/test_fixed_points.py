@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from analysis import FixedPointSolver, classify, find_orbits
+from analysis import FixedPointSolver, best_orbit, classify
 from analysis.benchmark import generic_start
 from analysis.scipy_baseline import ScipyDribbler
 from sim import MODEL_KEYS
-from tests.conftest import run_cli
+from tests.command_line import run_cli
 from tests.impact_map import ImpactDribbler
 
 SECTION_AGREEMENT = 1e-6
@@ -34,7 +34,7 @@ def test_energy_balance_of_the_periodic_orbit(nominal_orbit):
 
 
 def test_both_sections_give_the_same_multipliers(params, nominal_orbit):
-    floor = FixedPointSolver(params, "floor").solve()
+    floor = best_orbit(FixedPointSolver(params, "floor"))
     assert floor.status == nominal_orbit.status
     np.testing.assert_allclose(np.sort_complex(floor.multipliers),
                                np.sort_complex(nominal_orbit.multipliers), atol=SECTION_AGREEMENT)
@@ -91,7 +91,7 @@ def test_rigid_impact_limit(params):
 
 
 def test_a_hand_far_above_the_floor_is_a_no_orbit_result_naming_the_box(params):
-    orbit = find_orbits(params.replace(**{"trajectory.offset": 2.0}))[0]
+    orbit = best_orbit(FixedPointSolver(params.replace(**{"trajectory.offset": 2.0})))
     assert orbit.status == "no-orbit"
     assert "no period-1 dribbling orbit" in orbit.reason
     assert "searched touchdown phase in [0, 0.4) s x touchdown speed in" in orbit.reason
@@ -99,13 +99,14 @@ def test_a_hand_far_above_the_floor_is_a_no_orbit_result_naming_the_box(params):
 
 def test_ball_that_comes_to_rest_is_a_result(params):
     # A very lossy floor: every bounce dies before the hand can pump energy in.
-    orbit = find_orbits(params.replace(**{"floor.damping": 3e4, "trajectory.amplitude": 0.02}))[0]
+    orbit = best_orbit(FixedPointSolver(params.replace(**{"floor.damping": 3e4,
+                                                         "trajectory.amplitude": 0.02})))
     assert orbit.status == "no-orbit"
     assert "rest" in orbit.reason or "never reaches" in orbit.reason
 
 
 def test_period_2_search_does_not_report_the_period_1_orbit(params):
-    orbit = find_orbits(params, period_multiple=2)[0]
+    orbit = best_orbit(FixedPointSolver(params, period_multiple=2))
     assert orbit.status == "no-orbit"
     assert "period 1" in orbit.reason
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from analysis import StroboscopicMap, TouchdownMap, model_for
-from sim import MODEL_KEYS, VerticalModel
+from analysis import StroboscopicMap, TouchdownMap
+from sim import MODEL_KEYS, VerticalModel, model_of
 from sim.vertical import FLOOR, HAND
 
 FD_STEP_STATE = 1e-6
@@ -123,6 +123,7 @@ def test_hand_contact_force_is_the_cantilever_spring(params, model, nominal_orbi
         assert abs(force[i]) < 1e-9
 
 
-def test_models_are_built_once_and_shared():
-    assert model_for("paper") is model_for("paper")
-    assert model_for("sine") is not model_for("paper")
+def test_models_are_built_once_and_shared(params):
+    sine = params.replace(**{"trajectory.shape": "sine"})
+    assert model_of(params) is model_of(params)
+    assert model_of(sine) is not model_of(params)

@@ -8,13 +8,13 @@ import json
 import numpy as np
 import pytest
 
-from analysis import FixedPointSolver
+from analysis import FixedPointSolver, best_orbit, search_orbits
 from analysis.optimal import OBJECTIVES, OptimalControlProblem
 from analysis.optimal.workflow import (MONODROMY_TOLERANCE, STATE_TOLERANCE, optimize,
                                        playback_parameters, verify, write_optimum)
 from analysis.scipy_baseline import ScipyDribbler
 from controllers.trajectory_file import read_trajectory_file
-from tests.conftest import run_cli
+from tests.command_line import run_cli
 
 #: IPOPT's own verdicts of meeting its optimality tolerance.
 CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -33,7 +33,7 @@ def optima(params, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def paper_orbit(params):
-    return FixedPointSolver(params).solve()
+    return best_orbit(FixedPointSolver(params))
 
 
 @pytest.mark.parametrize("objective", OBJECTIVES)
@@ -74,14 +74,15 @@ def test_the_cold_search_finds_each_optimum_orbit(optima, objective):
     away, which the search finds too."""
     result, path = optima[objective]
     solver = FixedPointSolver(playback_parameters(result, path))
-    orbits, explanation = solver.solve_all()
-    assert explanation is None
+    search = search_orbits(solver)
+    orbits = search.orbits
+    assert search.explanation is None
     predicted = np.asarray(result.state)
     distance = [np.max(np.abs(o.state - predicted)) for o in orbits]
     best = orbits[int(np.argmin(distance))]
     assert min(distance) < 1e-7
     assert best.spectral_radius == pytest.approx(result.spectral_radius, abs=1e-6)
-    assert solver.solve().spectral_radius == pytest.approx(min(o.spectral_radius for o in orbits))
+    assert best_orbit(solver).spectral_radius == pytest.approx(min(o.spectral_radius for o in orbits))
 
 
 def test_playback_through_the_independent_scipy_baseline(params, optima):

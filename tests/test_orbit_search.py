@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from analysis import FixedPointSolver
+from analysis import FixedPointSolver, best_orbit
 from analysis.orbit_search import search_box, search_orbits
 from analysis.scipy_baseline import ScipyDribbler
 from analysis.scipy_baseline import brute_force_orbits, touchdown_starts
-from tests.conftest import run_cli
+from tests.command_line import run_cli
 
 STATE_AGREEMENT = 1e-7
 MULTIPLIER_AGREEMENT = 1e-6
@@ -89,7 +89,7 @@ def _cycle_states(solver, orbit):
 
 
 def test_the_issue_point_has_its_stable_orbit(params):
-    orbit = FixedPointSolver(params.replace(**MISSED_POINT)).solve()
+    orbit = best_orbit(FixedPointSolver(params.replace(**MISSED_POINT)))
     assert orbit.status == "stable"
     np.testing.assert_allclose(orbit.state, [0.129639, -4.947914], atol=1e-6)
     np.testing.assert_allclose(sorted(orbit.multipliers, key=lambda m: m.imag),
@@ -98,8 +98,8 @@ def test_the_issue_point_has_its_stable_orbit(params):
 
 
 def test_no_orbit_states_the_searched_box(params):
-    orbit = FixedPointSolver(params.replace(**{"trajectory.amplitude": 0.05,
-                                               "trajectory.offset": 0.6})).solve()
+    orbit = best_orbit(FixedPointSolver(params.replace(**{"trajectory.amplitude": 0.05,
+                                               "trajectory.offset": 0.6})))
     assert orbit.status == "no-orbit"
     assert "searched touchdown phase in [0, 0.4) s x touchdown speed in [" in orbit.reason
     assert "24 x 24 starts" in orbit.reason
@@ -118,7 +118,7 @@ def test_box_bounds_follow_from_the_floor_and_the_hand(params):
 
 
 def test_a_floor_too_lossy_to_reach_the_hand_needs_no_search(params):
-    orbit = FixedPointSolver(params.replace(**{"floor.damping": 3e4})).solve()
+    orbit = best_orbit(FixedPointSolver(params.replace(**{"floor.damping": 3e4})))
     assert orbit.status == "no-orbit"
     assert "never reaches the hand" in orbit.reason and "K_F/D_F" in orbit.reason
 

@@ -8,7 +8,7 @@ import pytest
 
 from sim import ParameterError, default_parameters, load_parameters, parse_assignment
 from sim.parameters import leaf_keys, provenance
-from tests.conftest import run_cli
+from tests.command_line import run_cli
 
 MODEL_MD_KEYS = [
     "gravity", "ball.mass", "ball.radius", "ball.inertia_factor", "floor.stiffness",

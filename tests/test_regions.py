@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis import FixedPointSolver
+from analysis import FixedPointSolver, best_orbit
 from analysis.boundaries import BOUNDARY_TYPES, boundary_segments
 from analysis.regions import Axis, RegionSpec, read_row_log, row_log_path
 from analysis.sweep import DATASET_NAME, boundary_points, run_region, sweep_in_memory
-from tests.conftest import REPO, run_cli
+from tests.command_line import REPO, run_cli
 
 BOUNDARY_TOLERANCE = 1e-8
 
@@ -67,7 +67,7 @@ def test_grid_classification_agrees_with_direct_solves(params, small_map):
             np.testing.assert_allclose(again.state, grid_states[k], atol=1e-8)
             assert names[grid_status[k]] == again.status.replace("-", "_")
         # ... and the direct cold solve finds one of them (or none if none exist).
-        direct = solver.solve()
+        direct = best_orbit(solver)
         if direct.is_orbit:
             match = [k for k in range(small_map.sizes["orbit"]) if grid_status[k] >= 0 and
                      np.max(np.abs(grid_states[k] - direct.state)) < 1e-6]

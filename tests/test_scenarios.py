@@ -12,10 +12,10 @@ import xarray as xr
 
 from analysis.optimal import OptimalControlProblem
 from analysis.optimal.workflow import optimize, write_optimum
-from analysis.validation import TOLERANCES, validate_decay, validate_orbit
+from analysis.validation import TOLERANCES, orbit_start, validate_decay, validate_orbit
 from sim.parameters import load_parameters
 from sim.scenarios import SetpointSchedule, simulate
-from tests.conftest import run_cli
+from tests.command_line import run_cli
 
 #: After settling, the ball stays this close to the set-point (at its apexes).
 LATERAL_TOLERANCE = 0.01
@@ -65,13 +65,19 @@ def test_the_set_point_rate_is_the_derivative_of_the_schedule():
     assert np.max(np.abs(schedule.rate(t) - numeric)) <= 1e-6
 
 
+@pytest.fixture(scope="module")
+def start(params):
+    """The ball's state at hand phase 0 on the 1-DoF orbit, where every scenario starts."""
+    return orbit_start(params)
+
+
 def _settled(result, after: float):
     return [c for c in result.cycle_metrics() if c["start"] >= after]
 
 
 @pytest.mark.parametrize("name, settle", [("planar", 2.0), ("regulation", 2.5)])
-def test_the_ball_settles_at_the_set_point_and_the_observer_converges(params, name, settle):
-    result = simulate(params, name, progress=False)
+def test_the_ball_settles_at_the_set_point_and_the_observer_converges(params, start, name, settle):
+    result = simulate(params, name, start, progress=False)
     assert result.status == "kept", result.reason
     cycles = result.cycle_metrics()
     assert len(cycles) >= 15
@@ -86,8 +92,8 @@ def test_the_ball_settles_at_the_set_point_and_the_observer_converges(params, na
         assert np.max(np.abs(ball[:, 11:13])) <= 1e-12
 
 
-def test_tracking_keeps_the_cycle_through_both_set_point_changes(params):
-    result = simulate(params, "tracking", progress=False)
+def test_tracking_keeps_the_cycle_through_both_set_point_changes(params, start):
+    result = simulate(params, "tracking", start, progress=False)
     assert result.status == "kept", result.reason
     cycles = result.cycle_metrics()
     assert all((c["hand_contacts"], c["floor_contacts"]) == (1, 1) for c in cycles)
@@ -101,22 +107,22 @@ def test_tracking_keeps_the_cycle_through_both_set_point_changes(params):
 
 
 @pytest.mark.parametrize("name", ["planar", "regulation", "tracking"])
-def test_the_observer_converges_for_every_draw_of_the_sensor_noise(params, name):
+def test_the_observer_converges_for_every_draw_of_the_sensor_noise(params, start, name):
     """Not one lucky noise sequence: five seeds of the sensor noise besides the default."""
     settle = 14.0 if name == "tracking" else 2.5
     for seed in range(2, 7):  # the default is 1
-        result = simulate(params.replace(**{"sensor.seed": seed}), name, progress=False)
+        result = simulate(params.replace(**{"sensor.seed": seed}), name, start, progress=False)
         assert result.status == "kept", (seed, result.reason)
         cycles = result.cycle_metrics()
         assert max(c["observer_error"] for c in cycles[1:]) <= OBSERVER_TOLERANCE, seed
         assert max(c["lateral_error"] for c in _settled(result, settle)) <= LATERAL_TOLERANCE, seed
 
 
-def test_a_blind_observer_loses_the_ball_with_time_and_reason(params):
+def test_a_blind_observer_loses_the_ball_with_time_and_reason(params, start):
     """An observer that never registers a contact predicts from its first guess
     alone: the hand follows a ghost and the ball is lost."""
     blind = params.replace(**{"observer.contact_threshold": 1e6})
-    result = simulate(blind, "regulation", duration=10.0, progress=False)
+    result = simulate(blind, "regulation", start, duration=10.0, progress=False)
     assert result.status == "lost"
     assert "t = " in result.reason
     assert result.duration < 10.0
@@ -124,7 +130,7 @@ def test_a_blind_observer_loses_the_ball_with_time_and_reason(params):
 
 def test_a_contact_too_stiff_for_the_integrator_is_a_failure_with_its_reason(params):
     hard = params.replace(**{"floor.stiffness": 1e9, "floor.damping": 1.2e5})
-    result = simulate(hard, "vertical", duration=1.0, progress=False)
+    result = simulate(hard, "vertical", orbit_start(hard), duration=1.0, progress=False)
     assert result.status == "failed"
     assert "too stiff" in result.reason
 

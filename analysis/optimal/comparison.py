@@ -28,6 +28,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from analysis.fixed_points import FixedPointSolver, Orbit
+from analysis.orbit_search import best_orbit
 from analysis.return_maps import TouchdownMap
 from analysis.optimal.problem import OBJECTIVES, OptimalControlProblem
 from analysis.optimal.transcription import OptimalResult
@@ -35,7 +36,8 @@ from analysis.optimal.workflow import Verification, optimize, playback_parameter
 from sim import ParameterError, ParameterSet
 
 __all__ = ["BasinSettings", "RobustnessSettings", "Basin", "ComparisonRow", "Comparison",
-           "compare", "basin_of_attraction", "robustness", "sine_for_task", "row_for"]
+           "compare", "basin_of_attraction", "robustness", "sine_for_task", "row_for",
+           "cycle_series"]
 
 
 @dataclass(frozen=True)
@@ -99,27 +101,13 @@ class ComparisonRow:
     file: str | None = None
     result: OptimalResult | None = None
     codesign: bool = False
+    cycle: dict | None = None
+    """One cycle of the orbit from its floor touchdown (:func:`cycle_series`)."""
 
-    def series(self, samples: int = 32) -> dict | None:
-        """One cycle of the orbit from its floor touchdown (t = 0): ``time`` [s],
-        ball ``height`` [m], ``hand_height`` [m], ``hand_velocity`` [m/s],
-        ``hand_acceleration`` [m/s²], ``hand_force`` |F_H| [N], ``floor_force``
-        [N] and ``hand_power`` |F_H·dz_H/dt| [W]; None without an orbit."""
-        if not self.orbit.is_orbit:
-            return None
-        solver = FixedPointSolver(self.params)
-        model, p, period = solver.model, solver.p, solver.period
-        phase, v_td = TouchdownMap(model, p).from_strobe(self.orbit.strobe_state)
-        traj = model.integrate([self.params.ball.radius, v_td], phase, p,
-                               t_end=phase + period, dense=True)
-        times, states = traj.dense(samples)
-        sig = model.signals(times, states, p)
-        _, _, accel = (np.array(v).ravel() for v in
-                       model._hand_motion.map(times.size)(times.reshape(1, -1), p))
-        return {"time": times - phase, "height": states[0], "hand_height": sig["hand_height"],
-                "hand_velocity": sig["hand_velocity"], "hand_acceleration": accel,
-                "hand_force": -sig["hand_force"], "floor_force": sig["floor_force"],
-                "hand_power": np.abs(sig["hand_force"] * sig["hand_velocity"])}
+    @property
+    def label(self) -> str:
+        """The row's name in tables and legends (co-designed hands marked)."""
+        return f"{self.name} (co-design)" if self.codesign else self.name
 
     def to_json(self) -> dict:
         """The row of ``dribble compare`` (INTERFACE.md, plus the toolkit's keys)."""
@@ -168,11 +156,32 @@ class Comparison:
                                                         "apex_height": self.task.apex_height}}
 
 
+def cycle_series(params: ParameterSet, orbit: Orbit, samples: int = 32) -> dict | None:
+    """One cycle of an orbit from its floor touchdown (t = 0): ``time`` [s],
+    ball ``height`` [m], ``hand_height`` [m], ``hand_velocity`` [m/s],
+    ``hand_acceleration`` [m/s²], ``hand_force`` |F_H| [N], ``floor_force``
+    [N] and ``hand_power`` |F_H·dz_H/dt| [W], on ``samples`` intervals per
+    integration step; None without an orbit."""
+    if not orbit.is_orbit:
+        return None
+    solver = FixedPointSolver(params)
+    model, p, period = solver.model, solver.p, solver.period
+    phase, v_td = TouchdownMap(model, p).from_strobe(orbit.strobe_state)
+    traj = model.integrate([params.ball.radius, v_td], phase, p,
+                           t_end=phase + period, dense=True)
+    times, states = traj.dense(samples)
+    sig = model.signals(times, states, p)
+    _, _, accel = model.hand_motion(times, p)
+    return {"time": times - phase, "height": states[0], "hand_height": sig["hand_height"],
+            "hand_velocity": sig["hand_velocity"], "hand_acceleration": accel,
+            "hand_force": -sig["hand_force"], "floor_force": sig["floor_force"],
+            "hand_power": np.abs(sig["hand_force"] * sig["hand_velocity"])}
+
+
 def _hand_extremes(solver: FixedPointSolver) -> tuple[float, float]:
     """max |dz_H/dt| and max |d²z_H/dt²| over a period."""
     times = np.linspace(0.0, solver.period, 4001)
-    motion = solver.model._hand_motion.map(times.size)
-    _, dz, ddz = (np.array(v).ravel() for v in motion(times.reshape(1, -1), solver.p))
+    _, dz, ddz = solver.model.hand_motion(times, solver.p)
     return float(np.max(np.abs(dz))), float(np.max(np.abs(ddz)))
 
 
@@ -263,7 +272,7 @@ def sine_for_task(params: ParameterSet, apex_height: float,
             return None
         orbit = solver.refine(guess) if guess is not None else None
         if orbit is None or not orbit.is_orbit:
-            orbit = solver.solve()
+            orbit = best_orbit(solver)
         return orbit if orbit.is_orbit else None
 
     def at(z0: float):
@@ -317,16 +326,16 @@ def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = Basin
             robust: RobustnessSettings | None = RobustnessSettings(), guess=None, **extra) -> ComparisonRow:
     """A comparison row for a trajectory given by its parameters."""
     solver = FixedPointSolver(params)
-    orbit = solver.refine(guess) if guess is not None else solver.solve()
+    orbit = solver.refine(guess) if guess is not None else best_orbit(solver)
     if guess is not None and not orbit.is_orbit:
-        orbit = solver.solve()
+        orbit = best_orbit(solver)
     speed, accel = _hand_extremes(solver)
     ok = orbit.is_orbit
     return ComparisonRow(
         name, params, orbit, accel, speed,
         basin_of_attraction(solver, orbit, basin) if ok and basin is not None else None,
         robustness(params, orbit, robust) if ok and robust is not None else None,
-        verified=extra.pop("verified", ok), **extra)
+        verified=extra.pop("verified", ok), cycle=cycle_series(params, orbit), **extra)
 
 
 def _optimum_row(params: ParameterSet, objective: str, codesign: bool, out_dir: str,

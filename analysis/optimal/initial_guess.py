@@ -11,30 +11,20 @@ from __future__ import annotations
 import numpy as np
 
 from analysis.fixed_points import FixedPointSolver
+from analysis.orbit_search import best_orbit
 from analysis.optimal.problem import OptimalControlProblem
 from controllers.trajectories import FourierTrajectory
 from sim import ParameterError
 from sim.vertical import FLOOR, HAND
 
-__all__ = ["baseline_guess", "fourier_fit"]
-
-
-def fourier_fit(height, period: float, harmonics: int, samples: int = 4096) -> FourierTrajectory:
-    """Least-squares Fourier series of K harmonics of a periodic function z_H(t)."""
-    t = period * np.arange(samples) / samples
-    w = 2 * np.pi / period
-    columns = [np.ones_like(t)] + [np.cos(k * w * t) for k in range(1, harmonics + 1)] + \
-        [np.sin(k * w * t) for k in range(1, harmonics + 1)]
-    coeffs = np.linalg.lstsq(np.column_stack(columns), height(t), rcond=None)[0]
-    return FourierTrajectory(float(coeffs[0]), coeffs[1:harmonics + 1].tolist(),
-                             coeffs[harmonics + 1:].tolist())
+__all__ = ["baseline_guess"]
 
 
 def baseline_guess(problem: OptimalControlProblem, disc) -> dict:
     """Values of the transcription's decisions along the paper's nominal orbit."""
     params = problem.params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
     solver = FixedPointSolver(params)
-    orbit = solver.solve()
+    orbit = best_orbit(solver)
     if not orbit.is_orbit:
         raise ParameterError("trajectory", f"no paper orbit to start from: {orbit.reason}")
     period = solver.period
@@ -49,7 +39,7 @@ def baseline_guess(problem: OptimalControlProblem, disc) -> dict:
     t_apex = _apex_time(traj, t_entry, t_next_exit)
     model, p = solver.model, solver.p
     paper = lambda t: model.signals(t, np.zeros((2, np.size(t))), p)["hand_height"]  # noqa: E731
-    fit = fourier_fit(lambda t: paper(t + t_exit), period, problem.harmonics)
+    fit = FourierTrajectory.fit(lambda t: paper(t + t_exit), period, problem.harmonics)
 
     def states(t0, duration, steps):
         return np.column_stack([traj.state_at(t0 + duration * j / steps) for j in range(steps + 1)])

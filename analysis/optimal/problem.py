@@ -57,6 +57,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
+from analysis.fixed_points import FixedPointSolver
+from analysis.orbit_search import best_orbit
 from sim import ParameterError, ParameterSet
 
 __all__ = ["OBJECTIVES", "PHASES", "DribblingTask", "HandLimits", "CodesignBounds",
@@ -95,9 +97,8 @@ class DribblingTask:
     def of_baseline(cls, params: ParameterSet) -> "DribblingTask":
         """The task of the nominal orbit of the ``paper`` trajectory at the
         parameter point (its period and apex height)."""
-        from analysis.fixed_points import FixedPointSolver
         paper = params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
-        orbit = FixedPointSolver(paper).solve()
+        orbit = best_orbit(FixedPointSolver(paper))
         if not orbit.is_orbit:
             raise ParameterError("trajectory", f"the paper trajectory has no orbit to take the task "
                                                f"from: {orbit.reason}")

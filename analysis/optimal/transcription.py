@@ -38,12 +38,15 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from analysis.optimal.initial_guess import baseline_guess
 from analysis.optimal.problem import OptimalControlProblem
 from controllers.trajectories import FourierTrajectory
-from sim.vertical import (FLOOR_MODE, HAND_MODE, MODEL_KEYS, TaylorSettings, contact_expansion,
-                          contact_step_limit, hand_stiffness, parameter_symbols)
-from sim.events import gauss_legendre
+from sim.contact_metrics import (derivative_coefficients, floor_dissipation, floor_force_at,
+                                 hand_force_at, hand_power_at, hand_work)
 from sim.taylor import horner
+from sim.vertical.steps import (FLOOR_MODE, HAND_MODE, MODEL_KEYS, TaylorSettings,
+                                contact_expansion, contact_step_limit, hand_stiffness,
+                                parameter_symbols)
 
 __all__ = ["Discretisation", "OptimalResult", "solve", "Transcription"]
 
@@ -159,13 +162,13 @@ class Transcription:
     def _step_function(self, mode: int) -> ca.Function:
         """One Taylor step of a contact: end state, state-transition matrix,
         guard, velocity, force and power at interior samples, and the hand's
-        work over the step."""
+        work (the floor's dissipation) over the step, with the engine's metric
+        functions (:mod:`sim.contact_metrics`)."""
         z, v, t, h = (ca.SX.sym(n) for n in ("z", "v", "t", "h"))
         c = ca.SX.sym("c", 2 * self.K + 1)
         p = ca.SX.sym("p", len(MODEL_KEYS))
         sym = parameter_symbols(p)
-        trajectory = FourierTrajectory(c[0], ca.vertsplit(c[1:self.K + 1]),
-                                       ca.vertsplit(c[self.K + 1:]))
+        trajectory = self._series(c)
         zc, vc, zh, guard = contact_expansion(mode, z, v, t, h, sym, trajectory, self.settings)
         end = ca.vertcat(horner(zc, h), horner(vc, h))
         phi = ca.jacobian(end, ca.vertcat(z, v))
@@ -176,42 +179,30 @@ class Transcription:
         limit = contact_step_limit(mode, z, v, sym, trajectory, self.settings)
         if mode == HAND_MODE:
             k_hand = hand_stiffness(sym)
-            dzh = [m * zh[m] for m in range(1, len(zh))]
-            force = k_hand * pen
-            power = ca.vertcat(*[k_hand * horner(guard, x) * horner(dzh, x) for x in s])
-            nodes, weights = gauss_legendre(self.settings.hand_order)
-            work = -h * sum(w * k_hand * horner(guard, h * x) * horner(dzh, h * x)
-                            for x, w in zip(nodes, weights))
+            dzh = derivative_coefficients(zh)
+            force = ca.vertcat(*[hand_force_at(x, guard, k_hand) for x in s])
+            power = ca.vertcat(*[hand_power_at(x, guard, dzh, k_hand) for x in s])
+            work = hand_work(h, guard, dzh, k_hand, self.settings.hand_order)
         else:
             r = sym["ball.radius"]
             k_floor, d_floor = sym["floor.stiffness"], sym["floor.damping"]
-
-            def floor_force(x):
-                return (r - horner(zc, x)) * (k_floor - d_floor * horner(vc, x))
-
-            force = ca.vertcat(*[floor_force(x) for x in s])
+            force = ca.vertcat(*[floor_force_at(x, zc, r, k_floor, d_floor) for x in s])
             power = ca.SX.zeros(n)
             # For the floor, "work" is the energy it dissipates, −∫ F_F·v dt.
-            nodes, weights = gauss_legendre((3 * self.settings.floor_order) // 2 + 1)
-            work = -h * sum(w * floor_force(h * x) * horner(vc, h * x)
-                            for x, w in zip(nodes, weights))
+            work = floor_dissipation(h, zc, r, k_floor, d_floor, self.settings.floor_order)
         return ca.Function(f"ocp_step_{mode}", [z, v, t, h, c, p],
                            [end, ca.vec(phi), pen, vel, force, power, work, limit])
 
+    def _series(self, c) -> FourierTrajectory:
+        """The decision's Fourier series on the coefficient vector c = [c_0, a_k, b_k]."""
+        return FourierTrajectory(c[0], ca.vertsplit(c[1:self.K + 1]), ca.vertsplit(c[self.K + 1:]))
+
     def _hand_function(self) -> ca.Function:
-        """z_H, dz_H/dt and d²z_H/dt² of the Fourier series at times t."""
+        """``(t, c, T) ↦ (z_H, dz_H/dt, d²z_H/dt²)`` of the decision's series."""
         t = ca.SX.sym("t")
         c = ca.SX.sym("c", 2 * self.K + 1)
         period = ca.SX.sym("T")
-        w = 2 * ca.pi / period
-        z = c[0]
-        dz = ddz = 0
-        for k in range(1, self.K + 1):
-            a, b = c[k], c[self.K + k]
-            z += a * ca.cos(k * w * t) + b * ca.sin(k * w * t)
-            dz += k * w * (-a * ca.sin(k * w * t) + b * ca.cos(k * w * t))
-            ddz += -(k * w) ** 2 * (a * ca.cos(k * w * t) + b * ca.sin(k * w * t))
-        return ca.Function("hand", [t, c, period], [z, dz, ddz])
+        return ca.Function("hand", [t, c, period], list(self._series(c).motion(t, period)))
 
     # --- the NLP ------------------------------------------------------------
 
@@ -528,7 +519,9 @@ class Transcription:
         # Phase 0 moved to the middle of the flight up: the series shifted in time,
         # the monodromy matrix carried to that point of the orbit.
         shift = float(origin_time.ravel()[0])
-        trajectory = _shifted(values["c"].ravel(), self.K, prob.task.period, shift)
+        c = values["c"].ravel()
+        trajectory = FourierTrajectory(float(c[0]), c[1:self.K + 1].tolist(),
+                                       c[self.K + 1:].tolist()).shifted(shift, prob.task.period)
         monodromy = to_origin @ monodromy @ np.linalg.inv(to_origin)
         state = origin_state.ravel()
         hand = None
@@ -554,15 +547,6 @@ class Transcription:
             ipopt_status, values, shift)
 
 
-def _shifted(c: np.ndarray, harmonics: int, period: float, shift: float) -> FourierTrajectory:
-    """The series z_H(t + shift) (each harmonic rotated by kΩ·shift)."""
-    k = np.arange(1, harmonics + 1)
-    angle = 2 * np.pi * k * shift / period
-    a, b = c[1:harmonics + 1], c[harmonics + 1:]
-    return FourierTrajectory(float(c[0]), (a * np.cos(angle) + b * np.sin(angle)).tolist(),
-                             (b * np.cos(angle) - a * np.sin(angle)).tolist())
-
-
 def _limit_violation(trajectory: FourierTrajectory, prob: OptimalControlProblem,
                      samples: int = 4000) -> float:
     """Largest relative violation of the hand limits on a fine grid (<= 0: none)."""
@@ -579,7 +563,6 @@ def _limit_violation(trajectory: FourierTrajectory, prob: OptimalControlProblem,
 def solve(problem: OptimalControlProblem, initial: dict | None = None,
           discretisation: Discretisation | None = None) -> OptimalResult:
     """Build and solve a problem (from the baseline's orbit without ``initial``)."""
-    from analysis.optimal.initial_guess import baseline_guess
     transcription = Transcription(problem, discretisation)
     guess = initial if initial is not None else baseline_guess(problem, transcription.disc)
     return transcription.solve(guess)

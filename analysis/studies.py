@@ -1,0 +1,306 @@
+"""The studies of the report, one function each: parameters in, results out.
+
+``dribble report`` (:mod:`reports.builder`) calls these functions and renders
+what they return; a user gets the same objects from Python in one call::
+
+    from analysis import studies
+    from sim import default_parameters
+
+    params = default_parameters()
+    maps = studies.region_maps(params, quick=True)     # list of RegionMap
+    maps[0].dataset                                    # the region.nc dataset
+
+==========================  ===================================================
+:func:`nominal_orbit`       the nominal orbit and its time series (report §1-3)
+:func:`region_maps`         the (A, z_0) and (A, T) maps with exact boundaries
+:func:`bifurcation`         the bifurcation diagram along the amplitude
+:func:`stiffness`           the hand-stiffness study
+:func:`comparison`          the optima against the sinusoids (report §5)
+:func:`validation`          the 1-DoF orbit and its decay on the 6-DoF layer (§6)
+:func:`scenarios`           the closed-loop scenarios, started on the 1-DoF orbit
+:func:`observer_filters`    the frequency responses of the observer's filters
+==========================  ===================================================
+
+``quick=True`` selects the coarse grids of the quick report (CI); the grids
+and settings of both are the constants below.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from analysis.bifurcation import bifurcation_diagram, flip_values
+from analysis.boundaries import BoundaryPoint, boundary_segments
+from analysis.fixed_points import FixedPointSolver, Orbit
+from analysis.optimal.comparison import BasinSettings, Comparison, RobustnessSettings, compare
+from analysis.orbit_search import best_orbit
+from analysis.regions import Axis, RegionSpec
+from analysis.stiffness_study import StiffnessStudy, run_stiffness_study
+from analysis.sweep import boundary_points, run_region, status_counts
+from analysis.validation import (DecayComparison, OrbitComparison, orbit_start, validate_decay,
+                                 validate_orbit)
+from sim import IntegrationFailure, ParameterSet, load_parameters
+from sim.scenarios import SCENARIOS, SimulationResult, closed_loop_for, simulate
+
+__all__ = ["REGION_MAPS", "REGION_GRID", "QUICK_REGION_GRID", "BIFURCATION", "STIFFNESS_STUDY",
+           "NominalOrbit", "RegionMap", "BifurcationDiagram", "Validation", "FilterResponse",
+           "nominal_orbit", "region_maps", "bifurcation", "stiffness", "comparison",
+           "basin_settings", "robustness_settings", "validation", "scenarios", "observer_filters"]
+
+
+# --- the nominal orbit -----------------------------------------------------------
+
+@dataclass
+class NominalOrbit:
+    """The nominal orbit of a parameter set and its time series.
+
+    Attributes
+    ----------
+    params : the resolved parameter set.
+    orbit : the least unstable period-1 orbit on the stroboscopic section (or
+        the no-orbit/failed result with its reason).
+    series : time series of the orbit over two orbit periods: ``times`` [s],
+        ``z`` [m], ``hand_height`` [m], ``floor_force`` [N], ``hand_force``
+        [N]; None when there is no orbit or its integration failed.
+    series_note : why ``series`` is None.
+    """
+
+    params: ParameterSet
+    orbit: Orbit
+    series: dict | None
+    series_note: str | None
+
+
+def nominal_orbit(params: ParameterSet) -> NominalOrbit:
+    """Solve for the nominal orbit and sample it over two orbit periods."""
+    solver = FixedPointSolver(params)
+    orbit = best_orbit(solver)
+    if not orbit.is_orbit:
+        return NominalOrbit(params, orbit, None, f"no orbit ({orbit.status}): {orbit.reason}")
+    # Two orbit periods show one full cycle between two phase-0 sections plus
+    # the repetition, which makes the periodicity visible.
+    t_end = 2 * orbit.period_multiple * params.trajectory.period
+    try:
+        traj = solver.model.integrate(orbit.strobe_state, 0.0, solver.p, t_end=t_end, dense=True)
+    except IntegrationFailure as exc:
+        return NominalOrbit(params, orbit, None, f"integration of the orbit failed: {exc}")
+    times, states = traj.dense()
+    sig = solver.model.signals(times, states, solver.p)
+    series = {"times": times, "z": states[0], "hand_height": sig["hand_height"],
+              "floor_force": sig["floor_force"], "hand_force": sig["hand_force"]}
+    return NominalOrbit(params, orbit, series, None)
+
+
+# --- region maps -------------------------------------------------------------------
+
+#: The region maps of the report: (name, x key, x range, y key, y range).
+REGION_MAPS = (
+    ("region_A_z0", "trajectory.amplitude", (0.05, 0.35), "trajectory.offset", (0.3, 0.7)),
+    ("region_A_T", "trajectory.amplitude", (0.05, 0.35), "trajectory.period", (0.25, 0.6)),
+)
+#: Grid points (x, y) of the full and the quick maps.
+REGION_GRID, QUICK_REGION_GRID = (40, 32), (9, 7)
+
+
+@dataclass
+class RegionMap:
+    """One region map: its sweep, dataset and located boundaries.
+
+    Attributes
+    ----------
+    name : the file stem (``region_A_z0``, ``region_A_T``).
+    spec : the sweep (axes, base parameters).
+    dataset : the region dataset (:func:`analysis.sweep.records_to_dataset`).
+    points : the located boundary points.
+    segments : the boundary curves per type, joined cell by cell
+        (:func:`analysis.boundaries.boundary_segments`).
+    """
+
+    name: str
+    spec: RegionSpec
+    dataset: xr.Dataset
+    points: list[BoundaryPoint]
+    segments: dict
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Grid points of every status."""
+        return status_counts(self.dataset)
+
+    @property
+    def kinds(self) -> list[str]:
+        """The boundary types located, sorted."""
+        return sorted({p.kind for p in self.points})
+
+    @property
+    def worst_residual(self) -> float:
+        """Largest |residual| of a boundary condition at its located point (NaN: none)."""
+        return max((abs(p.condition) for p in self.points), default=float("nan"))
+
+
+def region_maps(params: ParameterSet, quick: bool = False, work_dir=None,
+                workers: int = 2) -> list[RegionMap]:
+    """The report's region maps (:data:`REGION_MAPS`) with their exact boundaries.
+
+    Parameters
+    ----------
+    params : base parameters.
+    quick : the coarse grid :data:`QUICK_REGION_GRID` instead of :data:`REGION_GRID`.
+    work_dir : where the sweeps keep their row logs and datasets (one
+        subdirectory per map; default: a temporary directory).
+    workers : local processes per sweep.
+    """
+    nx, ny = QUICK_REGION_GRID if quick else REGION_GRID
+    with tempfile.TemporaryDirectory(prefix="dribble-regions-") as tmp:
+        base = Path(work_dir) if work_dir is not None else Path(tmp)
+        maps = []
+        for name, xkey, (x0, x1), ykey, (y0, y1) in REGION_MAPS:
+            spec = RegionSpec(params, Axis(xkey, x0, x1, nx), Axis(ykey, y0, y1, ny))
+            ds = run_region(spec, base / name, workers=workers, progress=False)
+            points = boundary_points(ds)
+            maps.append(RegionMap(name, spec, ds, points, boundary_segments(points)))
+    return maps
+
+
+# --- bifurcation diagram -------------------------------------------------------------
+
+#: The bifurcation diagram of the report: key, range, values (full, quick).
+BIFURCATION = ("trajectory.amplitude", (0.08, 0.40), 60, 14)
+
+
+@dataclass
+class BifurcationDiagram:
+    """The bifurcation diagram and its flips.
+
+    Attributes
+    ----------
+    key : the parameter swept; values : its values [its unit].
+    dataset : :func:`analysis.bifurcation.bifurcation_diagram` (k = 1, 2).
+    flips : parameter values of the period-1 branch's flips.
+    """
+
+    key: str
+    values: np.ndarray
+    dataset: xr.Dataset
+    flips: list[float]
+
+
+def bifurcation(params: ParameterSet, quick: bool = False) -> BifurcationDiagram:
+    """The bifurcation diagram along the amplitude (:data:`BIFURCATION`),
+    period-1 and period-2 orbits."""
+    key, (lo, hi), n_full, n_quick = BIFURCATION
+    values = np.linspace(lo, hi, n_quick if quick else n_full)
+    ds = bifurcation_diagram(params, key, values, period_multiples=(1, 2))
+    return BifurcationDiagram(key, values, ds, flip_values(ds, 1))
+
+
+# --- hand stiffness ------------------------------------------------------------------
+
+#: The stiffness study of the full report: h from 0.4 mm to 10 mm, K_H from
+#: about 1/16 to 1000 times the default hand (the quick report uses
+#: :meth:`StiffnessStudy.quick`).
+STIFFNESS_STUDY = StiffnessStudy(values=(0.4e-3, 0.63e-3, 1.0e-3, 2.0e-3, 4.0e-3, 10.0e-3),
+                                 n_amplitude=16, n_offset=12, n_period=12)
+
+
+def stiffness(params: ParameterSet, quick: bool = False, workers: int = 2) -> xr.Dataset:
+    """The hand-stiffness study (:func:`analysis.stiffness_study.run_stiffness_study`)
+    with the report's settings."""
+    study = StiffnessStudy.quick() if quick else STIFFNESS_STUDY
+    return run_stiffness_study(params, study, workers=workers)
+
+
+# --- optimal trajectories --------------------------------------------------------------
+
+def basin_settings(quick: bool = False) -> BasinSettings:
+    """The basin grid of the comparison (9 × 9 in quick mode, else 21 × 21)."""
+    return BasinSettings(points=9, max_periods=200) if quick else BasinSettings()
+
+
+def robustness_settings(quick: bool = False) -> RobustnessSettings:
+    """The parameter samples of the comparison (40 in quick mode, else 200)."""
+    return RobustnessSettings(samples=40) if quick else RobustnessSettings()
+
+
+def comparison(params: ParameterSet, out_dir, quick: bool = False, workers: int = 2,
+               progress=None) -> Comparison:
+    """Every optimum against the sinusoids (:func:`analysis.optimal.comparison.compare`);
+    the trajectory files are written into ``out_dir``."""
+    return compare(params, out_dir, basin=basin_settings(quick),
+                   robust=robustness_settings(quick), workers=workers, progress=progress)
+
+
+# --- the 6-DoF simulation ---------------------------------------------------------------
+
+@dataclass
+class Validation:
+    """The validation of the 1-DoF analysis on the 6-DoF ``vertical`` scenario.
+
+    Attributes
+    ----------
+    checks : (trajectory name, comparison of the 6-DoF cycle with the 1-DoF
+        orbit) for the paper trajectory and, if given, an optimum's file.
+    decay : a 5 mm height perturbation against the 1-DoF return map.
+    """
+
+    checks: list[tuple[str, OrbitComparison]]
+    decay: DecayComparison
+
+
+def validation(params: ParameterSet, optimum_file=None, orbit: Orbit | None = None) -> Validation:
+    """The orbit and decay checks of the report (:mod:`analysis.validation`).
+
+    Parameters
+    ----------
+    params : the parameter set of the paper trajectory.
+    optimum_file : a trajectory file whose playback is checked too (3 cycles).
+    orbit : the nominal orbit of ``params``, if already solved.
+    """
+    checks = [("paper", validate_orbit(params, orbit=orbit))]
+    if optimum_file is not None:
+        file_params = load_parameters(overrides={"trajectory.shape": "file",
+                                                 "trajectory.file": str(optimum_file)})
+        checks.append((f"{Path(optimum_file).stem} optimum", validate_orbit(file_params, cycles=3)))
+    return Validation(checks, validate_decay(params, orbit=orbit))
+
+
+def scenarios(params: ParameterSet, orbit: Orbit | None = None) -> list[SimulationResult]:
+    """Every scenario of :data:`sim.scenarios.SCENARIOS` with its default
+    duration, started on the 1-DoF orbit (:func:`analysis.validation.orbit_start`)."""
+    start = orbit_start(params, orbit)
+    return [simulate(params, name, start, progress=False) for name in SCENARIOS]
+
+
+@dataclass
+class FilterResponse:
+    """Frequency response of one observer filter.
+
+    Attributes
+    ----------
+    name : ``PT2`` or ``PT3``; sample_time : its discretisation's Δt [s].
+    frequencies : f [Hz]; continuous, discrete : G(j·2πf), complex.
+    """
+
+    name: str
+    sample_time: float
+    frequencies: np.ndarray
+    continuous: np.ndarray
+    discrete: np.ndarray
+
+
+def observer_filters(params: ParameterSet, points: int = 400) -> list[FilterResponse]:
+    """The PT2 on the wrench and the PT3 on the estimate, continuous and as
+    discretised at the control rate, from 1 rad/s to the Nyquist frequency."""
+    out = []
+    for filt in closed_loop_for(params).observer.designed_filters:
+        omega = np.logspace(0, math.log10(math.pi / filt.dt), points)
+        continuous, discrete = filt.frequency_response(omega)
+        out.append(FilterResponse(filt.name, filt.dt, omega / (2 * math.pi), continuous,
+                                  discrete))
+    return out

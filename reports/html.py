@@ -1,0 +1,190 @@
+"""The report page: one self-contained HTML file (inline CSS, figures by file name).
+
+:func:`render_index` lays out the sections of ``index.html`` from the
+figures' captions and the tables of :mod:`reports.tables`; the numbers on the
+page are shortened (the CSV files keep full precision).
+"""
+
+from __future__ import annotations
+
+import html
+import math
+import platform
+from importlib import metadata
+
+import numpy as np
+
+from reports.layout import (COMPARISON_DATA, COMPARISON_TABLE, METRICS_TABLE, ORBIT_DATA,
+                            PARAMETER_TABLE, SIMULATION_TABLE, TITLE, VALIDATION_TABLE)
+from reports.tables import METRIC_HEADER, PARAMETER_HEADER, metric_rows, parameter_rows
+
+__all__ = ["render_index"]
+
+_CSS = """
+body { font-family: sans-serif; max-width: 60em; margin: 2em auto; padding: 0 1em;
+       color: #222; line-height: 1.4; }
+h1 { font-size: 1.6em; } h2 { font-size: 1.25em; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: left; vertical-align: top; }
+th { background: #f0f0f0; } td.num { text-align: right; font-family: monospace; }
+figure { margin: 1em 0 2em; } figure img { max-width: 100%; height: auto; }
+figcaption { font-size: 0.9em; color: #444; }
+.warning { background: #fff3f0; border-left: 4px solid #d55e00; padding: 0.5em 1em; }
+.meta { color: #555; font-size: 0.9em; }
+"""
+
+
+def _esc(value) -> str:
+    return html.escape(str(value), quote=True)
+
+
+def _fmt(value) -> str:
+    """Short text of a value for the page (the CSV files keep full precision)."""
+    if value is None:
+        return "n/a"
+    if isinstance(value, float):
+        return f"{value:.6g}" if math.isfinite(value) else "n/a"
+    return str(value)
+
+
+def _html_table(header, rows, numeric_columns=()) -> str:
+    head = "".join(f"<th>{_esc(h)}</th>" for h in header)
+    body = []
+    for row in rows:
+        cells = []
+        for i, v in enumerate(row):
+            cls = ' class="num"' if i in numeric_columns else ""
+            cells.append(f"<td{cls}>{_esc(_fmt(v))}</td>")
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    return f"<table>\n<tr>{head}</tr>\n" + "\n".join(body) + "\n</table>"
+
+
+def _complex_text(m: complex) -> str:
+    return f"{m.real:.6g} {'+' if m.imag >= 0 else '−'} {abs(m.imag):.6g}i"
+
+
+def _versions() -> dict[str, str]:
+    """Versions of the software that produced the numbers."""
+    import casadi
+    import matplotlib
+    import scipy
+    try:
+        toolkit = metadata.version("elastic-dribbling")
+    except metadata.PackageNotFoundError:
+        toolkit = "not installed (source tree)"
+    return {"elastic-dribbling": toolkit, "python": platform.python_version(),
+            "casadi": casadi.__version__, "numpy": np.__version__, "scipy": scipy.__version__,
+            "matplotlib": matplotlib.__version__}
+
+
+def _orbit_section(orbit) -> str:
+    o = orbit
+    parts = []
+    if not o.is_orbit:
+        parts.append(f'<p class="warning"><strong>No nominal orbit ({_esc(o.status)}):</strong> '
+                     f"{_esc(o.reason)}. The figures below state this instead of showing "
+                     f"data and the metrics are not available.</p>")
+    rows = [("status", o.status, "-"), ("reason", o.reason or "-", "-"),
+            ("section", o.section, "-"), ("period multiple k", o.period_multiple, "-")]
+    if o.is_orbit and o.strobe_state is not None:
+        rows += [("ball height z_B at phase 0", float(o.strobe_state[0]), "m"),
+                 ("ball velocity v at phase 0", float(o.strobe_state[1]), "m/s")]
+        for i, m in enumerate(o.multipliers):
+            rows.append((f"multiplier λ{i + 1} (|λ{i + 1}| = {abs(m):.6g})", _complex_text(m), "-"))
+        rows.append(("spectral radius ρ = max |λ|", o.spectral_radius, "-"))
+        rows.append(("Newton iterations", o.newton_iterations, "-"))
+        if o.metrics is not None:
+            # Per period the hand's work must equal the floor's losses: a check
+            # of the orbit's accuracy that a reader can see at a glance.
+            balance = o.metrics.hand_work - o.metrics.floor_dissipation
+            rows.append(("energy balance W_H − E_F per orbit period", balance, "J"))
+    parts.append(_html_table(("quantity", "value", "unit"), rows, numeric_columns=(1,)))
+    return "\n".join(parts)
+
+
+def render_index(nominal, figure_captions, generated: str, quick: bool, comparison=None,
+                 simulation=None) -> str:
+    """The report page.
+
+    Parameters
+    ----------
+    nominal : :class:`analysis.studies.NominalOrbit`.
+    figure_captions : (file name, alt text, caption) of every figure, in order.
+    generated : the time stamp shown.
+    quick : whether the grids are the quick report's.
+    comparison : (header, rows) of the comparison table, or None.
+    simulation : ((header, rows) of the validation, (header, rows) of the
+        scenarios), or None.
+    """
+    versions = ", ".join(f"{_esc(k)} {_esc(v)}" for k, v in _versions().items())
+    figs = "\n".join(
+        f'<figure>\n<img src="{_esc(name)}" alt="{_esc(alt)}">\n'
+        f"<figcaption><strong>Figure {i + 1}.</strong> {_esc(caption)}</figcaption>\n</figure>"
+        for i, (name, alt, caption) in enumerate(figure_captions))
+    metric_table = _html_table(METRIC_HEADER, metric_rows(nominal.orbit), numeric_columns=(1,))
+    parameter_table = _html_table(PARAMETER_HEADER, parameter_rows(nominal.params),
+                                  numeric_columns=(2,))
+    k = nominal.orbit.period_multiple
+    comparison_html = "" if comparison is None else f"""
+<h2>5. Optimal hand trajectories against the sinusoids</h2>
+<p>The paper's sinusoid, the plain sinusoid with the same task (period and apex height) and
+the optimal trajectories of each objective, with and without co-design of the fingers, all
+computed by the event-located engine from their trajectory files (file
+<a href="{COMPARISON_TABLE}">{COMPARISON_TABLE}</a>, details in
+<a href="{COMPARISON_DATA}">{COMPARISON_DATA}</a>, trajectory files in <code>optima/</code>).
+W_H: energy injected per cycle; basin: share of perturbed touchdowns (±10 % of T in time,
+±1 m/s in speed) that converge; robust: share of parameter perturbations (ball mass ±20 %,
+floor stiffness and damping ±30 %, hand stiffness ±30 %) under which the cycle stays stable;
+verified: the playback reproduces the optimiser's orbit and monodromy matrix.</p>
+{_html_table(comparison[0], comparison[1], numeric_columns=tuple(range(1, 9)))}
+"""
+    simulation_html = "" if simulation is None else f"""
+<h2>6. The 6-DoF simulation and the validation of the analysis</h2>
+<p>The <code>vertical</code> scenario runs the 6-DoF ball (17 states, LuGre friction, the
+finger plane) with the robot as an ideal velocity source at 1 kHz, on the hand's axis at the
+1-DoF contact distance, lateral control off. Started in the 1-DoF fixed point it must
+reproduce that orbit (largest difference over the last cycles, file
+<a href="{VALIDATION_TABLE}">{VALIDATION_TABLE}</a>):</p>
+{_html_table(simulation[0][0], simulation[0][1], numeric_columns=(2, 3, 4))}
+<p>The closed-loop scenarios with the force-only observer in the loop (file
+<a href="{SIMULATION_TABLE}">{SIMULATION_TABLE}</a>; metrics over the last five cycles,
+errors their maxima; time series in <code>simulations/NAME/timeseries.nc</code>, the tracking
+animation in <a href="simulations/tracking/tracking.gif">simulations/tracking/tracking.gif</a>):</p>
+{_html_table(simulation[1][0], simulation[1][1], numeric_columns=tuple(range(3, 10)))}
+"""
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{_esc(TITLE)}</title>
+<style>{_CSS}</style>
+</head>
+<body>
+<h1>{_esc(TITLE)}</h1>
+<p class="meta">Generated {_esc(generated)}{" (quick mode: coarse grids, reduced figure resolution)" if quick else ""}.<br>
+Software: {versions}.</p>
+
+<h2>1. Nominal orbit</h2>
+<p>Period-{k} dribbling orbit of the 1-DoF vertical model, a fixed point of the
+stroboscopic map at hand phase 0 (t = kT); its stability follows from the
+multipliers, the eigenvalues of the map's Jacobian.</p>
+{_orbit_section(nominal.orbit)}
+
+<h2>2. Figures</h2>
+{figs}
+
+<h2>3. Orbit metrics</h2>
+<p>Over one orbit period {k}T (file <a href="{METRICS_TABLE}">{METRICS_TABLE}</a>).</p>
+{metric_table}
+
+<h2>4. Parameters</h2>
+<p>The resolved parameter set (file <a href="{PARAMETER_TABLE}">{PARAMETER_TABLE}</a>); the
+provenance is the comment of the shipped defaults ("paper" = Haddadin et al., IROS 2011;
+"assumed" = chosen by this project). The orbit itself is in
+<a href="{ORBIT_DATA}">{ORBIT_DATA}</a>.</p>
+{parameter_table}
+{comparison_html}
+{simulation_html}
+</body>
+</html>
+"""

@@ -1,0 +1,42 @@
+"""The files of a report directory (every one is listed in ``manifest.json``).
+
+::
+
+    index.html            self-contained page (inline CSS, figures referenced by name)
+    orbit.png, multipliers.png, region_*.png, bifurcation.png, stiffness_*.png,
+    compare_*.png, validation_decay.png, observer_*.png    figures
+    metrics.csv           metric, value, unit of the nominal orbit
+    parameters.csv        key, symbol, value, unit, provenance
+    comparison.csv        the optima against the sinusoids
+    validation.csv        the 6-DoF cycle against the 1-DoF orbit
+    simulation.csv        the closed-loop scenarios
+    orbit.json            ``Orbit.to_json(params)`` (the ``dribble fixed-point`` object)
+    comparison.json       ``Comparison.to_json()`` (the ``dribble compare`` object)
+    region_*.nc, bifurcation.nc, stiffness_study.nc       datasets (NetCDF)
+    optima/               the optima's trajectory files
+    simulations/NAME/     each scenario's time series and figures
+    sweeps/               the region sweeps' row logs
+    manifest.json         {"figures": [...], "tables": [...], "data": [...], "index": ...}
+"""
+
+TITLE = "elastic-dribbling report"
+
+ORBIT_FIGURE = "orbit.png"
+MULTIPLIER_FIGURE = "multipliers.png"
+METRICS_TABLE = "metrics.csv"
+PARAMETER_TABLE = "parameters.csv"
+COMPARISON_TABLE = "comparison.csv"
+VALIDATION_TABLE = "validation.csv"
+SIMULATION_TABLE = "simulation.csv"
+ORBIT_DATA = "orbit.json"
+COMPARISON_DATA = "comparison.json"
+MANIFEST = "manifest.json"
+INDEX = "index.html"
+OPTIMA_DIR = "optima"
+SIMULATIONS_DIR = "simulations"
+SWEEPS_DIR = "sweeps"
+#: The optimum played back in the vertical validation (from the comparison).
+VALIDATED_OPTIMUM = "peak-power.json"
+
+#: Print resolution of the figures, and a coarser one for --quick.
+DPI, QUICK_DPI = 200, 100

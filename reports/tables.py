@@ -1,0 +1,171 @@
+"""The report's tables: rows of results, CSV files and JSON data.
+
+Each ``*_rows`` function turns a result object of :mod:`analysis` or
+:mod:`sim` into table rows (values, not text: the CSV files keep full
+precision, the HTML page shortens them); :func:`write_csv` writes them.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+from sim import ParameterSet, default_parameters
+from sim.parameters import field_metadata, leaf_keys, provenance
+
+__all__ = ["METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
+           "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
+           "validation_rows", "simulation_rows", "write_csv", "finite"]
+
+#: Unit and short description of every orbit metric (``OrbitMetrics`` fields).
+METRIC_INFO: dict[str, tuple[str, str]] = {
+    "apex_height": ("m", "highest ball-centre height z_B"),
+    "peak_hand_force": ("N", "peak finger force max |F_H|"),
+    "peak_floor_force": ("N", "peak floor force max F_F"),
+    "hand_contact_time": ("s", "total duration of hand contact"),
+    "floor_contact_time": ("s", "total duration of floor contact"),
+    "hand_work": ("J", "energy injected by the hand W_H"),
+    "floor_dissipation": ("J", "energy dissipated in the floor E_F"),
+    "peak_hand_power": ("W", "peak hand power max |F_H dz_H/dt|"),
+    "hand_contacts": ("-", "number of hand contacts"),
+    "floor_contacts": ("-", "number of floor contacts"),
+}
+
+METRIC_HEADER = ("metric", "value", "unit", "description")
+PARAMETER_HEADER = ("key", "symbol", "value", "unit", "provenance")
+VALIDATION_HEADER = ("trajectory", "metric", "1-DoF", "6-DoF", "difference", "tolerance",
+                     "passed", "why")
+SIMULATION_HEADER = ("scenario", "status", "reason", "duration [s]", "x real time",
+                     "apex [m]", "period [s]", "peak finger force [N]", "lateral error [m]",
+                     "observer error [m]")
+
+
+def metric_rows(orbit) -> list[tuple[str, object, str, str]]:
+    """(metric, value, unit, description) of an :class:`analysis.Orbit`; values
+    are None without an orbit, so that the table keeps its rows either way."""
+    values = orbit.metrics.to_dict() if (orbit.is_orbit and orbit.metrics is not None) else {}
+    names = list(values) or list(METRIC_INFO)
+    rows = []
+    for name in names:
+        unit, description = METRIC_INFO.get(name, ("", ""))
+        rows.append((name, values.get(name), unit, description))
+    return rows
+
+
+def _normalise_unit(text: str) -> str:
+    """Unit as written in the TOML comments (ASCII) in the notation of the schema."""
+    return text.replace("^2", "²").replace("^3", "³").replace("^4", "⁴").replace("*", "·")
+
+
+def parameter_rows(params: ParameterSet) -> list[tuple[str, str, object, str, str]]:
+    """(key, symbol, value, unit, provenance) for every key, in file order."""
+    comments = provenance()
+    defaults = default_parameters()
+    rows = []
+    for key in leaf_keys():
+        meta = field_metadata(key)
+        unit = meta["unit"]
+        source = comments.get(key, "")
+        # The comment repeats the unit in brackets; the unit has its own
+        # column, so keep only the source (and flag a disagreement).
+        if source.startswith("[") and "]" in source:
+            comment_unit, source = source[1:].split("]", 1)
+            source = source.strip()
+            if _normalise_unit(comment_unit.strip()) != unit:
+                source += f" (file comment gives the unit [{comment_unit.strip()}])"
+        value = params.get(key)
+        default = defaults.get(key)
+        if value != default:
+            # The shipped provenance describes the default, not this value.
+            source = f"overridden (default {default!r}: {source})"
+        rows.append((key, meta["symbol"], value, unit, source))
+    return rows
+
+
+#: Columns of the comparison table: (header, (row, metrics) → value, format).
+_COMPARISON_COLUMNS = (
+    ("trajectory", lambda r, m: r.label, "{}"),
+    ("W_H [J]", lambda r, m: m and m.hand_work, "{:.4f}"),
+    ("max|F_H| [N]", lambda r, m: m and m.peak_hand_force, "{:.2f}"),
+    ("max F_F [N]", lambda r, m: m and m.peak_floor_force, "{:.1f}"),
+    ("max|P_H| [W]", lambda r, m: m and m.peak_hand_power, "{:.2f}"),
+    ("max|a_H| [m/s²]", lambda r, m: r.peak_hand_acceleration, "{:.1f}"),
+    ("t_H [ms]", lambda r, m: m and 1e3 * m.hand_contact_time, "{:.2f}"),
+    ("t_F [ms]", lambda r, m: m and 1e3 * m.floor_contact_time, "{:.2f}"),
+    ("ρ", lambda r, m: r.orbit.spectral_radius, "{:.4f}"),
+    ("multipliers", lambda r, m: ", ".join(f"{z.real:.3f}{z.imag:+.3f}j"
+                                           for z in r.orbit.multipliers), "{}"),
+    ("basin", lambda r, m: None if r.basin is None else 100 * r.basin.share, "{:.0f} %"),
+    ("robust", lambda r, m: None if r.robustness is None else 100 * r.robustness, "{:.0f} %"),
+    ("verified", lambda r, m: "yes" if r.verified else "no", "{}"),
+)
+
+
+def comparison_table(rows) -> tuple[list[str], list[list[str]]]:
+    """(header, rows of formatted cells) of the comparison's rows
+    (:class:`analysis.optimal.comparison.ComparisonRow`)."""
+    header = [h for h, _, _ in _COMPARISON_COLUMNS]
+    body = []
+    for row in rows:
+        m = row.orbit.metrics if row.orbit.is_orbit else None
+        cells = []
+        for _, value, fmt in _COMPARISON_COLUMNS:
+            v = value(row, m)
+            cells.append("—" if v is None or (isinstance(v, float) and not np.isfinite(v))
+                         else fmt.format(v))
+        body.append(cells)
+    return header, body
+
+
+def validation_rows(validation) -> list[tuple]:
+    """Rows of :data:`VALIDATION_HEADER` of an :class:`analysis.studies.Validation`."""
+    rows = []
+    for name, check in validation.checks:
+        for r in check.rows:
+            rows.append((name, r["metric"], r["one_dof"], r["six_dof"], r["difference"],
+                         f"{r['tolerance']:g} ({r['kind']})", "yes" if r["passed"] else "NO",
+                         r["why"]))
+    return rows
+
+
+def simulation_rows(results) -> list[tuple]:
+    """Rows of :data:`SIMULATION_HEADER`, one per :class:`sim.scenarios.SimulationResult`."""
+    rows = []
+    for result in results:
+        m = result.metrics()
+        rows.append((result.scenario.name, result.status, result.reason or "",
+                     f"{result.duration:g}", m.get("realtime_factor"), m["apex_height"],
+                     m["period"], m["peak_hand_force"], m["lateral_error"], m["observer_error"]))
+    return rows
+
+
+def _csv_value(value) -> str:
+    """Full-precision text of a value (empty for a missing one)."""
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else ""
+    return str(value)
+
+
+def write_csv(path: Path, header, rows) -> None:
+    """Write a table as CSV, every number at full precision."""
+    with Path(path).open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow([_csv_value(v) for v in row])
+
+
+def finite(obj):
+    """A copy of a JSON tree with non-finite floats replaced by None (JSON has no NaN)."""
+    if isinstance(obj, dict):
+        return {k: finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
