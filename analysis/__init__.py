@@ -1,7 +1,86 @@
 """Analysis of the dribbling cycle on the models of :mod:`sim`.
+
+* :mod:`analysis.return_maps` — stroboscopic and floor-touchdown maps, exact Jacobians;
+* :mod:`analysis.fixed_points` — Newton's method from a guess, multipliers,
+  classification; :mod:`analysis.orbit_search` — every orbit of a parameter
+  point in a stated box (:func:`search_orbits`, :func:`best_orbit`);
+* :mod:`analysis.metrics` — orbit metrics;
+* :mod:`analysis.continuation` — orbits followed from one parameter value to
+  the next, for :mod:`analysis.regions` (region maps, run by
+  :mod:`analysis.sweep` serially, on processes or on Dask, resumable, stored
+  as NetCDF) and :mod:`analysis.bifurcation` (bifurcation diagrams);
+* :mod:`analysis.boundaries` — exact flip, fold, Neimark–Sacker and grazing boundaries;
+* :mod:`analysis.stiffness_study` — how the hand stiffness shapes regions and contact;
+* :mod:`analysis.optimal` — optimal hand trajectories, co-design and the comparison;
+* :mod:`analysis.validation` — the 1-DoF orbit and its decay on the 6-DoF simulation;
+* :mod:`analysis.studies` — every study of the report, one function each
+  (kept as a namespace: ``studies.region_maps(params)``);
+* :mod:`analysis.scipy_baseline`, :mod:`analysis.benchmark` — the plain scipy
+  implementation used as baseline and cross-check, and the benchmarks (tools,
+  not re-exported).
+
+Every public name of the other modules is re-exported here:
+``from analysis import FixedPointSolver, best_orbit``.
 """
 
-from analysis.fixed_points import STATUSES, FixedPointSolver, Orbit, classify, same_orbit
-from analysis.metrics import OrbitMetrics, orbit_metrics
-from analysis.orbit_search import SearchBox, SearchResult, best_orbit, search_box, search_orbits
-from analysis.return_maps import MapEvaluation, SectionError, StroboscopicMap, TouchdownMap, make_map
+import lazy_loader
+
+_EXPORTS = {
+    "bifurcation": ["FLIP_PERTURBATIONS", "bifurcation_diagram", "flip_values"],
+    "boundaries": [
+        "BOUNDARY_TYPES", "BoundaryPoint", "EdgeResult", "trace_boundaries",
+        "boundary_segments", "hand_penetration_maxima"
+    ],
+    "continuation": [
+        "COLD_SEARCH_SPACING", "PREDICTOR_JUMP", "Start", "ContinuationStep",
+        "secant_predictor", "continue_orbits"
+    ],
+    "fixed_points": [
+        "STATUSES", "STATUS_CODES", "Orbit", "FixedPointSolver", "NewtonFailure", "classify",
+        "same_orbit"
+    ],
+    "metrics": ["OrbitMetrics", "orbit_metrics", "polynomial_maximum", "period_apexes"],
+    "optimal.comparison": [
+        "BasinSettings", "RobustnessSettings", "Basin", "ComparisonRow", "Comparison",
+        "compare", "basin_of_attraction", "robustness", "sine_for_task", "row_for",
+        "cycle_series"
+    ],
+    "optimal.initial_guess": ["baseline_guess"],
+    "optimal.problem": [
+        "OBJECTIVES", "PHASES", "DribblingTask", "HandLimits", "CodesignBounds",
+        "OptimalControlProblem", "ObjectiveError"
+    ],
+    "optimal.transcription": ["Discretisation", "OptimalResult", "solve", "Transcription"],
+    "optimal.workflow": [
+        "optimize", "write_optimum", "verify", "Verification", "playback_parameters",
+        "STATE_TOLERANCE", "MONODROMY_TOLERANCE"
+    ],
+    "orbit_search": [
+        "SearchBox", "SearchResult", "search_box", "search_orbits", "best_orbit",
+        "SPEED_MARGIN", "PREDICTION_REACH", "floor_restitution", "hand_reach_speed"
+    ],
+    "regions": [
+        "GridError", "Axis", "RegionSpec", "METRIC_NAMES", "solve_point", "solve_row",
+        "read_row_log", "row_log_path", "point_record", "augment_from_neighbours"
+    ],
+    "return_maps": [
+        "MapEvaluation", "ReturnMap", "StroboscopicMap", "TouchdownMap", "SectionError",
+        "make_map"
+    ],
+    "stiffness_study": [
+        "STIFFNESS_KEYS", "MAPS", "NOMINAL_METRICS", "StiffnessStudy", "run_stiffness_study",
+        "thickness_for_stiffness"
+    ],
+    "sweep": [
+        "SweepError", "run_region", "records_to_dataset", "sweep_in_memory", "status_counts",
+        "DATASET_NAME"
+    ],
+    "validation": [
+        "TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "validate_orbit",
+        "validate_decay"
+    ],
+}
+
+# Public names load on first use (lazy_loader), so that ``import analysis``
+# costs nothing until a name is needed.
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs=_EXPORTS)

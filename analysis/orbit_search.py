@@ -44,7 +44,7 @@ import numpy as np
 
 from analysis.fixed_points import (FixedPointSolver, NewtonFailure, Orbit, same_orbit)
 from analysis.return_maps import SectionError
-from sim import MODEL_KEYS, IntegrationFailure, ParameterSet
+from sim import MODEL_KEYS, IntegrationFailure
 
 __all__ = ["SearchBox", "SearchResult", "search_box", "search_orbits", "best_orbit",
            "SPEED_MARGIN", "PREDICTION_REACH", "floor_restitution", "hand_reach_speed"]

@@ -9,12 +9,37 @@
 * :mod:`controllers.observer`, :mod:`controllers.filters` — the force-only
   ball observer and its PT2/PT3 filters (python-control).
 
-Control laws take the plant's signals (the wrist wrench, the hand's pose) as
-data and never import :mod:`sim`; they are written with CasADi operations so
-that the closed loop of :mod:`sim.closed_loop` traces them into one compiled
-graph. The Cartesian impedance controller of the full robot joins here.
+The lowest layer: control laws take the plant's signals (the wrist wrench,
+the hand's pose) as data and import none of the other packages; they are
+written with CasADi operations so that the closed loop of
+:mod:`sim.closed_loop` traces them into one compiled graph. The Cartesian
+impedance controller of the full robot joins here. Every public name is
+re-exported: ``from controllers import FourierTrajectory``.
 """
 
-from controllers.trajectories import HandTrajectory, PaperTrajectory, SineTrajectory, trajectory_for
+import lazy_loader
 
-__all__ = ["HandTrajectory", "PaperTrajectory", "SineTrajectory", "trajectory_for"]
+_EXPORTS = {
+    "filters": [
+        "DiscreteFilter", "pt2", "pt3", "group_delay", "filter_step", "unpack_coefficients",
+        "coefficient_count"
+    ],
+    "hand_pose": ["euler_rotation", "euler_angular_velocity"],
+    "lateral": ["LateralGains", "TiltController", "ball_polar", "hand_coordinates", "wrap_angle"],
+    "observer": [
+        "ObserverSettings", "ObserverModel", "BallObserver", "solidify", "CENTRE_DIRECTIONS",
+        "OBSERVER_OUTPUTS"
+    ],
+    "trajectories": [
+        "HandTrajectory", "PaperTrajectory", "SineTrajectory", "FourierTrajectory",
+        "trajectory_for", "Piece"
+    ],
+    "trajectory_file": [
+        "TrajectoryFile", "TrajectoryFileError", "read_trajectory_file",
+        "write_trajectory_file", "MIN_SAMPLES", "REPRESENTATIONS", "HAND_KEYS"
+    ],
+}
+
+# Public names load on first use (lazy_loader), so that ``import controllers``
+# costs nothing until a name is needed.
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs=_EXPORTS)

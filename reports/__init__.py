@@ -1,21 +1,46 @@
-"""Reports: figures and tables of the analysis results (``dribble report``).
+"""Reports: figures and tables of the results (``dribble report``).
 
-Architecture of the toolkit::
+The top layer below the command line: reports call :mod:`analysis` (its
+studies, :mod:`analysis.studies`) and read results of :mod:`sim` and
+:mod:`controllers`, and turn them into PNG figures, CSV/HTML tables and JSON
+data; they compute nothing themselves.
 
-    sim  ->  analysis / controllers  ->  reports
-
-Reports sit at the end of the chain and only *read* results: they call the
-public API of :mod:`analysis` (e.g. :class:`analysis.FixedPointSolver`) and
-:mod:`sim` to obtain orbits, time series and parameters, and turn them into
-PNG figures, CSV/HTML tables and JSON data. Nothing in :mod:`sim`,
-:mod:`analysis` or :mod:`controllers` depends on this package.
-
-* :mod:`reports.figures` draws: result arrays in, matplotlib figures out.
-* :mod:`reports.builder` computes the results once and writes the report
-  directory (``index.html``, figures, tables, ``orbit.json``,
-  ``manifest.json``).
+* :mod:`reports.builder` — runs the studies and writes the report directory
+  (:mod:`reports.layout` names its files);
+* :mod:`reports.tables`, :mod:`reports.html` — the tables and the page;
+* :mod:`reports.figures`, :mod:`reports.region_plots`,
+  :mod:`reports.bifurcation_plots`, :mod:`reports.stiffness_plots`,
+  :mod:`reports.optimal_plots`, :mod:`reports.simulation_plots` — drawing:
+  results in, matplotlib figures out; :mod:`reports.optimal_figures` and
+  :mod:`reports.simulation_figures` write a study's figures to files.
 """
 
-from reports.builder import build_report
+import lazy_loader
 
-__all__ = ["build_report"]
+_EXPORTS = {
+    "bifurcation_plots": ["plot_bifurcation", "BIFURCATION_SIZE"],
+    "builder": ["build_report"],
+    "figures": ["plot_orbit_time_series", "plot_multipliers", "plot_message", "save_figure"],
+    "html": ["render_index"],
+    "optimal_figures": ["COMPARISON_FIGURES", "save_comparison_figures"],
+    "optimal_plots": [
+        "plot_hand_trajectories", "plot_contact_forces", "plot_hand_power",
+        "plot_comparison_multipliers", "plot_basins", "plot_codesign"
+    ],
+    "region_plots": ["plot_region", "BOUNDARY_STYLE", "axis_label"],
+    "simulation_figures": ["TIMESERIES_FILE", "save_simulation", "SIMULATION_FIGURES"],
+    "simulation_plots": [
+        "time_series_figure", "lateral_figure", "forces_figure", "observer_error_figure",
+        "bode_figure", "decay_figure", "animate"
+    ],
+    "stiffness_plots": ["plot_stiffness_regions", "plot_stiffness_trends", "format_stiffness"],
+    "tables": [
+        "METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
+        "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
+        "validation_rows", "simulation_rows", "write_csv", "finite"
+    ],
+}
+
+# Public names load on first use (lazy_loader), so that ``import reports``
+# costs nothing until a name is needed.
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs=_EXPORTS)

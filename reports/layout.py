@@ -19,6 +19,11 @@
     manifest.json         {"figures": [...], "tables": [...], "data": [...], "index": ...}
 """
 
+__all__ = ["TITLE", "ORBIT_FIGURE", "MULTIPLIER_FIGURE", "METRICS_TABLE", "PARAMETER_TABLE",
+           "COMPARISON_TABLE", "VALIDATION_TABLE", "SIMULATION_TABLE", "ORBIT_DATA",
+           "COMPARISON_DATA", "MANIFEST", "INDEX", "OPTIMA_DIR", "SIMULATIONS_DIR", "SWEEPS_DIR",
+           "VALIDATED_OPTIMUM", "DPI", "QUICK_DPI"]
+
 TITLE = "elastic-dribbling report"
 
 ORBIT_FIGURE = "orbit.png"

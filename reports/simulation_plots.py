@@ -16,6 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from controllers.hand_pose import euler_rotation  # noqa: E402
+
 __all__ = ["time_series_figure", "lateral_figure", "forces_figure", "observer_error_figure",
            "bode_figure", "decay_figure", "animate"]
 
@@ -201,8 +203,6 @@ def animate(result, path, fps: int = 25, speed: float = 1.0, dpi: int = 72) -> s
     """A GIF of a run: top view and side view of the ball, the fingers and the
     set-point, at ``speed`` times real time."""
     from PIL import Image
-
-    from controllers.hand_pose import euler_rotation
 
     log = result.log
     t = log.time

@@ -1,32 +1,84 @@
 """Models and their integration: the shared simulation layer.
 
-Architecture of the toolkit::
+Layers of the toolkit (each imports only those below it)::
 
-    sim  (parameters, contact laws; the 1-DoF hybrid model with Taylor-series
-          steps and events located in the CasADi graph; the 6-DoF ball, its
-          tick integrator, the sensor, the closed loop and the scenarios;
-          compiled and cached)
-     ├──> analysis     (return maps, fixed points, regions, optimal control,
-     │                  validation of the analysis on the 6-DoF model)
-     └──> controllers  (hand trajectories, lateral control, the observer:
-                 │      control laws that take signals and never import sim)
-    reports  (figures and tables; only reads results)   cli (the `dribble` command)
+    cli → reports → analysis → sim → controllers
 
-The 1-DoF model (:mod:`sim.vertical`) and the 6-DoF ball (:mod:`sim.ball`)
-share every contact law (:mod:`sim.contact`): the first is the second
-restricted to the hand's axis. ``sim`` uses ``controllers`` for the hand
-motion and, in :mod:`sim.closed_loop`, for the laws it runs in its loop.
+``sim`` holds the parameter sets, the contact laws and the models: the 1-DoF
+hybrid model with Taylor-series steps and events located in the CasADi
+graph (:mod:`sim.vertical`), and the 6-DoF ball with its tick integrator,
+the wrist sensor, the closed loop and the scenarios. It uses
+:mod:`controllers` for the hand motion and, in :mod:`sim.closed_loop`, for
+the control laws it runs in its loop; it knows nothing of :mod:`analysis`.
+
+* :mod:`sim.parameters` — typed parameter sets (TOML), validation;
+* :mod:`sim.contact` — Hunt-Crossley floor, cantilever fingers, LuGre
+  friction: each law once, for both models; :mod:`sim.contact_metrics` —
+  the orbit metrics of a contact step (peaks, work, dissipation), for the
+  engine and the optimiser alike;
+* :mod:`sim.vertical` — the 1-DoF model (``steps``, ``model``, ``records``);
+  :mod:`sim.taylor`, :mod:`sim.events`, :mod:`sim.compiled`,
+  :mod:`sim.fastcall` — its Taylor series, event location, C compilation and
+  fast calls (infrastructure, not re-exported);
+* :mod:`sim.ball`, :mod:`sim.hand` — the 6-DoF ball (17 states) and the finger
+  plane; :mod:`sim.integrator` — the ball over one control tick;
+  :mod:`sim.sensor` — the wrist wrench; :mod:`sim.closed_loop` — sensor →
+  observer → controllers → robot → ball at 1 kHz; :mod:`sim.scenarios` — the
+  paper's scenarios and ``dribble simulate``.
+
+The 1-DoF model and the 6-DoF ball share every contact law: the first is the
+second restricted to the hand's axis. Every public name of these modules is
+re-exported here: ``from sim import ParameterSet, VerticalModel``.
 """
 
-from sim.contact import finger_stiffness, hunt_crossley_force, spring_force
-from sim.parameters import (ParameterError, ParameterSet, default_parameters,
-                            load_parameters, parse_assignment)
-from sim.vertical import (CONTACTS, MODEL_KEYS, HybridTrajectory, IntegrationFailure,
-                          Segment, Sensitivity, VerticalModel, model_of)
+import lazy_loader
 
-__all__ = [
-    "CONTACTS", "MODEL_KEYS", "HybridTrajectory", "IntegrationFailure", "ParameterError",
-    "ParameterSet", "Segment", "Sensitivity", "VerticalModel", "default_parameters",
-    "finger_stiffness", "hunt_crossley_force", "load_parameters", "model_of",
-    "parse_assignment", "spring_force",
-]
+_EXPORTS = {
+    "ball": [
+        "BALL_KEYS", "STATE_SIZE", "POSITION", "VELOCITY", "QUATERNION", "OMEGA",
+        "FLOOR_BRISTLE", "HAND_BRISTLE", "ENERGY_SIZE", "ball_symbols", "quaternion_product",
+        "ContactForces", "contact_forces", "ball_derivatives", "ball_parameter_vector"
+    ],
+    "closed_loop": ["ClosedLoop", "LoopConfig", "LOG_FIELDS", "LoopLog"],
+    "contact": [
+        "hunt_crossley_force", "hunt_crossley_polynomial", "hunt_crossley_rates",
+        "finger_stiffness", "finger_thickness", "spring_force", "stribeck_coefficient",
+        "slip_speed", "lugre_bristle_rate", "lugre_force", "SLIP_SPEED_REGULARISATION"
+    ],
+    "contact_metrics": [
+        "derivative_coefficients", "hand_power", "hand_force_at", "hand_power_at",
+        "floor_force_at", "hand_work", "floor_dissipation", "hand_step_metrics",
+        "floor_step_metrics"
+    ],
+    "hand": [
+        "HandPose", "euler_rotation", "euler_angular_velocity", "FingerContact",
+        "finger_contact"
+    ],
+    "integrator": [
+        "IntegratorSettings", "BallIntegrator", "HAND_COORDINATES", "HAND_COEFFICIENTS",
+        "FULL_STATE", "WRENCH_IMPULSE", "TICK_STATUS", "EVENT_NAMES", "hand_coordinates_at"
+    ],
+    "parameters": [
+        "ParameterError", "FrictionParams", "BallParams", "FloorParams", "HandParams",
+        "TrajectoryParams", "RobotParams", "SensorParams", "ObserverParams", "LateralParams",
+        "ParameterSet", "TRAJECTORY_SHAPES", "default_parameters", "load_parameters",
+        "parse_assignment"
+    ],
+    "scenarios": [
+        "SCENARIOS", "ROBOTS", "Scenario", "SimulationResult", "simulate", "scenario",
+        "SetpointSchedule", "closed_loop_for"
+    ],
+    "sensor": ["contact_wrench", "wrench_on_hand", "sensor_noise"],
+    "vertical.model": ["VerticalModel", "model_of"],
+    "vertical.records": [
+        "IntegrationFailure", "Segment", "Sensitivity", "HybridTrajectory", "BatchResult"
+    ],
+    "vertical.steps": [
+        "MODEL_KEYS", "CONTACTS", "FLOOR", "HAND", "SUMMARY", "TaylorSettings", "StepBuilder",
+        "parameter_symbols", "hand_stiffness", "contact_step_limit", "contact_expansion"
+    ],
+}
+
+# Public names load on first use (lazy_loader), so that ``import sim``
+# costs nothing until a name is needed.
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs=_EXPORTS)

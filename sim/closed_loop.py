@@ -38,10 +38,19 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
+import controllers.filters
+import controllers.hand_pose
+import controllers.lateral
+import controllers.observer
+import sim.ball
+import sim.contact
+import sim.events
+import sim.hand
+import sim.integrator
+import sim.sensor
 from controllers.hand_pose import euler_rotation
 from controllers.lateral import LateralGains, TiltController, ball_polar, hand_coordinates, wrap_angle
 from controllers.observer import OBSERVER_OUTPUTS, BallObserver, ObserverModel, ObserverSettings
-from sim import ball as ball_module
 from sim.ball import BALL_KEYS, STATE_SIZE, ball_parameter_vector, ball_symbols
 from sim.compiled import compile_functions, source_digest
 from sim.contact import finger_stiffness, hunt_crossley_force
@@ -49,6 +58,7 @@ from sim.fastcall import BufferedFunction
 from sim.hand import HandPose
 from sim.integrator import FULL_STATE, WRENCH_IMPULSE, BallIntegrator, IntegratorSettings
 from sim.parameters import ParameterSet
+from sim.sensor import contact_wrench
 
 __all__ = ["ClosedLoop", "LoopConfig", "LOG_FIELDS", "LoopLog"]
 
@@ -309,7 +319,6 @@ class ClosedLoop:
         hand_pose = HandPose.from_coordinates(hand_next[0:6], hand_next[6:12])
         floor_on = (mode == 1) + (mode == 3)
         hand_on = mode >= 2
-        from sim.sensor import contact_wrench
         _, hand_force, floor_force = contact_wrench(y[0:STATE_SIZE], hand_pose, sym,
                                                     floor_on, hand_on)
         # The sensor's sample: the mean wrench over the tick just integrated.
@@ -348,7 +357,6 @@ class ClosedLoop:
         mode = ca.SX.sym("mode")
         hand = ca.SX.sym("hand", 12)
         p = ca.SX.sym("p", len(BALL_KEYS))
-        from sim.sensor import contact_wrench
         pose = HandPose.from_coordinates(hand[0:6], hand[6:12])
         wrench, hand_force, floor_force = contact_wrench(y, pose, ball_symbols(p),
                                                          (mode == 1) + (mode == 3), mode >= 2)
@@ -357,13 +365,12 @@ class ClosedLoop:
     @cached_property
     def functions(self) -> dict[str, ca.Function]:
         """The chunk and the initial-wrench functions, compiled when possible."""
-        from controllers import filters, hand_pose, lateral, observer
-        from sim import contact, events, hand, integrator, sensor
-
         names = ["closed_loop_chunk", "initial_wrench"]
-        recipe = "|".join([source_digest(contact, ball_module, hand, integrator, events, sensor,
-                                         sys.modules[__name__], observer, lateral, filters,
-                                         hand_pose),
+        # Everything that shapes the traced graph is part of the recipe.
+        sources = source_digest(sim.contact, sim.ball, sim.hand, sim.integrator, sim.events,
+                                sim.sensor, sys.modules[__name__], controllers.observer,
+                                controllers.lateral, controllers.filters, controllers.hand_pose)
+        recipe = "|".join([sources,
                            repr(self.settings), str(self.chunk),
                            self.observer.settings.centre_direction])
 

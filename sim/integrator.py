@@ -57,6 +57,7 @@ import numpy as np
 from sim.ball import (BALL_KEYS, ENERGY_SIZE, FLOOR_BRISTLE, HAND_BRISTLE, OMEGA, POSITION,
                       QUATERNION, STATE_SIZE, VELOCITY, ball_derivatives, ball_symbols,
                       contact_forces, quaternion_product)
+from sim.contact import finger_stiffness
 from sim.events import first_crossing, hermite_graze, locate_root
 from sim.hand import HandPose, finger_contact
 from sim.sensor import wrench_on_hand
@@ -379,7 +380,6 @@ class BallIntegrator:
             reach = ca.norm_2(slip) * span + 0.5 * (accel + g + 50) * span ** 2
             length = sym["hand.finger_length"]
             near = ca.fmax(geo.distance - reach, 0.05 * length)
-            from sim.contact import finger_stiffness
             stiffness_b = finger_stiffness(sym["hand.fingers"], sym["hand.youngs_modulus"],
                                            sym["hand.finger_width"], sym["hand.finger_thickness"],
                                            near)

@@ -10,10 +10,14 @@ import pytest
 
 from analysis import FixedPointSolver, best_orbit, search_orbits
 from analysis.optimal import OBJECTIVES, OptimalControlProblem
+from analysis.metrics import orbit_metrics
 from analysis.optimal.workflow import (MONODROMY_TOLERANCE, STATE_TOLERANCE, optimize,
-                                       playback_parameters, verify, write_optimum)
+                                       playback_parameters, transcription_for, verify,
+                                       write_optimum)
 from analysis.scipy_baseline import ScipyDribbler
 from controllers.trajectory_file import read_trajectory_file
+from sim import MODEL_KEYS, VerticalModel
+from sim.vertical import FLOOR, HAND, SUMMARY
 from tests.command_line import run_cli
 
 #: IPOPT's own verdicts of meeting its optimality tolerance.
@@ -220,3 +224,35 @@ def test_file_trajectory_plays_back_in_region_and_rejects_its_fixed_keys(optima,
     proc = run_cli("fixed-point", "--set", "trajectory.shape=file", "--set",
                    f"trajectory.file={path}", "--set", "trajectory.period=0.5")
     assert proc.returncode == 2 and "trajectory.period" in proc.stderr
+
+
+def test_the_optimiser_measures_each_step_with_the_engines_function(optima):
+    """The hand's work and the floor's dissipation of every contact step of an
+    orbit: the optimiser's value equals the engine's to the last digit, because
+    both are computed by the same functions of sim.contact_metrics (this test
+    changes nothing; it shows it). Both sides run in CasADi's virtual machine."""
+    result, path = optima["peak-power"]
+    params = playback_parameters(result, path)
+    model = VerticalModel(params.trajectory.hand_trajectory(), compile=False)
+    p = model.parameter_vector(params)
+    traj = model.integrate(result.state, 0.0, p, periods=1, dense=True)
+    transcription = transcription_for(result.problem)
+    pad = model.steps.coefficient_length
+    work, dissipation = SUMMARY.index("hand_work"), SUMMARY.index("floor_dissipation")
+    checked = {FLOOR: 0, HAND: 0}
+    for seg in traj.segments:
+        if not any(seg.mode):
+            continue
+        contact = FLOOR if seg.mode[FLOOR] else HAND
+        mode = 1 + contact  # the floor and hand modes of the step functions
+        engine = np.array(model.step_function(mode, None, True)(
+            np.concatenate([[seg.x0[0], seg.x0[1], seg.t0, 1.0], p]))).ravel()
+        sigma, summary = engine[4], engine[5 + 2 * pad:]
+        np.testing.assert_array_equal(summary, seg.summary)  # the driver's record
+        ocp = transcription.contact_step_function(mode)(seg.x0[0], seg.x0[1], seg.t0, sigma,
+                                                        p[len(MODEL_KEYS):], p[:len(MODEL_KEYS)])
+        assert float(ocp[6]) == summary[work if contact == HAND else dissipation]
+        checked[contact] += 1
+    assert checked[FLOOR] >= 2 and checked[HAND] >= 2
+    metrics = orbit_metrics(model, traj)
+    assert metrics.hand_work == pytest.approx(result.predicted["hand_work"], rel=1e-8)

@@ -159,7 +159,7 @@ class Transcription:
 
     # --- symbolic pieces (SX functions, called with the NLP's symbols) ------
 
-    def _step_function(self, mode: int) -> ca.Function:
+    def contact_step_function(self, mode: int) -> ca.Function:
         """One Taylor step of a contact: end state, state-transition matrix,
         guard, velocity, force and power at interior samples, and the hand's
         work (the floor's dissipation) over the step, with the engine's metric
@@ -245,8 +245,8 @@ class Transcription:
             p = ca.vertcat(*parts)
             self.codesign_values = ca.vertcat(thickness, distance)
         self.p = p
-        floor_step = self._step_function(FLOOR_MODE)
-        hand_step = self._step_function(HAND_MODE)
+        floor_step = self.contact_step_function(FLOOR_MODE)
+        hand_step = self.contact_step_function(HAND_MODE)
         hand = self._hand_function()
         c, d = self.c, self.d
         n = disc.samples

@@ -13,7 +13,6 @@ parameter set's trajectory, built once per process.
 from __future__ import annotations
 
 import math
-import sys
 from functools import cached_property, lru_cache
 
 import casadi as ca
@@ -32,7 +31,7 @@ from sim.vertical import steps
 from sim.vertical.records import BatchResult, HybridTrajectory, IntegrationFailure, Segment, Sensitivity
 from sim.vertical.steps import (CONTACTS, CONTINUE, FLIGHT_MODE, FLOOR, FLOOR_MODE, FLOOR_SWITCH,
                                 HAND, HAND_MODE, HAND_SWITCH, LIMIT, MODE_CONTACTS, MODEL_GETTERS,
-                                PERIOD_INDEX, SUMMARY, StepBuilder, TaylorSettings)
+                                MODEL_KEYS, PERIOD_INDEX, SUMMARY, StepBuilder, TaylorSettings)
 
 __all__ = ["VerticalModel", "model_of"]
 
