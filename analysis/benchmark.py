@@ -60,7 +60,19 @@ def _best_time(fn, repeat: int) -> tuple[float, object]:
 
 def generic_start(params: ParameterSet) -> np.ndarray:
     """A start a user would pick: the ball just above the floor at phase 0,
-    thrown up fast enough to reach the highest finger-plane position."""
+    thrown up fast enough to reach the highest finger-plane position.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        Gives the ball radius r [m], gravity g [m/s²] and the highest
+        finger-plane height z_H,max [m] of the trajectory.
+
+    Returns
+    -------
+    numpy.ndarray
+        (z, v) = (r + 0.01 m, sqrt(2g·(z_H,max − 2r))) [m, m/s].
+    """
     r = params.ball.radius
     rise = params.trajectory.highest_height - 2 * r
     return np.array([r + 0.01, math.sqrt(2 * params.gravity * rise)])
@@ -78,7 +90,29 @@ def _baseline_newton(baseline: ScipyDribbler, guess, tolerance: float = 1e-11):
 
 
 def run_benchmark(params: ParameterSet, repeat: int = 5, brute_force_starts: int = 40) -> dict:
-    """Every point timing; returns a JSON-ready dict (times in seconds)."""
+    """Every timing at one parameter point; returns a JSON-ready dict (times in
+    seconds, ``*_s``), with the orbit and multipliers of the toolkit and of the
+    baseline as a cross-check.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The benchmark point; it must have a dribbling orbit.
+    repeat : int
+        Repetitions [-]; each figure is the best of them: map evaluations the
+        best of 20·repeat calls, the warm fixed point of 10·repeat, the cold
+        search of 3·repeat, the baseline's settling and Newton of ``repeat``.
+        The model set-up and the first map are timed once.
+    brute_force_starts : int
+        Touchdown starts settled by the brute-force baseline [-]: rounded down
+        to a multiple of 5, as ``brute_force_starts // 5`` phases times 5
+        speeds from the search box's lowest speed up to 3 times that.
+
+    Raises
+    ------
+    RuntimeError
+        If the point has no dribbling orbit.
+    """
     shape = params.trajectory.shape
     t_build, model = _best_time(lambda: VerticalModel(params.trajectory.hand_trajectory()), 1)
     t_first, _ = _best_time(lambda: model.integrate(generic_start(params), 0.0,
@@ -156,7 +190,7 @@ def run_benchmark(params: ParameterSet, repeat: int = 5, brute_force_starts: int
 
 
 def format_benchmark(r: dict) -> str:
-    """Human-readable table of :func:`run_benchmark`'s result."""
+    """Human-readable table of :func:`run_benchmark`'s result ``r`` (a dict)."""
     ms = lambda s: f"{1e3 * s:9.3f} ms"  # noqa: E731
     point = ", ".join(f"{k}={v}" for k, v in r["point"].items())
     lines = [
@@ -213,6 +247,21 @@ def run_region_benchmark(params: ParameterSet, n: int = 100, baseline_points: in
     The map spans ±``span`` of the nominal amplitude and ±``span``/2 of the
     offset. The baseline settles each subsampled point from the generic start
     and takes finite differences, as a user without this toolkit would.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The nominal point: the map is centred on its amplitude A and offset z0.
+    n : int
+        Grid points per axis [-].
+    baseline_points : int
+        Grid points (drawn at random, seed 0, without repetition) that the
+        baseline settles [-]; it also counts how many settle onto an orbit of the map.
+    span : float
+        Relative half-width of the amplitude range [-] (the offset gets half of it).
+    out : path-like, optional
+        Directory of the two sweeps (``workers1``, ``workers2``); default: a new
+        temporary directory, which is kept and reported under ``"out"``.
     """
 
     a, z0 = params.trajectory.amplitude, params.trajectory.offset
@@ -241,6 +290,7 @@ def run_region_benchmark(params: ParameterSet, n: int = 100, baseline_points: in
 
 
 def format_region_benchmark(r: dict) -> str:
+    """Human-readable summary of :func:`run_region_benchmark`'s result ``r`` (a dict)."""
     return "\n".join([
         f"region benchmark: {r['grid']} grid, {r['x']}, {r['y']}",
         f"  counts: {r['counts']}",
@@ -260,7 +310,23 @@ MAP_AXES = ("trajectory.amplitude=0.1:0.3:40", "trajectory.offset=0.35:0.75:40")
 def run_map_benchmark(params: ParameterSet, axes=MAP_AXES, workers: int = 2,
                       baseline_points: int = 12, out=None) -> dict:
     """Time a map with its exact boundaries on ``workers`` processes, against
-    the baseline on sampled points (per point, one core)."""
+    the baseline on sampled points (per point, one core).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The base parameters of the sweep.
+    axes : (str, str)
+        The x and y axes as ``KEY=LO:HI:N`` (default :data:`MAP_AXES`, the
+        40 × 40 amplitude-offset map).
+    workers : int
+        Local processes of the sweep [-].
+    baseline_points : int
+        Grid points (drawn at random, seed 0) that the baseline settles [-].
+    out : path-like, optional
+        Directory of the sweep; default: a new temporary directory, which is
+        kept and reported under ``"out"``.
+    """
 
     spec = RegionSpec(params, Axis.parse(axes[0], "--x"), Axis.parse(axes[1], "--y"))
     spec.validate()
@@ -282,6 +348,7 @@ def run_map_benchmark(params: ParameterSet, axes=MAP_AXES, workers: int = 2,
 
 
 def format_map_benchmark(r: dict) -> str:
+    """Human-readable summary of :func:`run_map_benchmark`'s result ``r`` (a dict)."""
     return "\n".join([
         f"map benchmark: {r['grid']} grid with boundaries, {r['x']}, {r['y']}",
         f"  counts: {r['counts']}",
@@ -301,6 +368,14 @@ def run_optimize_benchmark(params: ParameterSet, warm_apex_step: float = 0.005) 
     orbit as initial guess, the solve. Warm: the task's apex moved by
     ``warm_apex_step`` and the problem re-solved from the optimum on the same
     transcription. IPOPT runs on one core.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The base parameters: each problem is
+        :meth:`~analysis.optimal.OptimalControlProblem.for_baseline` of them.
+    warm_apex_step : float
+        Change of the task's apex height for the warm solve [m].
     """
 
     rows = []
@@ -324,6 +399,8 @@ def run_optimize_benchmark(params: ParameterSet, warm_apex_step: float = 0.005) 
 
 
 def format_optimize_benchmark(r: dict) -> str:
+    """Table of :func:`run_optimize_benchmark`'s result ``r`` (a dict), one row per
+    objective (the status shown is the cold solve's)."""
     lines = [f"optimal-control benchmark (one core; warm: apex +{1e3 * r['warm_apex_step']:g} mm "
              "from the optimum)",
              "  objective              cold [s] (iterations, IPOPT s)   warm [s] (iterations)"]
@@ -344,6 +421,17 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
     apart. Each chunk of ticks is timed and classed by what happened in it
     (a floor contact, a finger contact, flight only), so the cost per tick of
     each kind is measured, not estimated.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set; the scenario starts on its 1-DoF orbit
+        (:func:`analysis.validation.orbit_start`).
+    duration : float
+        Simulated time per run [s].
+    repeat : int
+        Runs [-]; the real-time factor is from the fastest (and the median)
+        one, the cost per tick kind from the chunks of the last one.
     """
     start = orbit_start(params)
     t0 = time.perf_counter()
@@ -405,6 +493,8 @@ def _chunk_kind(m: np.ndarray) -> str:
 
 
 def format_simulation_benchmark(r: dict) -> str:
+    """Human-readable summary of :func:`run_simulation_benchmark`'s result ``r`` (a
+    dict): the real-time factor and the time per tick and share of each tick kind."""
     t = r["ticks"]
     s = r["seconds_per_tick"]
     share = {k: t[k] * s[k] for k in t}

@@ -52,10 +52,11 @@ class BoundaryPoint:
     kind : one of :data:`BOUNDARY_TYPES`.
     x, y : parameter values [their units].
     edge : ((i, j), (i2, j2)) grid indices of the edge, stable end first.
-    s : position along the edge, 0 at the stable end.
-    condition : the residual of the boundary condition at the point: |λ| − 1 of
-        the critical multiplier, or the grazing penetration δ_H [m].
-    state : the orbit's fixed point there.
+    s : position along the edge, 0 at the stable end, 1 at the other [-].
+    condition : the residual of the boundary condition at the point [-, or m]:
+        for the critical multiplier λ, |λ + 1| (flip), |λ − 1| (fold) or
+        max |λ| − 1 (neimark-sacker) [-]; the grazing penetration maximum δ_H [m].
+    state : the orbit's fixed point there, in the sweep's section coordinates.
     """
 
     kind: str
@@ -67,10 +68,12 @@ class BoundaryPoint:
     state: tuple
 
     def to_dict(self) -> dict:
+        """The point as a JSON-ready dictionary of its fields."""
         return asdict(self)
 
     @classmethod
     def from_dict(cls, data: dict) -> "BoundaryPoint":
+        """The point of a :meth:`to_dict` dictionary ``data`` (lists back to tuples)."""
         data = dict(data)
         data["edge"] = tuple(tuple(e) for e in data["edge"])
         data["state"] = tuple(data["state"])
@@ -94,12 +97,14 @@ class EdgeResult:
     reason: str | None
 
     def to_dict(self) -> dict:
+        """The result as a JSON-ready dictionary (the edge log of a resumable sweep)."""
         return {"edge": [list(e) for e in self.edge],
                 "point": None if self.point is None else self.point.to_dict(),
                 "reason": self.reason}
 
     @classmethod
     def from_dict(cls, data: dict) -> "EdgeResult":
+        """The result of a :meth:`to_dict` dictionary ``data``."""
         point = None if data["point"] is None else BoundaryPoint.from_dict(data["point"])
         return cls(tuple(tuple(e) for e in data["edge"]), point, data["reason"])
 
@@ -116,6 +121,20 @@ def hand_penetration_maxima(solver: FixedPointSolver, strobe_state) -> list[floa
 
     Each sampled maximum is refined by a secant iteration on dδ_H/dt = 0 on the
     exact flow, so the values are accurate to the integration tolerance.
+
+    Parameters
+    ----------
+    solver : FixedPointSolver
+        Gives the model, its parameter vector and k: the orbit period is kT.
+    strobe_state : array_like, shape (2,)
+        The orbit's state (z, v) [m, m/s] at hand phase 0; the samples over
+        [0, kT] are treated as periodic.
+
+    Returns
+    -------
+    list of float
+        The maxima of the hand penetration δ_H = z + r − z_H [m]: positive for a
+        hand contact, negative for a closest approach without contact.
     """
     model, p, k = solver.model, solver.p, solver.k
     traj = model.integrate(np.asarray(strobe_state), 0.0, p, periods=k, dense=True)
@@ -445,6 +464,23 @@ def trace_boundaries(spec: RegionSpec, rows: list[list[dict]], mapper=map,
     ``mapper(fn, *iterables)`` evaluates the edges (the built-in ``map``, or a
     parallel one); the result does not depend on it. With ``log_dir``, every
     traced edge is logged there and edges already logged are not traced again.
+
+    Parameters
+    ----------
+    spec : RegionSpec
+        The sweep.
+    rows : list of list of dict
+        The point records of the sweep, ``rows[j][i]`` at x index i and y index j
+        (:func:`analysis.regions.solve_row`); a record's first orbit is its best one.
+    mapper : callable
+        ``mapper(fn, *iterables)``, as above.
+    log_dir : path-like, optional
+        Directory of the per-edge logs (created).
+
+    Returns
+    -------
+    list of EdgeResult
+        One per edge, in grid order (:func:`boundary_edges`).
     """
     edges = boundary_edges(spec, rows)
     spec_json = spec.to_json()

@@ -65,6 +65,8 @@ class Orbit:
     jacobian : DP^k at the fixed point, in section coordinates.
     strobe_state : the same orbit's state at hand phase 0.
     metrics : orbit metrics over kT.
+    newton_iterations : Newton steps that reached the fixed point (0 when the
+        guess already was one, or when no fixed point was found).
     """
 
     status: str
@@ -80,14 +82,23 @@ class Orbit:
 
     @property
     def spectral_radius(self) -> float | None:
+        """ρ = max |λ| over the multipliers [-] (stable: ρ < 1); None without
+        multipliers."""
         return float(np.max(np.abs(self.multipliers))) if self.multipliers.size else None
 
     @property
     def is_orbit(self) -> bool:
+        """Whether this is a dribbling orbit (status neither ``no-orbit`` nor ``failed``)."""
         return self.status not in ("no-orbit", "failed")
 
     def to_json(self, params: ParameterSet | None = None) -> dict:
-        """The JSON object of INTERFACE.md (``dribble fixed-point``)."""
+        """The JSON object of INTERFACE.md (``dribble fixed-point``).
+
+        Parameters
+        ----------
+        params : ParameterSet, optional
+            When given, its full dictionary is added under ``"params"``.
+        """
         out = {
             "status": self.status,
             "reason": self.reason,
@@ -125,6 +136,7 @@ class FixedPointSolver:
     #: point within step_tolerance of the reported fixed point (they change by
     #: about that much, far below what the tests and users resolve).
     step_tolerance = 1e-8
+    #: Newton steps allowed where a call does not give its own.
     max_iterations = 30
 
     def __init__(self, params: ParameterSet, section: str = "strobe", period_multiple: int = 1,
@@ -150,7 +162,36 @@ class FixedPointSolver:
 
     def newton(self, guess, max_iterations: int | None = None,
                backtracks: int = 8) -> tuple[np.ndarray, "object", int]:
-        """Newton's method with backtracking; returns (point, evaluation, iterations)."""
+        """Newton's method with backtracking on ``P^k(y) − y = 0``.
+
+        Each step ``−(DP^k − I)⁻¹(P^k(y) − y)`` is first scaled down to at most
+        0.1 m and 1 m/s (strobe) or T/8 and 1 m/s (floor) per component, then
+        halved until the max-norm of the residual decreases; a trial that leaves
+        the section or fails to integrate is halved too.
+
+        Parameters
+        ----------
+        guess : array_like, shape (2,)
+            The start in section coordinates: (z, v) [m, m/s] or (phase, v) [s, m/s].
+        max_iterations : int, optional
+            Newton steps allowed [-] (default, and for 0: :attr:`max_iterations`).
+        backtracks : int
+            Halvings of one step allowed before giving up [-].
+
+        Returns
+        -------
+        (point, evaluation, iterations)
+            The fixed point (floor phase in [0, T)); the :class:`MapEvaluation`
+            with its Jacobian at the last point evaluated, which is the fixed
+            point itself or, when the step criterion stopped the iteration,
+            within :attr:`step_tolerance` of it; the Newton steps taken.
+
+        Raises
+        ------
+        NewtonFailure
+            On a singular Jacobian, on no decrease within ``backtracks``
+            halvings, or without convergence after ``max_iterations`` steps.
+        """
         max_iterations = max_iterations or self.max_iterations
         y = np.asarray(guess, dtype=float)
         ev = self.map.evaluate(y, jacobian=True)
@@ -200,7 +241,22 @@ class FixedPointSolver:
         strongly nonlinear in z (the stiff floor) and Newton's method may wander
         although the orbit exists; on the touchdown section it converges. The
         touchdown fixed point is mapped back to phase 0 and accepted as a strobe
-        fixed point when its strobe residual is below the tolerance.
+        fixed point when its strobe residual is below 1000 times the tolerance.
+
+        Parameters
+        ----------
+        guess : array_like, shape (2,)
+            The start in section coordinates; the second try runs only on the
+            strobe section and for a guess inside the floor (z < r).
+        max_iterations : int, optional
+            Newton steps allowed per try [-] (default :attr:`max_iterations`).
+
+        Returns
+        -------
+        (point, evaluation, iterations)
+            As :meth:`newton`, in this solver's section; after the second try,
+            the strobe evaluation of the mapped-back point and the touchdown
+            section's Newton steps.
         """
         try:
             return self.newton(guess, max_iterations)
@@ -219,7 +275,10 @@ class FixedPointSolver:
     # --- orbits -------------------------------------------------------------
 
     def refine(self, guess, max_iterations: int | None = None) -> Orbit:
-        """Warm start: Newton from a guess in section coordinates."""
+        """Warm start: Newton's method (:meth:`robust_newton`) from a guess in
+        section coordinates, allowed ``max_iterations`` steps (default
+        :attr:`max_iterations`); the fixed point is checked by :meth:`orbit_from`.
+        A failed Newton iteration gives a ``no-orbit`` Orbit with the reason."""
         try:
             y, ev, its = self.robust_newton(guess, max_iterations)
         except (NewtonFailure, IntegrationFailure, SectionError, np.linalg.LinAlgError) as exc:
@@ -228,7 +287,26 @@ class FixedPointSolver:
         return self.orbit_from(y, ev, its)
 
     def orbit_from(self, y, ev, iterations) -> Orbit:
-        """Check that a fixed point is a dribbling orbit of minimal period k."""
+        """Check that a fixed point is a dribbling orbit of minimal period k.
+
+        Parameters
+        ----------
+        y : array_like, shape (2,)
+            The fixed point in this solver's section coordinates.
+        ev : MapEvaluation
+            The map's evaluation at ``y`` with its Jacobian ``DP^k``; on the
+            strobe section its dense trajectory, if kept, gives the metrics.
+        iterations : int
+            Newton steps that led to ``y``, recorded in the orbit [-].
+
+        Returns
+        -------
+        Orbit
+            Classified by its multipliers (the eigenvalues of ``ev.jacobian``,
+            largest modulus first); ``no-orbit`` with the reason when it has not
+            exactly k hand and k floor contacts per kT or is an orbit of a
+            shorter period; ``failed`` when a value at the fixed point is not finite.
+        """
         strobe = self.map.to_strobe(y)
         traj = ev.trajectory
         if self.section != "strobe" or traj.segments is None:
@@ -260,6 +338,12 @@ class FixedPointSolver:
         ``d y*/dp = −(DP − I)⁻¹ ∂P/∂p``, a 2×len(p) matrix (columns ordered as
         the model's parameter vector: :data:`sim.MODEL_KEYS`, then the
         trajectory's data): the tangent that continuation in a parameter follows.
+
+        Parameters
+        ----------
+        orbit : Orbit
+            A fixed point of this solver: its ``state`` in this solver's section
+            coordinates.
         """
         ev = self.map.evaluate(orbit.state, jacobian=True, parameters=True)
         return -np.linalg.solve(ev.jacobian - np.eye(2), ev.parameter_jacobian)
@@ -283,7 +367,20 @@ def _non_dribbling_reason(metrics: OrbitMetrics, k: int) -> str:
 
 
 def same_orbit(orbit: Orbit, y, solver: FixedPointSolver) -> bool:
-    """Whether section point y lies on a known orbit (any of its k returns)."""
+    """Whether section point y lies on a known orbit (any of its k returns).
+
+    Parameters
+    ----------
+    orbit : Orbit
+        The known orbit; one without a state matches nothing.
+    y : array_like, shape (2,)
+        The point, in the section coordinates of ``solver``.
+    solver : FixedPointSolver
+        Gives the section, k, T and the map that generates the orbit's k returns.
+        A match is within 1e-6 in every coordinate ([m, m/s] on the strobe
+        section; on the floor section 1e-6·max(T, 1) [s] in the phase, taken
+        modulo T, and 1e-6 [m/s] in v).
+    """
     if orbit.state is None:
         return False
     y = np.asarray(y)

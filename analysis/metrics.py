@@ -50,6 +50,7 @@ class OrbitMetrics:
     """Number of floor contacts."""
 
     def to_dict(self) -> dict:
+        """The metrics by field name, in field order (SI units as documented)."""
         return {name: getattr(self, name) for name in _METRIC_FIELDS}
 
 
@@ -57,7 +58,27 @@ _METRIC_FIELDS = tuple(OrbitMetrics.__dataclass_fields__)
 
 
 def orbit_metrics(model: VerticalModel, traj: HybridTrajectory) -> OrbitMetrics:
-    """Metrics of a dense trajectory that spans exactly one period of an orbit."""
+    """Metrics of a dense trajectory that spans exactly one period of an orbit.
+
+    Parameters
+    ----------
+    model : sim.VerticalModel
+        The model that integrated ``traj`` (not used here: every step's summary
+        already holds its extremes and integrals).
+    traj : sim.HybridTrajectory
+        The trajectory over one orbit period kT, integrated with ``dense=True``.
+        A contact that lasts through the whole trajectory without a switch
+        counts as one contact.
+
+    Returns
+    -------
+    OrbitMetrics
+
+    Raises
+    ------
+    ValueError
+        If ``traj`` has no dense steps.
+    """
     if traj.segments is None:
         raise ValueError("orbit_metrics needs a trajectory integrated with dense=True")
     steps = np.array([seg.summary for seg in traj.segments])
@@ -81,7 +102,19 @@ _GRID = np.linspace(0.0, 1.0, 33)
 def polynomial_maximum(coeffs: np.ndarray, duration: float, start: float = 0.0) -> float:
     """Maximum of Σ c_n s^n over s ∈ [start, duration]: the best of a sampled
     grid, refined by Newton's method on the derivative (to machine precision
-    for the smooth polynomials of one step)."""
+    for the smooth polynomials of one step).
+
+    Parameters
+    ----------
+    coeffs : array_like
+        The coefficients c_n, constant term first (trailing zeros ignored; none
+        at all: the maximum is 0).
+    duration : float
+        Upper end of the interval in the step's local time s [s] (the end, not
+        the length, when ``start`` > 0).
+    start : float
+        Lower end of the interval in local time [s].
+    """
     coeffs = np.trim_zeros(np.asarray(coeffs, dtype=float), "b")
     if coeffs.size == 0:
         return 0.0
@@ -101,7 +134,18 @@ def polynomial_maximum(coeffs: np.ndarray, duration: float, start: float = 0.0) 
 
 def period_apexes(traj: HybridTrajectory, period: float, periods: int) -> np.ndarray:
     """Highest ball-centre height [m] in each hand period [nT, (n+1)T) of a
-    dense trajectory that starts at t = 0 (steps straddling nT are split)."""
+    dense trajectory that starts at t = 0 (steps straddling nT are split).
+
+    Parameters
+    ----------
+    traj : sim.HybridTrajectory
+        A trajectory integrated with ``dense=True`` from t = 0.
+    period : float
+        The hand period T [s].
+    periods : int
+        Number of hand periods n = 0, …, periods − 1 to report [-]; a period
+        that no step reaches stays −inf.
+    """
     apex = np.full(periods, -np.inf)
     for seg in traj.segments:
         t_end = seg.t0 + seg.duration

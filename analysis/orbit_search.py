@@ -85,21 +85,27 @@ class SearchBox:
 
     @property
     def starts(self) -> int:
+        """Number of starts of the grid, phases × speeds [-]."""
         return self.phases * self.speeds
 
     def phase_grid(self) -> np.ndarray:
+        """The start phases [s]: ``phases`` uniform values jT/phases in [0, T)."""
         return self.phase_span * np.arange(self.phases) / self.phases
 
     def speed_grid(self) -> np.ndarray:
+        """The touchdown speeds [m/s]: ``speeds`` values from ``speed_low`` to
+        ``speed_high``, both included."""
         # Geometric: the same relative resolution at every speed.
         return np.geomspace(self.speed_low, self.speed_high, self.speeds)
 
     def describe(self) -> str:
+        """One line for messages: the phase and speed ranges and the grid size."""
         return (f"touchdown phase in [0, {self.phase_span:.6g}) s x touchdown speed in "
                 f"[{self.speed_low:.4g}, {self.speed_high:.4g}] m/s, {self.phases} x "
                 f"{self.speeds} starts")
 
     def to_dict(self) -> dict:
+        """The box as a JSON-ready dictionary of its fields."""
         return {"period_multiple": self.period_multiple, "phase_span": self.phase_span,
                 "speed_low": self.speed_low, "speed_high": self.speed_high,
                 "phases": self.phases, "speeds": self.speeds}
@@ -115,8 +121,12 @@ class SearchResult:
     box : the searched box (None when no bounce can reach the hand, so that
         there is nothing to search).
     explanation : a ``no-orbit``/``failed`` Orbit saying why (None with orbits).
-    failed_starts : starts whose map could not be integrated, with the first reason.
+    failed_starts : starts whose map could not be integrated (or whose first
+        bounce leaves the ball on the floor).
+    failure : the reason of the first failed start (None when none failed).
     candidates : candidates polished by Newton's method.
+    rejected : fixed points found that are not dribbling orbits of minimal
+        period k (``no-orbit`` or ``failed`` Orbits, with their reasons).
     """
 
     orbits: list[Orbit]
@@ -183,14 +193,29 @@ def _bounces(solver: FixedPointSolver, speeds: np.ndarray, jacobian: str | None 
 
 def floor_restitution(solver: FixedPointSolver, speeds) -> np.ndarray:
     """Lift-off speed / touchdown speed of the model's floor (0 where the ball
-    stays on the floor), from one batched integration of the floor contact."""
+    stays on the floor), from one batched integration of the floor contact.
+
+    Parameters
+    ----------
+    solver : FixedPointSolver
+        Gives the model and its floor parameters (the contact is autonomous:
+        neither the phase nor the hand matters).
+    speeds : array_like
+        Touchdown speeds |v| > 0 [m/s].
+
+    Returns
+    -------
+    numpy.ndarray
+        The restitution e(s) of each speed [-].
+    """
     bounce = _bounces(solver, np.asarray(speeds, dtype=float), jacobian=None)
     return np.where(bounce.ok, bounce.x_end[:, 1], 0.0) / np.asarray(speeds)
 
 
 def hand_reach_speed(solver: FixedPointSolver) -> float:
     """Lift-off speed that just reaches the hand's lowest point,
-    ``sqrt(2g·(z_H,min − 2r))`` [m/s]."""
+    ``sqrt(2g·(z_H,min − 2r))`` [m/s] (0 when z_H,min <= 2r), from the
+    parameters of the solver (``solver.params``)."""
     params = solver.params
     low = params.trajectory.lowest_height
     return math.sqrt(2 * params.gravity * max(low - 2 * params.ball.radius, 0.0))
@@ -199,7 +224,17 @@ def hand_reach_speed(solver: FixedPointSolver) -> float:
 def search_box(solver: FixedPointSolver, phases_per_period: int = PHASES_PER_PERIOD,
                speeds: int = SPEEDS) -> SearchBox | None:
     """The default box of a parameter point (see the module documentation), or
-    None when no touchdown speed up to :data:`SPEED_CAP` bounces up to the hand."""
+    None when no touchdown speed up to :data:`SPEED_CAP` bounces up to the hand.
+
+    Parameters
+    ----------
+    solver : FixedPointSolver
+        The parameter point and its period multiple k.
+    phases_per_period : int
+        Start phases in [0, T) [-].
+    speeds : int
+        Start speeds in [s_low, s_high], geometrically spaced [-].
+    """
     reach = hand_reach_speed(solver)
     k_floor, _, d_floor = solver.model.contact_constants(solver.p)
     if d_floor > 0 and reach >= k_floor / d_floor:
@@ -264,6 +299,21 @@ def best_orbit(solver: FixedPointSolver, guess=None) -> Orbit:
 
     With a guess, Newton's method starts there (warm start) and the complete
     search (:func:`search_orbits`) runs only if that fails.
+
+    Parameters
+    ----------
+    solver : FixedPointSolver
+        The parameter point, section and period multiple.
+    guess : array_like, optional
+        A point in section coordinates. The dribbling orbit that Newton's
+        method reaches from it is returned as it is, whatever its spectral
+        radius: it is the least unstable one only if the guess was on that branch.
+
+    Returns
+    -------
+    Orbit
+        In the solver's section coordinates; without orbit, the search's
+        ``no-orbit``/``failed`` explanation.
     """
     if guess is not None:
         orbit = solver.refine(guess)

@@ -58,17 +58,37 @@ class Axis:
     """One grid axis: a numeric parameter key and ``n`` values from lo to hi."""
 
     key: str
+    """Dotted key of a numeric parameter (e.g. ``trajectory.amplitude``)."""
     lo: float
+    """First value [the unit of ``key``]."""
     hi: float
+    """Last value, > lo [the unit of ``key``]."""
     n: int
+    """Number of values, >= 2, evenly spaced with both ends included."""
 
     @property
     def values(self) -> np.ndarray:
+        """The ``n`` values from lo to hi, both included [the unit of ``key``]."""
         return np.linspace(self.lo, self.hi, self.n)
 
     @classmethod
     def parse(cls, text: str, option: str) -> "Axis":
-        """Parse ``KEY=LO:HI:N`` (e.g. ``trajectory.amplitude=0.1:0.3:50``)."""
+        """Parse ``KEY=LO:HI:N`` (e.g. ``trajectory.amplitude=0.1:0.3:50``).
+
+        Parameters
+        ----------
+        text : str
+            The axis as ``KEY=LO:HI:N``: a numeric key, finite LO < HI, N >= 2
+            (for an integer key, values that are integers).
+        option : str
+            The command-line option the text came from (``--x``, ``--y``), named
+            in the error.
+
+        Raises
+        ------
+        GridError
+            For malformed text, an unknown or non-numeric key, or bad values.
+        """
         if "=" not in text:
             raise GridError(option, f"expected KEY=LO:HI:N, got {text!r}")
         key, spec = (s.strip() for s in text.split("=", 1))
@@ -105,6 +125,7 @@ class Axis:
         return cls(key, lo, hi, n)
 
     def to_text(self) -> str:
+        """The axis as ``KEY=LO:HI:N``, which :meth:`parse` reads back exactly."""
         return f"{self.key}={self.lo!r}:{self.hi!r}:{self.n}"
 
 
@@ -113,10 +134,16 @@ class RegionSpec:
     """A region sweep: base parameters, two axes, section and period multiple."""
 
     params: ParameterSet
+    """Base parameters; a grid point changes only the two axes' keys."""
     x: Axis
+    """The axis along a row (index i), swept by continuation."""
     y: Axis
+    """The axis across the rows (index j): one row per value, each an
+    independent task."""
     section: str = "strobe"
+    """``"strobe"`` or ``"floor"``: the section of the fixed points."""
     period_multiple: int = 1
+    """k >= 1, the period of the orbits in hand periods."""
 
     def point_params(self, i: int, j: int) -> ParameterSet:
         """Parameters of grid point (x index i, y index j)."""
@@ -144,11 +171,14 @@ class RegionSpec:
                                             f"{exc}") from None
 
     def to_json(self) -> dict:
+        """The sweep as a JSON-ready dictionary (what the tasks and ``spec.json``
+        hold): full parameters, the axes as ``KEY=LO:HI:N``, section, k."""
         return {"params": self.params.to_dict(), "x": self.x.to_text(), "y": self.y.to_text(),
                 "section": self.section, "period_multiple": self.period_multiple}
 
     @classmethod
     def from_json(cls, data: dict) -> "RegionSpec":
+        """The sweep of a :meth:`to_json` dictionary ``data``."""
         return cls(ParameterSet.from_dict(data["params"]), Axis.parse(data["x"], "--x"),
                    Axis.parse(data["y"], "--y"), data["section"], data["period_multiple"])
 
@@ -171,7 +201,25 @@ def _orbit_record(o: Orbit) -> dict:
 
 
 def point_record(i: int, orbits: list[Orbit], why: Orbit | None) -> dict:
-    """JSON record of one grid point (one line of a row log)."""
+    """JSON record of one grid point (one line of a row log).
+
+    Parameters
+    ----------
+    i : int
+        The point's x index.
+    orbits : list of Orbit
+        The orbits found; the :data:`MAX_ORBITS` of smallest spectral radius are
+        kept, in that order, and the first gives the point's status.
+    why : Orbit or None
+        Without orbits, the explanation whose status and reason the record takes
+        (None: ``no-orbit``, "every continued branch ended").
+
+    Returns
+    -------
+    dict
+        ``i``, ``status``, ``reason`` (None with orbits) and ``orbits`` (each
+        with ``status``, ``state``, ``multipliers`` as [re, im] pairs, ``metrics``).
+    """
     orbits = sorted(orbits, key=lambda o: o.spectral_radius)[:MAX_ORBITS]
     if orbits:
         status, reason = orbits[0].status, None
@@ -205,6 +253,22 @@ def solve_point(solver: FixedPointSolver, i: int, records: list[dict], ratio: fl
     its orbits join the continued ones. A point is only reported without a
     stable orbit after a complete search of its own. ``ratio`` is the grid
     step to this point over the step before (the secant predictor's scale).
+
+    Parameters
+    ----------
+    solver : FixedPointSolver
+        The solver of this grid point.
+    i : int
+        The point's x index along the row.
+    records : list of dict
+        The records of the row's points 0, …, i − 1 (:func:`point_record`).
+    ratio : float
+        As above [-].
+
+    Returns
+    -------
+    dict
+        The point's record, with ``cold``: whether the complete search ran.
     """
     last = records[-1] if records else None
     before_last = records[-2] if len(records) > 1 else None
@@ -224,11 +288,24 @@ def solve_point(solver: FixedPointSolver, i: int, records: list[dict], ratio: fl
 
 
 def row_log_path(out: Path, j: int) -> Path:
+    """The log of row j under the sweep directory out: ``out/rows/row_JJJJJ.jsonl``."""
     return Path(out) / "rows" / f"row_{j:05d}.jsonl"
 
 
 def read_row_log(path: Path) -> list[dict]:
-    """Finished points of a row log; a torn last line (killed writer) is dropped."""
+    """Finished points of a row log; a torn last line (killed writer) is dropped.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The row log (:func:`row_log_path`); a missing file has no points.
+
+    Returns
+    -------
+    list of dict
+        The records of points 0, 1, … in order; reading stops at the first line
+        that is unterminated, not JSON, or not the next point's record.
+    """
     records: list[dict] = []
     if not path.exists():
         return records
@@ -251,6 +328,18 @@ def solve_row(spec_json: dict, j: int, out: str | None = None, progress=None) ->
 
     With ``out``, finished points are appended to the row log (one flushed
     line each, so a killed run keeps them) and an existing log is continued.
+
+    Parameters
+    ----------
+    spec_json : dict
+        The sweep, as :meth:`RegionSpec.to_json` (plain data, as the process
+        pools and Dask pass it).
+    j : int
+        The row's y index.
+    out : str, optional
+        The sweep directory of the row logs (:func:`row_log_path`).
+    progress : callable, optional
+        Called with 1 after each point solved (e.g. a progress bar's ``update``).
     """
     spec = RegionSpec.from_json(spec_json)
     records: list[dict] = []
@@ -291,6 +380,17 @@ def augment_from_neighbours(spec: RegionSpec, rows: list[list[dict]], passes: in
     differ, Newton is started at one point from each orbit of the other; new
     orbits are added (in place, deterministically, in grid order). Returns the
     number of orbits added.
+
+    Parameters
+    ----------
+    spec : RegionSpec
+        The sweep.
+    rows : list of list of dict
+        The point records, ``rows[j][i]``; an augmented record is replaced by a
+        new one (:func:`point_record`, with ``augmented`` set), which keeps at
+        most :data:`MAX_ORBITS` orbits.
+    passes : int
+        Sweeps over the grid at most [-]; it stops after a pass that adds nothing.
     """
     added = 0
     for _ in range(passes):

@@ -55,7 +55,24 @@ class MapEvaluation:
 
 
 class ReturnMap:
-    """Common part of the return maps: model, parameter vector, period multiple."""
+    """Common part of the return maps: model, parameter vector, period multiple.
+
+    Parameters
+    ----------
+    model : sim.VerticalModel
+        The 1-DoF model whose event-aware flow the map follows.
+    p : numpy.ndarray
+        Parameter vector, ordered as :data:`sim.MODEL_KEYS` (then the hand
+        trajectory's data); its ``trajectory.period`` entry is the hand period T [s].
+    period_multiple : int
+        k >= 1, the returns composed into one map: k hand periods for ``P_S^k``,
+        k floor touchdowns for ``P_F^k`` [-].
+
+    Raises
+    ------
+    ValueError
+        If ``period_multiple`` is not an integer >= 1.
+    """
 
     section = "none"
     coordinates: tuple[str, str] = ("", "")
@@ -73,14 +90,36 @@ class ReturnMap:
 
     def evaluate(self, point, jacobian: bool = False, parameters: bool = False,
                  dense: bool = False) -> MapEvaluation:  # pragma: no cover
+        """Evaluate the map at one section point.
+
+        Parameters
+        ----------
+        point : array_like, shape (2,)
+            The start in section coordinates: ``(z, v)`` [m, m/s] at hand phase 0
+            on the strobe section, ``(phase, v)`` [s, m/s] at a floor touchdown.
+        jacobian : bool
+            Also compute the Jacobian ``DP^k`` with respect to ``point``.
+        parameters : bool
+            Also compute the Jacobian with respect to :attr:`p` (the state
+            Jacobian comes with it).
+        dense : bool
+            Keep every integration step with its polynomial in the trajectory
+            (what the orbit metrics need).
+
+        Returns
+        -------
+        MapEvaluation
+        """
         raise NotImplementedError
 
     def to_strobe(self, point) -> np.ndarray:  # pragma: no cover
-        """The strobe state (z, v) at the next phase-0 time of the same orbit."""
+        """The strobe state (z, v) [m, m/s] at the next phase-0 time of the
+        trajectory through the section point ``point``."""
         raise NotImplementedError
 
     def from_strobe(self, state) -> np.ndarray:  # pragma: no cover
-        """This section's coordinates of the first crossing after a strobe state."""
+        """This section's coordinates of the first crossing after the strobe state
+        ``state`` = (z, v) [m, m/s] at t = 0."""
         raise NotImplementedError
 
 
@@ -106,9 +145,11 @@ class StroboscopicMap(ReturnMap):
         return MapEvaluation(x0, image, image - x0, jac, jac_p, traj)
 
     def to_strobe(self, point) -> np.ndarray:
+        """The strobe state of a strobe point: ``point`` itself, (z, v) [m, m/s]."""
         return np.asarray(point, dtype=float)
 
     def from_strobe(self, state) -> np.ndarray:
+        """The strobe coordinates of a strobe state: ``state`` itself, (z, v) [m, m/s]."""
         return np.asarray(state, dtype=float)
 
 
@@ -124,8 +165,18 @@ class TouchdownMap(ReturnMap):
 
     def evaluate(self, point, jacobian: bool = False, parameters: bool = False,
                  dense: bool = False) -> MapEvaluation:
-        """Image of a section point; with ``jacobian`` its Jacobian, with
-        ``parameters`` also the Jacobian with respect to p."""
+        """Image of a touchdown point ``(phase, v)`` [s, m/s]; with ``jacobian``
+        its Jacobian, with ``parameters`` also the Jacobian with respect to p
+        (of the lifted phase ``t_return − kT``); with ``dense`` the trajectory
+        keeps its steps (for the orbit metrics).
+
+        Raises
+        ------
+        SectionError
+            If the touchdown velocity v is not negative.
+        sim.IntegrationFailure
+            If the k-th next touchdown does not come within (k + 4)·T.
+        """
         phase, v0 = (float(c) for c in point)
         if not v0 < 0:
             raise SectionError(f"touchdown velocity must be negative, got {v0!r} m/s")
@@ -151,6 +202,8 @@ class TouchdownMap(ReturnMap):
         return MapEvaluation(np.array([phase, v0]), image, residual, jac, jac_p, traj)
 
     def to_strobe(self, point) -> np.ndarray:
+        """The state (z, v) [m, m/s] at the first multiple of T after the touchdown
+        ``point`` = (phase, v) [s, m/s], i.e. at the next hand phase 0."""
         phase, v0 = (float(c) for c in point)
         cycles = np.ceil(phase / self.period + 1e-12)
         if cycles * self.period <= phase:
@@ -159,6 +212,8 @@ class TouchdownMap(ReturnMap):
         return traj.final_state
 
     def from_strobe(self, state) -> np.ndarray:
+        """The first touchdown ``(phase, v)`` [s, m/s] after the strobe state
+        ``state`` = (z, v) [m, m/s] at t = 0 (phase taken modulo T)."""
         traj = self.model.integrate(np.asarray(state, dtype=float), 0.0, self.p,
                                     floor_entries=1, t_max=(self.k + 4) * self.period)
         return np.array([traj.t_end % self.period, traj.final_state[1]])
@@ -171,7 +226,25 @@ def _jacobian_variant(jacobian: bool, parameters: bool) -> str | None:
 
 
 def make_map(section: str, model: VerticalModel, p: np.ndarray, period_multiple: int = 1) -> ReturnMap:
-    """The return map of a section name (``"strobe"`` or ``"floor"``)."""
+    """The return map of a section name.
+
+    Parameters
+    ----------
+    section : {"strobe", "floor"}
+        ``"strobe"``: :class:`StroboscopicMap` ``P_S^k``; ``"floor"``:
+        :class:`TouchdownMap` ``P_F^k``.
+    model : sim.VerticalModel
+        The 1-DoF model.
+    p : numpy.ndarray
+        Its parameter vector (:data:`sim.MODEL_KEYS`, then the trajectory's data).
+    period_multiple : int
+        k >= 1, the orbit's period in hand periods [-].
+
+    Raises
+    ------
+    ValueError
+        For an unknown section name (or a ``period_multiple`` below 1).
+    """
     maps = {"strobe": StroboscopicMap, "floor": TouchdownMap}
     if section not in maps:
         raise ValueError(f"section: got {section!r}; allowed: {', '.join(maps)}")

@@ -36,13 +36,33 @@ class BaselineResult:
     """Fixed point found by settling, with finite-difference multipliers."""
 
     state: np.ndarray
+    """The last strobe state (z, v) [m, m/s]: the fixed point of P_S when ``settled``."""
     multipliers: np.ndarray
+    """Eigenvalues of the central finite-difference Jacobian of P_S at ``state``
+    (step 1e-6), largest modulus first [-]."""
     iterations: int
+    """Iterations of the stroboscopic map performed."""
     settled: bool
+    """Whether two successive iterates agreed to the tolerance."""
 
 
 class ScipyDribbler:
-    """Direct scipy model of MODEL.md Section 3 (no CasADi)."""
+    """Direct scipy model of MODEL.md Section 3 (no CasADi).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set: ball, floor, hand (K_H from the cantilever formula at
+        the contact distance) and the hand trajectory (``paper``, ``sine`` or
+        ``file``).
+    rtol : float
+        Relative tolerance of DOP853 [-].
+    atol : float
+        Absolute tolerance of DOP853 [m, m/s].
+    max_step_fraction : float
+        Largest step as a fraction of the hand period T [-]: on a flight's
+        parabola DOP853's steps would otherwise grow past a short hand contact.
+    """
 
     def __init__(self, params: ParameterSet, rtol: float = 1e-11, atol: float = 1e-13,
                  max_step_fraction: float = 0.01):
@@ -70,6 +90,8 @@ class ScipyDribbler:
         self.max_step = max_step_fraction * self.period
 
     def hand_height(self, t: float) -> float:
+        """Finger-plane height z_H(t) [m] at time t [s] (MODEL.md Section 3, or
+        the file's Fourier series)."""
         tau = t % self.period
         a, T, z0 = self.a, self.period, self.z0
         if self._fourier is not None:
@@ -128,6 +150,7 @@ class ScipyDribbler:
         return self._switched(self._rhs, x0, t0, t1)
 
     def strobe(self, x0) -> np.ndarray:
+        """P_S: the state (z, v) [m, m/s] at t = T from x0 = (z, v) at t = 0."""
         return self.flow(x0, 0.0, self.period)
 
     def _jacobian_rhs(self, t, y, floor_on, hand_on):
@@ -145,14 +168,26 @@ class ScipyDribbler:
         return np.concatenate([self._rhs(t, y[:2], floor_on, hand_on), (a @ phi).ravel()])
 
     def strobe_jacobian(self, x0, periods: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """State after ``periods``·T and its Jacobian from the variational equations."""
+        """State after ``periods``·T from x0 = (z, v) [m, m/s] at t = 0, and its
+        Jacobian with respect to x0 from the variational equations."""
         y0 = np.concatenate([np.asarray(x0, dtype=float), np.eye(2).ravel()])
         y = self._switched(self._jacobian_rhs, y0, 0.0, periods * self.period)
         return y[:2], y[2:].reshape(2, 2)
 
     def settle(self, x0, tol: float = 1e-10, max_iterations: int = 400) -> BaselineResult:
         """Iterate the stroboscopic map until successive states agree to ``tol``,
-        then take the central finite-difference Jacobian."""
+        then take the central finite-difference Jacobian.
+
+        Parameters
+        ----------
+        x0 : array_like, shape (2,)
+            The start (z, v) [m, m/s] at t = 0.
+        tol : float
+            Largest change of either coordinate between iterates [m, m/s].
+        max_iterations : int
+            Map iterations at most [-]; the Jacobian is taken at the last
+            iterate whether or not it settled.
+        """
         x = np.asarray(x0, dtype=float)
         settled = False
         for n in range(1, max_iterations + 1):
@@ -172,7 +207,11 @@ class ScipyDribbler:
 
 
 def touchdown_starts(params: ParameterSet, phases: int, speeds) -> list[tuple[float, np.ndarray]]:
-    """(start time, state) of touchdowns at ``phases`` phases and the given speeds."""
+    """(start time, state) of touchdowns at ``phases`` phases and the given speeds.
+
+    The phases jT/phases cover [0, T) of the hand period of ``params``; the state
+    is (r, −s) [m, m/s] for each speed s [m/s] of ``speeds``.
+    """
     r = params.ball.radius
     period = params.trajectory.period
     return [(period * i / phases, np.array([r, -s])) for i in range(phases) for s in speeds]
@@ -182,10 +221,24 @@ def brute_force_orbits(params: ParameterSet, period_multiple: int, starts,
                        max_periods: int = 150, settle: float = 1e-6) -> list[dict]:
     """Distinct attracting period-k orbits reached from the starts.
 
+    Each start is settled by iterating ``P_S^k``, abandoned when its energy
+    ``v²/2 + g·(z − r)`` at a strobe time falls below what it takes to reach the
+    hand's lowest point, polished by up to 6 Newton steps with the variational
+    Jacobian, and kept when its residual is below 1e-9.
+
     Parameters
     ----------
-    starts : (start time, state) pairs; the state is first carried to the
-        next multiple of T with the baseline's flow.
+    params : ParameterSet
+        The parameter point (a :class:`ScipyDribbler` with rtol 1e-11, atol 1e-13).
+    period_multiple : int
+        k >= 1, the orbit's period in hand periods [-].
+    starts : iterable of (float, numpy.ndarray)
+        (start time [s], state (z, v) [m, m/s]) pairs, e.g. :func:`touchdown_starts`;
+        the state is first carried to the next multiple of T with the baseline's flow.
+    max_periods : int
+        Iterations of ``P_S^k`` allowed for settling [-].
+    settle : float
+        Settled when successive iterates agree to this [m, m/s].
 
     Returns
     -------

@@ -129,9 +129,10 @@ class StiffnessStudy:
         Dotted parameter key swept to change K_H, one of :data:`STIFFNESS_KEYS`
         (default ``hand.finger_thickness``, h [m]).
     values : tuple of float
-        Values of ``key`` in its SI unit. The default thicknesses 0.27 mm to
-        10 mm give K_H ≈ 54 N/m to 2.7·10⁶ N/m, about 50× softer to 1000×
-        stiffer than the default hand (h = 1 mm, K_H ≈ 2734 N/m).
+        Values of ``key`` in its SI unit ([m] for h, b and l, [Pa] for E,
+        [-] for n_f). The default thicknesses 0.27 mm to 10 mm give
+        K_H ≈ 54 N/m to 2.7·10⁶ N/m, about 50× softer to 1000× stiffer than
+        the default hand (h = 1 mm, K_H ≈ 2734 N/m).
     amplitude : (float, float)
         Range of the amplitude A [m] (x axis of both maps).
     offset : (float, float)
@@ -229,6 +230,12 @@ class StiffnessStudy:
 
     def validate(self, params: ParameterSet) -> None:
         """Check the settings against base parameters before any solve.
+
+        Parameters
+        ----------
+        params : ParameterSet
+            The base parameters of the study; every stiffness value and every
+            grid point of both maps is checked on them.
 
         Raises
         ------

@@ -78,7 +78,15 @@ class NominalOrbit:
 
 
 def nominal_orbit(params: ParameterSet) -> NominalOrbit:
-    """Solve for the nominal orbit and sample it over two orbit periods."""
+    """Solve for the nominal orbit and sample it over two orbit periods.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The resolved parameter set; its orbit is the complete search's least
+        unstable period-1 orbit on the stroboscopic section
+        (:func:`analysis.orbit_search.best_orbit`).
+    """
     solver = FixedPointSolver(params)
     orbit = best_orbit(solver)
     if not orbit.is_orbit:
@@ -180,9 +188,11 @@ class BifurcationDiagram:
 
     Attributes
     ----------
-    key : the parameter swept; values : its values [its unit].
+    key : the parameter swept.
+    values : its values [the unit of ``key``].
     dataset : :func:`analysis.bifurcation.bifurcation_diagram` (k = 1, 2).
-    flips : parameter values of the period-1 branch's flips.
+    flips : parameter values where a period-1 branch flips (a real multiplier
+        through −1), increasing [the unit of ``key``].
     """
 
     key: str
@@ -193,7 +203,15 @@ class BifurcationDiagram:
 
 def bifurcation(params: ParameterSet, quick: bool = False) -> BifurcationDiagram:
     """The bifurcation diagram along the amplitude (:data:`BIFURCATION`),
-    period-1 and period-2 orbits."""
+    period-1 and period-2 orbits.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The base parameters; only the amplitude A varies.
+    quick : bool
+        The quick report's 14 values instead of 60, over the same range.
+    """
     key, (lo, hi), n_full, n_quick = BIFURCATION
     values = np.linspace(lo, hi, n_quick if quick else n_full)
     ds = bifurcation_diagram(params, key, values, period_multiples=(1, 2))
@@ -211,7 +229,17 @@ STIFFNESS_STUDY = StiffnessStudy(values=(0.4e-3, 0.63e-3, 1.0e-3, 2.0e-3, 4.0e-3
 
 def stiffness(params: ParameterSet, quick: bool = False, workers: int = 2) -> xr.Dataset:
     """The hand-stiffness study (:func:`analysis.stiffness_study.run_stiffness_study`)
-    with the report's settings."""
+    with the report's settings.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The base parameters of the study.
+    quick : bool
+        :meth:`StiffnessStudy.quick` instead of :data:`STIFFNESS_STUDY`.
+    workers : int
+        Local processes for the study's region sweeps [-].
+    """
     study = StiffnessStudy.quick() if quick else STIFFNESS_STUDY
     return run_stiffness_study(params, study, workers=workers)
 
@@ -231,7 +259,21 @@ def robustness_settings(quick: bool = False) -> RobustnessSettings:
 def comparison(params: ParameterSet, out_dir, quick: bool = False, workers: int = 2,
                progress=None) -> Comparison:
     """Every optimum against the sinusoids (:func:`analysis.optimal.comparison.compare`);
-    the trajectory files are written into ``out_dir``."""
+    the trajectory files are written into ``out_dir``.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter point; its ``paper`` orbit sets the task.
+    out_dir : path-like
+        Folder of the trajectory files (created).
+    quick : bool
+        The quick settings of :func:`basin_settings` and :func:`robustness_settings`.
+    workers : int
+        Local processes for the comparison's rows [-].
+    progress : callable, optional
+        Called with a one-line message per row (as :func:`~analysis.optimal.comparison.compare`).
+    """
     return compare(params, out_dir, basin=basin_settings(quick),
                    robust=robustness_settings(quick), workers=workers, progress=progress)
 
@@ -272,7 +314,16 @@ def validation(params: ParameterSet, optimum_file=None, orbit: Orbit | None = No
 
 def scenarios(params: ParameterSet, orbit: Orbit | None = None) -> list[SimulationResult]:
     """Every scenario of :data:`sim.scenarios.SCENARIOS` with its default
-    duration, started on the 1-DoF orbit (:func:`analysis.validation.orbit_start`)."""
+    duration, started on the 1-DoF orbit (:func:`analysis.validation.orbit_start`).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set of every scenario.
+    orbit : Orbit, optional
+        The nominal orbit of ``params``, if already solved (else the complete
+        search finds it).
+    """
     start = orbit_start(params, orbit)
     return [simulate(params, name, start, progress=False) for name in SCENARIOS]
 
@@ -283,8 +334,11 @@ class FilterResponse:
 
     Attributes
     ----------
-    name : ``PT2`` or ``PT3``; sample_time : its discretisation's Δt [s].
-    frequencies : f [Hz]; continuous, discrete : G(j·2πf), complex.
+    name : ``PT2`` or ``PT3``.
+    sample_time : Δt of its discretisation, the control period [s].
+    frequencies : f [Hz].
+    continuous : G(j·2πf) of the continuous filter, complex [-].
+    discrete : the response of its discretisation at the same f, complex [-].
     """
 
     name: str
@@ -296,7 +350,15 @@ class FilterResponse:
 
 def observer_filters(params: ParameterSet, points: int = 400) -> list[FilterResponse]:
     """The PT2 on the wrench and the PT3 on the estimate, continuous and as
-    discretised at the control rate, from 1 rad/s to the Nyquist frequency."""
+    discretised at the control rate, from 1 rad/s to the Nyquist frequency.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set whose closed loop designs the observer's filters.
+    points : int
+        Frequencies per filter, logarithmically spaced from ω = 1 rad/s to π/Δt [-].
+    """
     out = []
     for filt in closed_loop_for(params).observer.designed_filters:
         omega = np.logspace(0, math.log10(math.pi / filt.dt), points)

@@ -46,7 +46,15 @@ _METRIC_UNITS = {
 
 
 class SweepError(ValueError):
-    """A sweep that cannot start (e.g. ``--resume`` of another sweep); names the option."""
+    """A sweep that cannot start (e.g. ``--resume`` of another sweep); names the option.
+
+    Parameters
+    ----------
+    option : str
+        The command-line option at fault (e.g. ``--resume``), kept as :attr:`option`.
+    message : str
+        What is wrong; the error reads ``"<option>: <message>"``.
+    """
 
     def __init__(self, option: str, message: str):
         self.option = option
@@ -186,6 +194,19 @@ def records_to_dataset(spec: RegionSpec, rows: list[list[dict]]) -> xr.Dataset:
 
     ``status`` is stored as an integer code (CF ``flag_values``/``flag_meanings``);
     absent orbits (``orbit_status`` = −1) have NaN quantities.
+
+    Parameters
+    ----------
+    spec : RegionSpec
+        The sweep: axes, section, period multiple and base parameters.
+    rows : list of list of dict
+        The point records, ``rows[j][i]`` at x index i and y index j
+        (:func:`analysis.regions.point_record`); every row must be complete.
+
+    Raises
+    ------
+    ValueError
+        For a row without a record for every x value.
     """
     ny, nx, no = spec.y.n, spec.x.n, MAX_ORBITS
     status = np.zeros((ny, nx), dtype=np.int8)
@@ -259,13 +280,23 @@ def records_to_dataset(spec: RegionSpec, rows: list[list[dict]]) -> xr.Dataset:
 
 
 def status_counts(ds: xr.Dataset) -> dict[str, int]:
-    """Number of grid points of every status."""
+    """Number of grid points of every status in a region dataset ``ds`` (from
+    its ``status`` codes), for all of :data:`~analysis.fixed_points.STATUSES`,
+    zeros included."""
     values = ds["status"].values.ravel()
     return {s: int(np.sum(values == k)) for k, s in enumerate(STATUSES)}
 
 
 def sweep_in_memory(spec: RegionSpec, boundaries: bool = False) -> xr.Dataset:
-    """A region sweep in this process without files (small grids, studies)."""
+    """A region sweep in this process without files (small grids, studies).
+
+    Parameters
+    ----------
+    spec : RegionSpec
+        The sweep; it is validated first.
+    boundaries : bool
+        Also trace the exact stability boundaries (:mod:`analysis.boundaries`).
+    """
     spec.validate()
     spec_json = spec.to_json()
     rows = [solve_row(spec_json, j) for j in range(spec.y.n)]

@@ -58,11 +58,14 @@ class OrbitComparison:
     """The 6-DoF cycle against the 1-DoF fixed point, metric by metric."""
 
     params: ParameterSet
+    """The parameter set of both models."""
     orbit: Orbit
+    """The 1-DoF fixed point, the reference."""
     rows: list[dict]
     """Per metric: ``metric``, ``one_dof``, ``six_dof`` (the worst of the
     cycles), ``difference``, ``tolerance``, ``kind`` (abs/rel), ``why``, ``passed``."""
     simulation: SimulationResult
+    """The 6-DoF ``vertical`` run started at the orbit's strobe state."""
 
     @property
     def passed(self) -> bool:
@@ -75,27 +78,40 @@ class DecayComparison:
     """Deviations from the fixed point at the strobe times kT."""
 
     periods: np.ndarray
+    """(K + 1,) the strobe indices k = 0, …, K, at the times kT."""
     simulated: np.ndarray
-    """(K + 1, 2) 6-DoF deviations (z, v) from the fixed point [m, m/s]."""
+    """(K + 1, 2) 6-DoF deviations (z, v) from the fixed point [m, m/s], at the
+    logged samples nearest to kT."""
     iterated: np.ndarray
     """(K + 1, 2) deviations of the 1-DoF map's iterates P^k(x* + δ)."""
     linear: np.ndarray
     """(K + 1, 2) first-order prediction M^k·δ."""
     spectral_radius: float
+    """ρ, the largest multiplier modulus of the 1-DoF orbit [-]: the decay per
+    period that the analysis predicts."""
     fitted_rate: float
     """exp of the least-squares slope over k of the log of the 6-DoF
-    deviation's amplitude along the slowest eigenvector of M."""
+    deviation's amplitude along the slowest eigenvector of M: the decay per
+    period that the simulation shows, to compare with ρ [-]."""
     map_error: float
     """max |6-DoF − 1-DoF iterates| [m or m/s]."""
     modal_amplitude: np.ndarray
     """(K + 1,) the 6-DoF deviation's amplitude along M's slowest eigenvector."""
     simulation: SimulationResult
+    """The 6-DoF ``vertical`` run from the perturbed state x* + δ."""
 
 
 def orbit_start(params: ParameterSet, orbit: Orbit | None = None) -> tuple[float, float]:
     """The ball's state (z [m], v [m/s]) at hand phase 0 on the 1-DoF orbit
     (:func:`analysis.orbit_search.best_orbit`, unless given): where the
     scenarios of :mod:`sim.scenarios` start.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set whose period-1 strobe orbit is searched.
+    orbit : Orbit, optional
+        That orbit, if already solved.
 
     Raises
     ------
@@ -120,7 +136,25 @@ def _nominal(params: ParameterSet, orbit: Orbit | None) -> tuple[FixedPointSolve
 def validate_orbit(params: ParameterSet, cycles: int = 5,
                    orbit: Orbit | None = None) -> OrbitComparison:
     """The ``vertical`` scenario from the 1-DoF fixed point against that orbit
-    (the least unstable one, :func:`analysis.orbit_search.best_orbit`, unless given)."""
+    (the least unstable one, :func:`analysis.orbit_search.best_orbit`, unless given).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set of both models.
+    cycles : int
+        Cycles compared [-]: the run lasts cycles + 1 hand periods, its last
+        ``cycles`` touchdown-to-touchdown cycles are compared, and each
+        metric's worst cycle is reported against its tolerance
+        (:data:`TOLERANCES`).
+    orbit : Orbit, optional
+        The period-1 strobe orbit of ``params``, if already solved.
+
+    Raises
+    ------
+    ValueError
+        If there is no 1-DoF orbit.
+    """
     solver, orbit = _nominal(params, orbit)
     period = solver.period
     result = simulate(params, "vertical", orbit_start(params, orbit),
@@ -144,7 +178,25 @@ def validate_decay(params: ParameterSet, perturbation=(0.005, 0.0), periods: int
                    orbit: Orbit | None = None) -> DecayComparison:
     """A vertical perturbation δ = (δz [m], δv [m/s]) of the fixed point,
     followed for ``periods`` periods in the 6-DoF ``vertical`` scenario and
-    by the 1-DoF return map."""
+    by the 1-DoF return map.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set of both models.
+    perturbation : (float, float)
+        δ = (δz [m], δv [m/s]), added to the fixed point's strobe state.
+    periods : int
+        Hand periods K followed [-].
+    orbit : Orbit, optional
+        The period-1 strobe orbit of ``params``, if already solved; its Jacobian
+        is the monodromy matrix M.
+
+    Raises
+    ------
+    ValueError
+        If there is no 1-DoF orbit.
+    """
     solver, orbit = _nominal(params, orbit)
     x_star = np.asarray(orbit.strobe_state)
     delta = np.asarray(perturbation, dtype=float)

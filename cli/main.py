@@ -368,7 +368,20 @@ _COMMANDS = {"params": _cmd_params, "fixed-point": _cmd_fixed_point, "region": _
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``dribble``; returns the exit status."""
+    """Entry point of ``dribble``; returns the exit status.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command-line arguments without the program name; ``sys.argv[1:]``
+        by default.
+
+    Returns
+    -------
+    int
+        0 on success, 1 after an unexpected error (its traceback printed), 2
+        for bad input (one line on stderr).
+    """
     from sim import ParameterError
     try:
         args = _parser().parse_args(argv)

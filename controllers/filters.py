@@ -31,9 +31,13 @@ class DiscreteFilter:
 
     Attributes
     ----------
+    name : the filter's name, ``"PT2"`` or ``"PT3"``.
     continuous : the continuous transfer function (python-control).
     discrete : its discretisation (python-control, ``dt`` set).
-    a, b, c, d : the state-space matrices of the discrete realisation.
+    a, b, c : the state-space matrices A (order × order), B (order × 1) and
+        C (1 × order) of the discrete realisation (observable canonical form).
+    d : D, its direct feedthrough [-] (output per input: a filter of unit DC
+        gain maps a quantity to the same quantity).
     """
 
     name: str
@@ -56,7 +60,18 @@ class DiscreteFilter:
 
     def frequency_response(self, omega) -> tuple[np.ndarray, np.ndarray]:
         """G(jω) of the continuous filter and of its discretisation at angular
-        frequencies ω [rad/s] (python-control), as complex arrays."""
+        frequencies ω [rad/s] (python-control), as complex arrays.
+
+        Parameters
+        ----------
+        omega : array of float
+            ω, the angular frequencies [rad/s] (below the Nyquist frequency
+            π/dt for a meaningful discrete response).
+
+        Returns
+        -------
+        (continuous, discrete) : complex arrays, one value per frequency.
+        """
         return tuple(np.squeeze(control.frequency_response(system, omega).complex)
                      for system in (self.continuous, self.discrete))
 
@@ -80,7 +95,19 @@ class DiscreteFilter:
 
 def filter_step(a, b, c, d, state, u):
     """``x' = A·x + B·u``, ``y = C·x + D·u`` for all channels at once (the
-    matrices may be numbers or CasADi symbols)."""
+    matrices may be numbers or CasADi symbols).
+
+    Parameters
+    ----------
+    a, b, c, d : A (n × n), B (n × 1), C (1 × n) and D (a number) of one
+        single-input single-output realisation of order n.
+    state : the filter states, (n × channels), one column per channel.
+    u : the inputs, one per channel.
+
+    Returns
+    -------
+    (new state (n × channels), outputs (channels × 1)), as CasADi values.
+    """
     import casadi as ca
 
     if isinstance(state, np.ndarray):
@@ -92,7 +119,9 @@ def filter_step(a, b, c, d, state, u):
 
 
 def unpack_coefficients(vector, order: int):
-    """(A, B, C, D) from :meth:`DiscreteFilter.coefficients` (numbers or symbols)."""
+    """(A, B, C, D) from :meth:`DiscreteFilter.coefficients` (numbers or symbols):
+    the ``vector`` A (column-major), B, C, D of a filter of ``order`` n states,
+    :func:`coefficient_count` values long."""
     import casadi as ca
 
     n = order
@@ -128,14 +157,34 @@ def _realise(name: str, continuous: control.TransferFunction, cutoff: float,
 
 
 def pt2(cutoff_hz: float, damping: float, dt: float) -> DiscreteFilter:
-    """The PT2 wrench low-pass: natural frequency ``cutoff_hz`` [Hz], damping ratio ζ."""
+    """The PT2 wrench low-pass: natural frequency ``cutoff_hz`` [Hz], damping ratio ζ.
+
+    Parameters
+    ----------
+    cutoff_hz : float
+        f_PT2, the natural frequency [Hz]; ω = 2π·f_PT2 is also the Tustin
+        pre-warping frequency.
+    damping : float
+        ζ_PT2, the damping ratio [-].
+    dt : float
+        The sample time of the discretisation, the control period [s].
+    """
     w = 2 * np.pi * cutoff_hz
     continuous = control.tf([w * w], [1.0, 2 * damping * w, w * w])
     return _realise("PT2", continuous, w, dt)
 
 
 def pt3(cutoff_hz: float, dt: float) -> DiscreteFilter:
-    """The PT3 estimate filter: three first-order lags at ``cutoff_hz`` [Hz]."""
+    """The PT3 estimate filter: three first-order lags at ``cutoff_hz`` [Hz].
+
+    Parameters
+    ----------
+    cutoff_hz : float
+        f_PT3, the corner frequency of each lag [Hz] (τ = 1/(2π·f_PT3)); also
+        the Tustin pre-warping frequency.
+    dt : float
+        The sample time of the discretisation, the control period [s].
+    """
     w = 2 * np.pi * cutoff_hz
     lag = control.tf([1.0], [1.0 / w, 1.0])
     return _realise("PT3", lag * lag * lag, w, dt)
@@ -144,7 +193,8 @@ def pt3(cutoff_hz: float, dt: float) -> DiscreteFilter:
 def group_delay(filt: DiscreteFilter) -> float:
     """Low-frequency group delay of the continuous filter [s]: −dφ/dω at ω → 0,
     which is ``Σ(den₁/den₀) − Σ(num₁/num₀)`` of its transfer function
-    coefficients (2ζ/ω for the PT2, 3/ω for the PT3)."""
+    coefficients (2ζ/ω for the PT2, 3/ω for the PT3), for the filter ``filt``
+    (a :class:`DiscreteFilter`; its ``continuous`` transfer function is used)."""
     num = np.atleast_1d(np.squeeze(filt.continuous.num[0][0]))
     den = np.atleast_1d(np.squeeze(filt.continuous.den[0][0]))
     return float(den[-2] / den[-1] - (num[-2] / num[-1] if num.size > 1 else 0.0))

@@ -72,7 +72,25 @@ def ball_polar(position, velocity):
 def hand_coordinates(ball_xy, plane_height, psi, theta1, theta2, plane_offset, middle_offset):
     """{EE} coordinates ``(x, y, z, ψ, θ1, θ2)`` that put the finger middle
     (Δ along the fingers from the clamp, in the finger plane) above the ball
-    at the height ``plane_height`` (eq. 23 generalised to a tilted hand)."""
+    at the height ``plane_height`` (eq. 23 generalised to a tilted hand).
+
+    Parameters
+    ----------
+    ball_xy : (x_B, y_B), the (estimated) ball position in the horizontal
+        plane [m]; the finger middle is placed straight above it.
+    plane_height : z_H, the height of the finger middle: the trajectory's
+        finger-plane height [m].
+    psi, theta1, theta2 : ψ, θ1, θ2, the hand orientation
+        (:func:`~controllers.hand_pose.euler_rotation`) [rad].
+    plane_offset : δ1, the finger plane below the {EE} origin along the
+        hand's normal [m].
+    middle_offset : Δ, the {EE} origin to the finger middle along the
+        fingers [m].
+
+    Returns
+    -------
+    The 6-vector (origin x, y, z [m], ψ, θ1, θ2 [rad]) (CasADi).
+    """
     rot = euler_rotation(psi, theta1, theta2)
     middle = ca.vertcat(ball_xy[0], ball_xy[1], plane_height)
     origin = middle + plane_offset * rot[:, 2] - middle_offset * rot[:, 1]
@@ -80,9 +98,16 @@ def hand_coordinates(ball_xy, plane_height, psi, theta1, theta2, plane_offset, m
 
 
 class TiltController:
-    """The two PID tilt laws (eq. 24-25): ``step(state, estimate, setpoint, dt)``.
+    """The two PID tilt laws (eq. 24-25):
+    ``step(state, position, velocity, setpoint, dt)``.
 
     State: the two error integrals [m·s, rad·s].
+
+    Parameters
+    ----------
+    gains : LateralGains
+        K_P, K_I, K_D of both laws and the tilt limit θ_max (numbers, or
+        CasADi symbols from :meth:`symbolic`).
     """
 
     state_size = 2
@@ -106,9 +131,10 @@ class TiltController:
 
         Parameters
         ----------
-        state : (∫e_d, ∫e_φ).
+        state : (∫e_d [m·s], ∫e_φ [rad·s]), the error integrals.
         position, velocity : the ball estimate [m, m/s].
         setpoint : (d_B,des [m], φ_B,des [rad]).
+        dt : the control period [s], the integration step of the integrals.
         setpoint_rate : their rates [m/s, rad/s] (smooth set-points: no kick).
 
         Returns

@@ -124,6 +124,12 @@ def solidify(force, moment, model: ObserverModel, direction: str = "normal"):
     Parameters
     ----------
     force, moment : f [N] and m [N·m] at the {EE} origin, hand frame.
+    model : the plant values used: the finger plane offset δ1, the finger
+        constant c_H (K_H(l) = c_H/l³), the finger length L_f (l is kept at
+        least 0.05·L_f) and the ball radius r.
+    direction : from the contact point to the ball centre, ``"normal"`` (the
+        plane's normal, −z of the hand) or ``"force"`` (against the force;
+        any other value too) (:data:`CENTRE_DIRECTIONS`).
 
     Returns
     -------
@@ -168,6 +174,9 @@ class BallObserver:
     delay : group delay of the PT2 [s].
     floor_law : the floor's normal force, (penetration, rate, K_F, D_F) → N;
         the plant's own law, handed over by the closed loop.
+    wrench_order, estimate_order : the orders (states per channel) of the
+        two realisations, 2 and 3 for a PT2 and a PT3; they fix the state
+        layout and how :meth:`symbolic` splits its vector.
     """
 
     def __init__(self, settings: ObserverSettings, model: ObserverModel, wrench_filter,
@@ -188,7 +197,19 @@ class BallObserver:
     @classmethod
     def design(cls, settings: ObserverSettings, model: ObserverModel,
                floor_law: Callable) -> "BallObserver":
-        """The observer with its PT2 and PT3 designed and discretised at ``model.dt``."""
+        """The observer with its PT2 and PT3 designed and discretised at ``model.dt``.
+
+        Parameters
+        ----------
+        settings : ObserverSettings
+            The tuning: the filters' frequencies f_PT2, f_PT3 [Hz] and ζ_PT2,
+            and the values of the step.
+        model : ObserverModel
+            What the observer knows of the plant, with the control period dt.
+        floor_law : callable
+            The floor's normal force (penetration [m], rate [m/s], K_F, D_F) →
+            force [N], as in the class.
+        """
         wrench = pt2(settings.wrench_cutoff, settings.wrench_damping, model.dt)
         estimate = pt3(settings.estimate_cutoff, model.dt)
         observer = cls(settings, model, (wrench.a, wrench.b, wrench.c, wrench.d),
@@ -234,6 +255,10 @@ class BallObserver:
 
     @property
     def state_size(self) -> int:
+        """Length of the state vector: the PT2 states (order × 6 wrench
+        channels), position, velocity and spin (3 each), the covariances
+        (P_pp, P_pv, P_vv per axis, 9), the last force on the ball (3) and the
+        PT3 states (order × 6 channels of position and velocity)."""
         return 6 * self.wrench_order + 21 + 6 * self.estimate_order
 
     def initial_state(self, position, velocity) -> np.ndarray:

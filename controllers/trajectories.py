@@ -53,7 +53,15 @@ class HandTrajectory:
 
     def max_frequency(self, amplitude, period, offset):
         """Highest angular frequency in the pieces [rad/s]: sets the step length
-        of the integrators that sample or expand z_H."""
+        of the integrators that sample or expand z_H. The arguments are
+        numbers or CasADi symbols; a shape uses those that enter its pieces.
+
+        Parameters
+        ----------
+        amplitude : A, the amplitude of the hand motion [m].
+        period : T, the period of the hand motion [s].
+        offset : z0, the offset (height of the finger plane) [m].
+        """
         raise NotImplementedError  # pragma: no cover
 
     def identity(self) -> str:
@@ -72,7 +80,13 @@ class HandTrajectory:
 
     def with_data(self, values) -> "HandTrajectory":
         """The same kind of trajectory with other data (symbols or numbers): a
-        model built on symbolic data serves every trajectory of the kind."""
+        model built on symbolic data serves every trajectory of the kind.
+
+        Parameters
+        ----------
+        values : the :attr:`data_size` data values (a sequence or a CasADi
+            vector); the built-in shapes have none and return themselves.
+        """
         return self
 
     def template_identity(self) -> str:
@@ -80,7 +94,16 @@ class HandTrajectory:
         return self.identity()
 
     def height_in_phase(self, tau, amplitude, period, offset):
-        """z_H [m] at phase τ ∈ [0, T) [s]."""
+        """z_H [m] at phase τ ∈ [0, T) [s]; the arguments may be of any CasADi
+        type (or floats), the piece that holds τ is chosen with ``if_else``.
+
+        Parameters
+        ----------
+        tau : τ = t mod T, the phase [s], in [0, T).
+        amplitude : A, the amplitude of the hand motion [m].
+        period : T, the period of the hand motion [s].
+        offset : z0, the offset (height of the finger plane) [m].
+        """
         out = self.pieces[-1].height(tau, amplitude, period, offset)
         for piece in reversed(self.pieces[:-1]):
             out = ca.if_else(tau < piece.end * period,
@@ -88,14 +111,36 @@ class HandTrajectory:
         return out
 
     def height(self, t, amplitude, period, offset):
-        """z_H(t) [m] at time ``t`` [s]; periodic with period T."""
+        """z_H(t) [m] at time ``t`` [s]; periodic with period T.
+
+        Parameters
+        ----------
+        t : the time [s] (t = 0 is phase 0 of the hand).
+        amplitude : A, the amplitude of the hand motion [m].
+        period : T, the period of the hand motion [s].
+        offset : z0, the offset (height of the finger plane) [m].
+        """
         tau = t - period * ca.floor(t / period)
         return self.height_in_phase(tau, amplitude, period, offset)
 
     def taylor(self, t0, t_select, order: int, amplitude, period, offset) -> list:
         """Taylor coefficients z_H^(n)(t0)/n!, n = 0..order, of the piece that
         holds the time ``t_select`` (an interior time of the step, so that a
-        step starting exactly at a breakpoint expands the piece it enters)."""
+        step starting exactly at a breakpoint expands the piece it enters).
+
+        Parameters
+        ----------
+        t0 : the expansion time, the start of the step [s].
+        t_select : a time inside the step [s]; t0 is taken in the same cycle.
+        order : the highest derivative n.
+        amplitude : A, the amplitude of the hand motion [m].
+        period : T, the period of the hand motion [s].
+        offset : z0, the offset (height of the finger plane) [m].
+
+        Returns
+        -------
+        The ``order`` + 1 coefficients [m/s^n] (CasADi expressions).
+        """
         cycle = ca.floor(t_select / period)
         tau_select = t_select - cycle * period
         tau0 = t0 - cycle * period
@@ -136,6 +181,8 @@ class PaperTrajectory(HandTrajectory):
     )
 
     def max_frequency(self, amplitude, period, offset):
+        """5π/T, the angular frequency of the push-down piece [rad/s], for the
+        ``period`` T [s]; the ``amplitude`` A and ``offset`` z0 do not enter."""
         return 5 * ca.pi / period
 
 
@@ -146,6 +193,8 @@ class SineTrajectory(HandTrajectory):
     pieces = (Piece(0.0, 1.0, lambda tau, a, t, z0: z0 + a * ca.sin(2 * ca.pi * tau / t)),)
 
     def max_frequency(self, amplitude, period, offset):
+        """2π/T [rad/s], for the ``period`` T [s]; the ``amplitude`` A and
+        ``offset`` z0 do not enter."""
         return 2 * ca.pi / period
 
 
@@ -194,10 +243,12 @@ class FourierTrajectory(HandTrajectory):
 
     @property
     def harmonics(self) -> int:
+        """K, the number of harmonics."""
         return len(self.cosines)
 
     @property
     def data_size(self) -> int:
+        """Number of coefficients, 2K + 1 (c_0, a_k, b_k)."""
         return 2 * self.harmonics + 1
 
     def data(self):
@@ -205,7 +256,18 @@ class FourierTrajectory(HandTrajectory):
         return np.array([self.mean, *self.cosines, *self.sines], dtype=float)
 
     def with_data(self, values) -> "FourierTrajectory":
-        """The series of K harmonics with other coefficients ``[c_0, a_k, b_k]``."""
+        """The series of K harmonics with other coefficients ``[c_0, a_k, b_k]``.
+
+        Parameters
+        ----------
+        values : the 2K + 1 coefficients [c_0, a_1..a_K, b_1..b_K] [m], numbers,
+            CasADi symbols or a CasADi vector.
+
+        Raises
+        ------
+        ValueError
+            When ``values`` does not hold 2K + 1 coefficients.
+        """
         k = self.harmonics
         if hasattr(values, "nnz"):  # a CasADi vector
             values = ca.vertsplit(values)
@@ -224,6 +286,13 @@ class FourierTrajectory(HandTrajectory):
 
         The one definition of the series: with ``math_module=casadi`` (the
         default) for symbols, with ``math_module=numpy`` for arrays of phases.
+
+        Parameters
+        ----------
+        tau : τ, the phase (or any time: the series is periodic) [s].
+        period : T, the period [s].
+        derivative : 0, 1 or 2, the order of the time derivative.
+        math_module : the module that provides ``pi``, ``cos`` and ``sin``.
         """
         if derivative not in (0, 1, 2):
             raise ValueError(f"derivative: got {derivative!r}; allowed: 0, 1, 2")
@@ -241,20 +310,36 @@ class FourierTrajectory(HandTrajectory):
         return out
 
     def motion(self, tau, period) -> tuple:
-        """(z_H [m], dz_H/dt [m/s], d²z_H/dt² [m/s²]) at a phase τ [s] (CasADi)."""
+        """(z_H [m], dz_H/dt [m/s], d²z_H/dt² [m/s²]) at a phase τ [s] (CasADi),
+        for ``tau`` τ and ``period`` T [s]."""
         return tuple(self.series(tau, period, n) for n in range(3))
 
     def _height(self, tau, amplitude, period, offset):
         return self.series(tau, period)
 
     def max_frequency(self, amplitude, period, offset):
-        """KΩ = 2πK/T, the highest harmonic's frequency [rad/s]."""
+        """KΩ = 2πK/T, the highest harmonic's frequency [rad/s], for the
+        ``period`` T [s]; the ``amplitude`` and ``offset`` of the base class do
+        not apply."""
         return 2 * ca.pi * self.harmonics / period
 
     def taylor(self, t0, t_select, order: int, amplitude, period, offset) -> list:
         """Taylor coefficients at t0 in closed form: the n-th derivative of
         cos(wτ) is w^n·cos(wτ + nπ/2), so each harmonic costs one cosine and one
-        sine, whatever the order (the coefficients may be symbols)."""
+        sine, whatever the order (the coefficients may be symbols).
+
+        Parameters
+        ----------
+        t0 : the expansion time [s].
+        t_select : not used: the series is one piece.
+        order : the highest derivative n.
+        amplitude, offset : not used (base-class arguments).
+        period : T [s].
+
+        Returns
+        -------
+        The ``order`` + 1 coefficients z_H^(n)(t0)/n! [m/s^n].
+        """
         omega = 2 * ca.pi / period
         coeffs = [self.mean] + [0] * order
         for k, (a, b) in enumerate(zip(self.cosines, self.sines), start=1):
@@ -277,13 +362,25 @@ class FourierTrajectory(HandTrajectory):
     def evaluate(self, tau, period: float, derivative: int = 0) -> np.ndarray:
         """z_H and its time derivatives of the numeric series at phases τ [s]
         (numpy): ``derivative`` 0, 1 or 2 for height [m], velocity [m/s],
-        acceleration [m/s²]."""
+        acceleration [m/s²].
+
+        Parameters
+        ----------
+        tau : τ, the phases [s] (a number or an array; any time works).
+        period : T, the period [s].
+        derivative : 0, 1 or 2.
+
+        Returns
+        -------
+        An array of the shape of ``tau``.
+        """
         tau = np.asarray(tau, dtype=float)
         return np.broadcast_to(self.series(tau, period, derivative, np), tau.shape).copy()
 
     def shifted(self, shift: float, period: float) -> "FourierTrajectory":
-        """The numeric series delayed in phase, ``z_H(t + shift)`` [s]: each
-        harmonic k rotated by k·Ω·shift."""
+        """The numeric series with its time origin moved to ``shift`` [s]: the new
+        series at t is the old one at ``t + shift``, each harmonic k rotated by
+        k·Ω·shift, Ω = 2π/T for the ``period`` T [s]."""
         k = np.arange(1, self.harmonics + 1)
         angle = 2 * np.pi * k * shift / period
         a, b = np.asarray(self.cosines, dtype=float), np.asarray(self.sines, dtype=float)

@@ -63,7 +63,8 @@ class TrajectoryFile:
     data: dict
 
     def height_range(self, samples: int = 4096) -> tuple[float, float]:
-        """(lowest, highest) finger-plane height over a period [m]."""
+        """(lowest, highest) finger-plane height over a period [m], the extremes
+        of z_H of the exact representation at ``samples`` uniform phases."""
         tau = self.period * np.arange(samples) / samples
         z = self.trajectory.evaluate(tau, self.period)
         return float(z.min()), float(z.max())
@@ -164,7 +165,45 @@ def write_trajectory_file(path, trajectory: FourierTrajectory, period: float, *,
                           samples: int = 2000, hand: dict | None = None,
                           predicted: dict | None = None, objective: str | None = None,
                           params: dict | None = None, extra: dict | None = None) -> Path:
-    """Write a numeric Fourier trajectory as a trajectory file (INTERFACE.md)."""
+    """Write a numeric Fourier trajectory as a trajectory file (INTERFACE.md).
+
+    The file is written to a temporary sibling and then renamed, so that a
+    reader never sees half a file.
+
+    Parameters
+    ----------
+    path : path
+        The file to write (its folder is created).
+    trajectory : FourierTrajectory
+        The hand motion z_H, with numeric coefficients [m]; it is written as the
+        exact ``representation`` and sampled.
+    period : float
+        T, the period of the hand motion [s].
+    samples : int
+        N, the number of uniform samples of height, velocity and acceleration
+        (at least :data:`MIN_SAMPLES`).
+    hand : dict, optional
+        The co-designed finger parameters (keys of :data:`HAND_KEYS`) [m].
+    predicted : dict, optional
+        The optimiser's prediction (state, multipliers, spectral radius,
+        metrics).
+    objective : str, optional
+        The objective the trajectory optimises.
+    params : dict, optional
+        The resolved parameter set (:meth:`ParameterSet.to_dict`).
+    extra : dict, optional
+        Further top-level keys (they replace keys of the same name).
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        When ``samples`` is below :data:`MIN_SAMPLES`.
+    """
     if samples < MIN_SAMPLES:
         raise ValueError(f"samples: got {samples}; allowed: >= {MIN_SAMPLES}")
     phase = np.arange(samples) / samples

@@ -24,7 +24,24 @@ CODESIGN_FIGURE = "compare_codesign.png"
 def save_comparison_figures(comparison, out_dir, params, study=None, dpi: int = 150) -> list[str]:
     """Draw and save the figures of a :class:`analysis.optimal.comparison.Comparison`
     (each row's cycle, multipliers and basin); with a stiffness study also the
-    co-designed hands on its axes. Returns the file names."""
+    co-designed hands on its axes. Returns the file names.
+
+    Parameters
+    ----------
+    comparison : Comparison
+        The rows and co-design rows to draw (each with its ``cycle`` series).
+    out_dir : path
+        An existing folder; the files of :data:`COMPARISON_FIGURES` (and
+        ``compare_codesign.png`` with a study) are written there.
+    params : ParameterSet
+        The parameter point, for the robot's hand limits drawn on the hand
+        velocity and acceleration (:meth:`HandLimits.of`).
+    study : xarray.Dataset, optional
+        A hand-stiffness study (:mod:`analysis.stiffness_study`); with it the
+        ``paper`` row and the co-design rows are drawn on its axes.
+    dpi : int
+        Resolution of the PNG files [dots per inch].
+    """
     out_dir = Path(out_dir)
     rows = comparison.rows + comparison.codesign_rows
     series = [row.cycle for row in rows]

@@ -41,7 +41,23 @@ def _draw(rows, series, key, ax, labels=True, width=None):
 
 def plot_hand_trajectories(rows, series, limits) -> Figure:
     """Finger-plane height, velocity and acceleration over one cycle, with the
-    robot's limits."""
+    robot's limits.
+
+    Three panels over the time after the floor touchdown [ms]: z_H (thick)
+    with the ball centre's height z_B (thin) [m], dz_H/dt [m/s] and
+    d²z_H/dt² [m/s²], the speed and acceleration limits dotted at ±limit.
+
+    Parameters
+    ----------
+    rows : sequence of ComparisonRow
+        The trajectories (name and label for colour and legend, co-design
+        dashed).
+    series : sequence of dict or None
+        Each row's :func:`~analysis.optimal.comparison.cycle_series`, in the
+        order of ``rows``; a row with None is left out.
+    limits : HandLimits
+        The robot's limits (``speed`` [m/s], ``acceleration`` [m/s²]).
+    """
     fig = _figure(7.0, 7.0)
     axes = fig.subplots(3, 1, sharex=True)
     _draw(rows, series, "hand_height", axes[0])
@@ -61,7 +77,17 @@ def plot_hand_trajectories(rows, series, limits) -> Figure:
 
 
 def plot_contact_forces(rows, series) -> Figure:
-    """Hand and floor contact forces over one cycle."""
+    """Hand and floor contact forces over one cycle: |F_H| [N] (top) and F_F [N]
+    (bottom) over the time after the floor touchdown [ms].
+
+    Parameters
+    ----------
+    rows : sequence of ComparisonRow
+        The trajectories (colour, legend, co-design dashed).
+    series : sequence of dict or None
+        Each row's :func:`~analysis.optimal.comparison.cycle_series`, in the
+        order of ``rows``; a row with None is left out.
+    """
     fig = _figure(7.0, 5.0)
     axes = fig.subplots(2, 1, sharex=True)
     _draw(rows, series, "hand_force", axes[0])
@@ -75,7 +101,17 @@ def plot_contact_forces(rows, series) -> Figure:
 
 
 def plot_hand_power(rows, series) -> Figure:
-    """|F_H·dz_H/dt| over one cycle."""
+    """|F_H·dz_H/dt| over one cycle: the hand power [W] over the time after the
+    floor touchdown [ms].
+
+    Parameters
+    ----------
+    rows : sequence of ComparisonRow
+        The trajectories (colour, legend, co-design dashed).
+    series : sequence of dict or None
+        Each row's :func:`~analysis.optimal.comparison.cycle_series`, in the
+        order of ``rows``; a row with None is left out.
+    """
     fig = _figure()
     ax = fig.subplots()
     _draw(rows, series, "hand_power", ax)
@@ -87,7 +123,14 @@ def plot_hand_power(rows, series) -> Figure:
 
 
 def plot_comparison_multipliers(rows) -> Figure:
-    """Multipliers of every cycle in the unit circle."""
+    """Multipliers of every cycle in the unit circle: each row's multipliers λ
+    in the complex plane (Re λ, Im λ), its ρ in the legend.
+
+    Parameters
+    ----------
+    rows : sequence of ComparisonRow
+        The trajectories; a row whose orbit has no multipliers draws none.
+    """
     fig = _figure(5.0, 5.0)
     ax = fig.subplots()
     angle = np.linspace(0, 2 * np.pi, 400)
@@ -108,7 +151,17 @@ def plot_comparison_multipliers(rows) -> Figure:
 
 
 def plot_basins(rows) -> Figure:
-    """The basin of each cycle on its grid of perturbed touchdowns."""
+    """The basin of each cycle on its grid of perturbed touchdowns: one panel
+    per row, Δ touchdown speed [m/s] across, Δ touchdown time [ms] up, the
+    converging starts in blue, the cycle's own touchdown at +, the share
+    converging in the title.
+
+    Parameters
+    ----------
+    rows : sequence of ComparisonRow
+        The trajectories; rows without a :class:`~analysis.optimal.comparison.Basin`
+        are left out (four panels a line).
+    """
     shown = [r for r in rows if r.basin is not None]
     cols = min(4, max(1, len(shown)))
     nrows = int(np.ceil(len(shown) / cols)) or 1
@@ -132,7 +185,23 @@ def plot_basins(rows) -> Figure:
 
 def plot_codesign(study, rows) -> Figure:
     """The co-designed hands on the axes of the hand-stiffness study: stable
-    share of the maps, hand contact time and peak hand force against K_H."""
+    share of the maps, hand contact time and peak hand force against K_H.
+
+    Three panels over K_H [N/m] (log): the stable share of the study's
+    (A, z0) and (A, T) maps, the hand contact time t_H [ms] and the peak hand
+    force max |F_H| [N] of the paper trajectory in the study; each row is
+    marked at its own K_H (a vertical line on the top panel).
+
+    Parameters
+    ----------
+    study : xarray.Dataset
+        A hand-stiffness study (:mod:`analysis.stiffness_study`), with
+        ``hand_stiffness``, ``az_stable_fraction``, ``at_stable_fraction``,
+        ``nominal_hand_contact_time`` and ``nominal_peak_hand_force``.
+    rows : sequence of ComparisonRow
+        The hands to mark (K_H from their parameters, t_H and max |F_H| from
+        their orbits); rows without an orbit are left out.
+    """
     fig = _figure(7.0, 6.0)
     axes = fig.subplots(3, 1, sharex=True)
     order = np.argsort(study["hand_stiffness"].values, kind="stable")

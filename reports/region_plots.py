@@ -31,7 +31,15 @@ _SYMBOLS = {
 
 
 def axis_label(coord) -> str:
-    """'symbol [unit]' of a dataset coordinate (paper symbols where known)."""
+    """'symbol [unit]' of a dataset coordinate (paper symbols where known).
+
+    Parameters
+    ----------
+    coord : xarray.DataArray
+        A coordinate of a region map; its ``parameter`` attribute (else its
+        name) is the parameter key, its ``units`` attribute the unit (left out
+        when empty or ``-``).
+    """
     key = coord.attrs.get("parameter", coord.name)
     unit = coord.attrs.get("units", "")
     symbol = _SYMBOLS.get(key)
@@ -43,7 +51,24 @@ def plot_region(ds, segments: dict | None = None, title: str | None = None) -> F
     """Region map: spectral radius ρ of the best orbit, stable (ρ < 1) in a
     sequential scale, unstable ones in a second scale, no orbit in grey; the
     boundary curves (``segments`` from :func:`analysis.boundaries.boundary_segments`)
-    over it, coloured by type."""
+    over it, coloured by type.
+
+    The nominal point of the dataset's parameters is starred when it lies in
+    the map.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A region map (:mod:`analysis.sweep`): ``status`` and
+        ``spectral_radius`` (orbit 0, the best, drawn) on the coordinates
+        ``x`` and ``y`` (at least two values each), and the attributes
+        ``status_names``, ``params``, ``x_key``, ``y_key`` and
+        ``period_multiple``.
+    segments : dict, optional
+        Boundary type (:data:`BOUNDARY_STYLE`) → line pieces in (x, y).
+    title : str, optional
+        The title; by default the period multiple and the grid size.
+    """
     fig = Figure(figsize=(7.0, 5.2), layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()

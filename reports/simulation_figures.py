@@ -23,7 +23,20 @@ SIMULATION_FIGURES = {
 
 def save_simulation(result, out_dir, dpi: int = 120, animation: bool = True) -> dict:
     """Write ``DIR/timeseries.nc`` (INTERFACE.md), the figures and, for
-    ``tracking``, ``DIR/tracking.gif``. Returns {file name: caption}."""
+    ``tracking``, ``DIR/tracking.gif``. Returns {file name: caption}.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run (:class:`sim.scenarios.SimulationResult`); ``lateral.png`` only
+        for a scenario with lateral control.
+    out_dir : path
+        DIR, the folder to write (created).
+    dpi : int
+        Resolution of the PNG figures [dots per inch].
+    animation : bool
+        Write the GIF of a ``tracking`` run (:func:`~reports.simulation_plots.animate`).
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     result.to_dataset().to_netcdf(out / TIMESERIES_FILE)

@@ -28,7 +28,20 @@ def _finger_plane_height(result) -> np.ndarray:
 
 
 def time_series_figure(result, window: tuple[float, float] | None = None):
-    """Ball, finger plane and observer estimate over time, per axis (Fig. 12/13)."""
+    """Ball, finger plane and observer estimate over time, per axis (Fig. 12/13).
+
+    Three panels x, y, z [m] over time [s]: the ball centre, the observer's
+    estimate (dashed), for a lateral scenario the set-point (dotted), and on
+    z the finger plane z_E − δ1 (exact for a level hand) and the ball radius.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run: its log (``ball_state``, ``estimated_position``,
+        ``hand_coordinates``), set-points and scenario.
+    window : (float, float), optional
+        (start, end) of the time shown [s]; the whole run by default.
+    """
     log = result.log
     t = log.time
     sel = slice(None) if window is None else (t >= window[0]) & (t <= window[1])
@@ -59,7 +72,18 @@ def time_series_figure(result, window: tuple[float, float] | None = None):
 
 def lateral_figure(result):
     """Ball distance d_B and azimuth φ_B against their set-points, and the
-    top view of the ball's path (Fig. 15)."""
+    top view of the ball's path (Fig. 15).
+
+    Left: d_B [m] and φ_B [deg] over time [s], of the ball, of the PT3-filtered
+    estimate (dashed) and of the set-point (dotted); right: the top view of
+    the ball, the set-point and the {EE} origin [m].
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run: its log (``ball_state``, ``filtered_position``,
+        ``hand_coordinates``) and its set-points (d_B,des [m], φ_B,des [rad]).
+    """
     log = result.log
     t = log.time
     ball = log["ball_state"]
@@ -103,7 +127,19 @@ def lateral_figure(result):
 
 
 def forces_figure(result, window: tuple[float, float] | None = None):
-    """Finger force on the ball in the hand frame, and the floor's normal force."""
+    """Finger force on the ball in the hand frame, and the floor's normal force.
+
+    Top: the finger force's x_H, y_H and z_H components [N]; bottom: the floor
+    force's normal component and the modulus of its tangential part [N]; over
+    time [s], as sampled at the control ticks.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run: its log (``hand_force`` in the hand frame, ``floor_force``).
+    window : (float, float), optional
+        (start, end) of the time shown [s]; the whole run by default.
+    """
     log = result.log
     t = log.time
     sel = slice(None) if window is None else (t >= window[0]) & (t <= window[1])
@@ -128,7 +164,16 @@ def forces_figure(result, window: tuple[float, float] | None = None):
 
 
 def observer_error_figure(results: list):
-    """|estimate − ball| over time for several runs, with the 5 mm line."""
+    """|estimate − ball| over time for several runs, with the 5 mm line.
+
+    The distance between the observer's ``estimated_position`` and the ball
+    centre [mm] (log scale, 0.01 to 100 mm) over time [s].
+
+    Parameters
+    ----------
+    results : list of SimulationResult
+        The runs, each a line labelled with its scenario's name.
+    """
     fig, ax = plt.subplots(figsize=(8, 3.5))
     for r in results:
         err = np.linalg.norm(r.log["estimated_position"] - r.log["ball_state"][:, 0:3], axis=1)
@@ -172,7 +217,17 @@ def bode_figure(responses):
 
 def decay_figure(decay):
     """A vertical perturbation of the fixed point, per period: the 6-DoF run,
-    the 1-DoF map's iterates and the linear prediction M^k·δ."""
+    the 1-DoF map's iterates and the linear prediction M^k·δ.
+
+    Left and middle: z − z* [mm] and v − v* [mm/s] at the strobe times kT;
+    right: the 6-DoF deviation's amplitude along the slowest eigenvector of
+    M, normalised, against ρ^k and the fitted rate^k (log scale).
+
+    Parameters
+    ----------
+    decay : DecayComparison
+        The deviations per period (:class:`analysis.validation.DecayComparison`).
+    """
     k = decay.periods
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
     for i, (name, unit, scale) in enumerate((("z − z*", "mm", 1e3), ("v − v*", "mm/s", 1e3))):
@@ -201,7 +256,30 @@ def decay_figure(decay):
 
 def animate(result, path, fps: int = 25, speed: float = 1.0, dpi: int = 72) -> str:
     """A GIF of a run: top view and side view of the ball, the fingers and the
-    set-point, at ``speed`` times real time."""
+    set-point, at ``speed`` times real time.
+
+    The side view is the vertical plane through the base axis at the
+    set-point's azimuth φ_B,des.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run: its log (``ball_state``, ``hand_coordinates``), set-points
+        and parameters (ball radius, finger length, plane offset δ1).
+    path : path
+        The GIF file to write.
+    fps : int
+        Frames per second of the GIF [1/s].
+    speed : float
+        Playback speed, run time per real time [-].
+    dpi : int
+        Resolution of the frames [dots per inch].
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     from PIL import Image
 
     log = result.log

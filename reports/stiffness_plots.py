@@ -47,7 +47,9 @@ def _new_figure(size) -> Figure:
 
 
 def format_stiffness(k: float) -> str:
-    """Mathtext of a stiffness, e.g. ``$K_H = 2.73\\times10^{3}$ N/m``."""
+    """Mathtext of a stiffness, e.g. ``$K_H = 2.73\\times10^{3}$ N/m``, for
+    ``k`` = K_H > 0 [N/m]: three significant digits, written plainly from
+    0.1 to just under 1000 and in powers of ten outside."""
     exponent = int(np.floor(np.log10(k)))
     mantissa = k / 10.0**exponent
     if mantissa >= 9.995:

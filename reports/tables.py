@@ -61,7 +61,14 @@ def _normalise_unit(text: str) -> str:
 
 
 def parameter_rows(params: ParameterSet) -> list[tuple[str, str, object, str, str]]:
-    """(key, symbol, value, unit, provenance) for every key, in file order."""
+    """(key, symbol, value, unit, provenance) for every key, in file order.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set tabulated; a value that differs from the default is
+        marked ``overridden`` in its provenance.
+    """
     comments = provenance()
     defaults = default_parameters()
     rows = []
@@ -121,7 +128,8 @@ def comparison_table(rows) -> tuple[list[str], list[list[str]]]:
 
 
 def validation_rows(validation) -> list[tuple]:
-    """Rows of :data:`VALIDATION_HEADER` of an :class:`analysis.studies.Validation`."""
+    """Rows of :data:`VALIDATION_HEADER` of an :class:`analysis.studies.Validation`:
+    one per compared metric of each trajectory in ``validation.checks``."""
     rows = []
     for name, check in validation.checks:
         for r in check.rows:
@@ -132,7 +140,8 @@ def validation_rows(validation) -> list[tuple]:
 
 
 def simulation_rows(results) -> list[tuple]:
-    """Rows of :data:`SIMULATION_HEADER`, one per :class:`sim.scenarios.SimulationResult`."""
+    """Rows of :data:`SIMULATION_HEADER`, one per :class:`sim.scenarios.SimulationResult`
+    of ``results`` (the metrics of its last cycles, :meth:`SimulationResult.metrics`)."""
     rows = []
     for result in results:
         m = result.metrics()
@@ -152,7 +161,17 @@ def _csv_value(value) -> str:
 
 
 def write_csv(path: Path, header, rows) -> None:
-    """Write a table as CSV, every number at full precision."""
+    """Write a table as CSV, every number at full precision.
+
+    Parameters
+    ----------
+    path : path
+        The CSV file (overwritten; its folder must exist).
+    header : sequence of str
+        The column names, the first line.
+    rows : iterable of sequences
+        The rows of values; None and non-finite floats are written empty.
+    """
     with Path(path).open("w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)
         writer.writerow(header)
@@ -161,7 +180,8 @@ def write_csv(path: Path, header, rows) -> None:
 
 
 def finite(obj):
-    """A copy of a JSON tree with non-finite floats replaced by None (JSON has no NaN)."""
+    """A copy of a JSON tree with non-finite floats replaced by None (JSON has no NaN):
+    ``obj`` is a dict, list, tuple (copied as a list) or a leaf value."""
     if isinstance(obj, dict):
         return {k: finite(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):

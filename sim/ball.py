@@ -60,12 +60,31 @@ ENERGY_SIZE = 2
 
 
 def ball_symbols(p) -> dict:
-    """The entries of a parameter vector ordered as :data:`BALL_KEYS`, by key."""
+    """The entries of a parameter vector ordered as :data:`BALL_KEYS`, by key.
+
+    Parameters
+    ----------
+    p : casadi.SX or casadi.MX
+        Parameter vector of the 6-DoF ball, ``len(BALL_KEYS)`` entries in the
+        order of :data:`BALL_KEYS`.
+
+    Returns
+    -------
+    dict
+        Dotted key (e.g. ``"floor.stiffness"``) → its entry of ``p``.
+    """
     return dict(zip(BALL_KEYS, ca.vertsplit(p)))
 
 
 def ball_parameter_vector(params) -> list[float]:
-    """The numeric parameter vector (:data:`BALL_KEYS`) of a parameter set."""
+    """The numeric parameter vector (:data:`BALL_KEYS`) of a parameter set.
+
+    Parameters
+    ----------
+    params : sim.parameters.ParameterSet
+        The parameter set whose values of :data:`BALL_KEYS` are read, in SI
+        units; ``hand.fingers`` is converted to a float.
+    """
     return [float(params.get(k)) for k in BALL_KEYS]
 
 
@@ -83,36 +102,59 @@ def _friction(prefix: str, sym: dict):
 
 @dataclass
 class ContactForces:
-    """Forces of both contacts on the ball at one state (world frame).
-
-    Attributes
-    ----------
-    floor_force, hand_force : F_F, F_H on the ball [N] (zero where the flag is off).
-    floor_torque, hand_torque : r_c × F about the ball centre [N·m].
-    floor_bristle_rate, hand_bristle_rate : ds/dt of the bristles [m/s].
-    floor_normal, hand_normal : normal force magnitudes [N].
-    floor_penetration : δ_F = r − z [m]; fingers : the finger contact geometry.
-    hand_work_rate : F_H·v_hand(c) [W]; floor_loss_rate : −F_F·v_c [W].
-    """
+    """Forces of both contacts on the ball at one state (world frame unless
+    stated otherwise); the quantities of a contact whose flag is off are zero,
+    except its geometry (``floor_penetration``, ``fingers``)."""
 
     floor_force: ca.SX
+    """F_F, floor force on the ball (3): LuGre friction in x/y, Hunt-Crossley along z [N]."""
     hand_force: ca.SX
+    """F_H, finger force on the ball (3): K_H(l)·δ_H·n_H plus LuGre friction [N]."""
     floor_torque: ca.SX
+    """r_c × F_F about the ball centre, r_c = −r·e_z [N·m]."""
     hand_torque: ca.SX
+    """r_c × F_H about the ball centre, r_c = c − p to the contact point c [N·m]."""
     floor_bristle_rate: ca.SX
+    """ds_F/dt, rate of the floor bristle deflection (2, world x/y) [m/s]."""
     hand_bristle_rate: ca.SX
+    """ds_H/dt, rate of the finger bristle deflection (2, hand x_H/y_H) [m/s]."""
     floor_normal: ca.SX
+    """Hunt-Crossley normal force of the floor, ≥ 0 [N]."""
     hand_normal: ca.SX
+    """Normal finger force K_H(l)·δ_H along n_H [N]."""
     floor_penetration: ca.SX
+    """δ_F = r − z, floor penetration (negative in flight) [m]."""
     fingers: FingerContact
+    """Geometry of the ball against the finger plane (:func:`sim.hand.finger_contact`)."""
     hand_work_rate: ca.SX
+    """dW_H/dt = F_H·v_hand(c), power of the finger force at the velocity of the
+    hand's material point at the contact [W]."""
     floor_loss_rate: ca.SX
+    """dE_F/dt = −F_F·v_c, power the floor takes from the ball (normal damping
+    and friction; v_c the velocity of the ball's contact point) [W]."""
 
 
 def contact_forces(x, hand: HandPose, sym: dict, floor_on=1, hand_on=1) -> ContactForces:
-    """Contact forces on the ball in state ``x`` against ``hand``; ``floor_on``
-    and ``hand_on`` (0 or 1) say which contacts are active (the integrator
-    decides that from the guards, so that every switch is located)."""
+    """Contact forces on the ball in state ``x`` against ``hand``.
+
+    Parameters
+    ----------
+    x : casadi.SX or casadi.MX
+        Ball state (:data:`STATE_SIZE` = 17): p [m], v [m/s], q [-], ω [rad/s],
+        s_F [m], s_H [m].
+    hand : HandPose
+        Pose and twist of the hand at the same instant.
+    sym : dict
+        Parameter entries by key, as :func:`ball_symbols` gives them.
+    floor_on, hand_on : 0 or 1 (or a symbolic flag)
+        Which contacts are active. The integrator decides that from the
+        guards, so that every switch is located: the forces are switched by
+        these flags, not by the sign of the penetration.
+
+    Returns
+    -------
+    ContactForces
+    """
     r = sym["ball.radius"]
     p, v, w = x[POSITION], x[VELOCITY], x[OMEGA]
     e_z = ca.vertcat(0, 0, 1)
@@ -152,8 +194,28 @@ def contact_forces(x, hand: HandPose, sym: dict, floor_on=1, hand_on=1) -> Conta
 
 
 def ball_derivatives(x, hand: HandPose, sym: dict, floor_on=1, hand_on=1):
-    """Time derivatives (dx/dt of the 17 states, d/dt of the 2 energy
-    quadratures) and the contact forces of the 6-DoF ball."""
+    """Time derivatives and contact forces of the 6-DoF ball (eq. 1).
+
+    Parameters
+    ----------
+    x : casadi.SX or casadi.MX
+        Ball state (:data:`STATE_SIZE` = 17), as in :func:`contact_forces`.
+    hand : HandPose
+        Pose and twist of the hand.
+    sym : dict
+        Parameter entries by key (:func:`ball_symbols`).
+    floor_on, hand_on : 0 or 1 (or a symbolic flag)
+        Which contacts are active.
+
+    Returns
+    -------
+    xdot : casadi.SX
+        dx/dt of the 17 states.
+    edot : casadi.SX
+        d/dt of the 2 energy quadratures, (dW_H/dt, dE_F/dt) [W].
+    forces : ContactForces
+        The contact forces at ``x``.
+    """
     m, r = sym["ball.mass"], sym["ball.radius"]
     inertia = sym["ball.inertia_factor"] * m * r * r
     f = contact_forces(x, hand, sym, floor_on, hand_on)

@@ -98,8 +98,8 @@ class LoopConfig:
     lateral : whether the lateral following and tilt laws act (else the hand
         keeps its horizontal pose ``fixed_pose`` = (x, y, ψ) and stays level).
     oracle : feed the controllers the true ball state instead of the estimate.
-    fixed_pose : (x_E, y_E, ψ) of the hand when ``lateral`` is off; its ψ is
-        also the plane's azimuth with ``planar``.
+    fixed_pose : (x_E [m], y_E [m], ψ [rad]) of the hand when ``lateral`` is
+        off; its ψ is also the plane's azimuth with ``planar``.
     planar : keep the hand in the vertical plane of azimuth ψ (yaw held, no
         θ2 tilt, the estimate projected on the plane), so that a ball started
         in that plane stays there: the 3-DoF planar ball.
@@ -114,10 +114,13 @@ class LoopConfig:
 @dataclass
 class LoopLog:
     """The record of a run: the log rows (ticks × :data:`LOG_SIZE`) at the
-    times ``time`` (the first row is the initial state)."""
+    times ``time`` (the first row is the initial state). ``log[name]`` is the
+    block of columns of one field of :data:`LOG_FIELDS`."""
 
     time: np.ndarray
+    """(n,) times of the rows [s]: 0 for the initial state, then the end of each tick."""
     rows: np.ndarray
+    """(n, :data:`LOG_SIZE`) log rows, the fields of :data:`LOG_FIELDS` side by side."""
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.rows[:, log_slices()[name]]
@@ -148,9 +151,13 @@ class ClosedLoop:
 
     Parameters
     ----------
-    params : the parameter set (values enter as inputs; only the observer's
-        centre direction shapes the graph).
-    chunk : ticks per call of the compiled function.
+    params : ParameterSet
+        The parameter set (values enter as inputs; only the observer's
+        centre direction shapes the graph, and ``sensor.rate`` sets Δt).
+    chunk : int, optional
+        Ticks per call of the compiled function.
+    settings : IntegratorSettings, optional
+        Numerical settings of the ball's tick integrator.
     """
 
     def __init__(self, params: ParameterSet, chunk: int = 50,
@@ -165,7 +172,15 @@ class ClosedLoop:
 
     def with_parameters(self, params: ParameterSet) -> "ClosedLoop":
         """This loop, its compiled functions shared, for other values of a
-        parameter set with the same centre direction and control rate."""
+        parameter set with the same centre direction and control rate.
+
+        Parameters
+        ----------
+        params : ParameterSet
+            The new values; ``observer.centre_direction`` and ``sensor.rate``
+            must equal this loop's (not checked here: :func:`sim.scenarios.closed_loop_for`
+            keys its cache on them).
+        """
         self._buffered()  # compile (or load) once, before the copy shares it
         other = copy.copy(self)
         other.params = params
@@ -177,10 +192,26 @@ class ClosedLoop:
 
     @property
     def acc_size(self) -> int:
+        """Length of the loop state: ball state with quadratures (:data:`FULL_STATE`),
+        contact mode, hand coordinates (6) and rates (6), the wrench sample (6),
+        the observer's state and the tilt laws' state."""
         return FULL_STATE + 1 + 12 + 6 + self.observer.state_size + TiltController.state_size
 
     def config_vector(self, config: LoopConfig) -> np.ndarray:
-        """The constant inputs: ball parameters, observer, gains, geometry, flags."""
+        """The constant inputs: ball parameters, observer, gains, geometry, flags.
+
+        Parameters
+        ----------
+        config : LoopConfig
+            The run's flags and fixed hand pose.
+
+        Returns
+        -------
+        numpy.ndarray
+            :data:`sim.ball.BALL_KEYS` values, the observer's parameter vector,
+            the tilt gains, then (δ1 [m], Δ [m], Δt [s], lateral, oracle,
+            planar) and the fixed pose (x_E [m], y_E [m], ψ [rad]).
+        """
         h = self.params.hand
         return np.concatenate([
             ball_parameter_vector(self.params), self.observer.parameter_vector(),
@@ -391,6 +422,26 @@ class ClosedLoop:
         return self._buffered_chunk
 
     def initial_wrench(self, y, mode, hand, p):
+        """The contact wrench at the start of a run (before the first tick).
+
+        Parameters
+        ----------
+        y : array_like
+            Ball state (:data:`sim.ball.STATE_SIZE` = 17).
+        mode : float
+            Contact mode: 0 flight, 1 floor, 2 fingers, 3 both.
+        hand : array_like
+            The six hand coordinates (x, y, z [m], ψ, θ1, θ2 [rad]) and their rates.
+        p : array_like
+            Ball parameter vector (:data:`sim.ball.BALL_KEYS`).
+
+        Returns
+        -------
+        list of numpy.ndarray
+            The wrench on the hand at the {EE} origin in the hand frame (6) [N, N·m],
+            the finger force on the ball in the hand frame (3) [N] and the floor
+            force on the ball (3) [N] (:func:`sim.sensor.contact_wrench`).
+        """
         fn = self.functions["initial_wrench"]
         out = fn(y, mode, hand, p)
         return [np.array(o).ravel() for o in out]
@@ -403,6 +454,33 @@ class ClosedLoop:
         ``stop(rows, tick0)`` inspects each chunk's log rows and returns
         (tick index, reason) to end the run there, or None. Returns
         (final loop state, log rows, stop or None).
+
+        Parameters
+        ----------
+        acc0 : numpy.ndarray
+            Initial loop state (:attr:`acc_size`).
+        inputs : numpy.ndarray
+            (ticks, :data:`INPUT_SIZE`) per-tick inputs: sensor noise (6), set-point
+            (d_B,des [m], φ_B,des [rad]), z_H [m] and dz_H/dt [m/s] at the tick's
+            start and end, the set-point's rate [m/s, rad/s]. A last partial chunk
+            is padded with the last row.
+        config : numpy.ndarray
+            The constant inputs (:meth:`config_vector`).
+        stop : callable, optional
+            ``stop(rows, tick0)`` as above, called after every chunk; ``tick0`` is
+            the index of the chunk's first tick.
+        progress : callable, optional
+            Called after every chunk with the number of ticks done.
+
+        Returns
+        -------
+        acc : numpy.ndarray
+            The loop state after the last chunk evaluated (whole chunks: it can lie
+            past the last tick of the log).
+        rows : numpy.ndarray
+            (ticks done, :data:`LOG_SIZE`) log rows, up to and including a stop.
+        ended : tuple of (int, str) or None
+            What ``stop`` returned, or None.
         """
         fn = self._buffered()
         n = inputs.shape[0]

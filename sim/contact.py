@@ -28,6 +28,17 @@ def hunt_crossley_polynomial(penetration, penetration_rate, stiffness, damping):
     acceleration still points into the floor, so the clamp of
     :func:`hunt_crossley_force` never acts and the contact dynamics are this
     polynomial (which the Taylor integration of :mod:`sim.taylor` needs).
+
+    Parameters
+    ----------
+    penetration : float, casadi.SX or sim.taylor.Series
+        δ = r − z, penetration depth [m].
+    penetration_rate : float, casadi.SX or sim.taylor.Series
+        dδ/dt [m/s] (= −v for the floor).
+    stiffness : float or casadi.SX
+        K, Hunt-Crossley stiffness (K_F for the floor) [N/m].
+    damping : float or casadi.SX
+        D, Hunt-Crossley damping (D_F for the floor) [N·s/m²].
     """
     return penetration * (stiffness + damping * penetration_rate)
 
@@ -39,6 +50,26 @@ def hunt_crossley_rates(penetration, rate, acceleration, jerk, stiffness, dampin
     ``d²F/dt² = δ̈·(K + D·δ̇) + 2·D·δ̇·δ̈ + δ·D·δ⃛``, for a penetration δ [m]
     and its rate δ̇ [m/s], acceleration δ̈ [m/s²] and jerk δ⃛ [m/s³]. Locating
     the peak floor force needs them (Newton's method on dF/dt).
+
+    Parameters
+    ----------
+    penetration : float or casadi.SX
+        δ, penetration depth [m].
+    rate : float or casadi.SX
+        δ̇, its rate [m/s].
+    acceleration : float or casadi.SX
+        δ̈ [m/s²].
+    jerk : float or casadi.SX
+        δ⃛ [m/s³].
+    stiffness : float or casadi.SX
+        K, Hunt-Crossley stiffness [N/m].
+    damping : float or casadi.SX
+        D, Hunt-Crossley damping [N·s/m²].
+
+    Returns
+    -------
+    first, second : float or casadi.SX
+        dF/dt [N/s] and d²F/dt² [N/s²].
     """
     spring = stiffness + damping * rate
     first = rate * spring + penetration * damping * acceleration
@@ -54,15 +85,20 @@ def hunt_crossley_force(penetration, penetration_rate, stiffness, damping):
 
     Parameters
     ----------
-    penetration : δ = r − z, penetration depth [m]; the caller applies the law
-        only while δ > 0.
-    penetration_rate : dδ/dt [m/s] (= −v for the floor).
-    stiffness : K [N/m].
-    damping : D [N·s/m²].
+    penetration : float or casadi.SX
+        δ = r − z, penetration depth [m]; the caller applies the law only
+        while δ > 0.
+    penetration_rate : float or casadi.SX
+        dδ/dt [m/s] (= −v for the floor).
+    stiffness : float or casadi.SX
+        K, Hunt-Crossley stiffness (K_F for the floor) [N/m].
+    damping : float or casadi.SX
+        D, Hunt-Crossley damping (D_F for the floor) [N·s/m²].
 
     Returns
     -------
-    Magnitude of the normal force along the contact normal [N].
+    float or casadi.SX
+        Magnitude of the normal force along the contact normal [N].
     """
     return ca.fmax(0, hunt_crossley_polynomial(penetration, penetration_rate, stiffness, damping))
 
@@ -72,6 +108,24 @@ def finger_stiffness(fingers, youngs_modulus, width, thickness, distance):
 
     ``I_y = b·h³/12`` and ``K_H = n_f·3·E·I_y/l³`` for a point load at
     distance ``l`` from the clamp.
+
+    Parameters
+    ----------
+    fingers : int, float or casadi.SX
+        n_f, number of fingers acting in parallel [-].
+    youngs_modulus : float or casadi.SX
+        E, Young's modulus of the finger material [Pa].
+    width : float or casadi.SX
+        b, finger width [m].
+    thickness : float or casadi.SX
+        h, finger thickness [m].
+    distance : float or casadi.SX
+        l, distance of the load (the contact point) from the clamp [m], > 0.
+
+    Returns
+    -------
+    float or casadi.SX
+        K_H(l) [N/m].
     """
     area_moment = width * thickness**3 / 12
     return fingers * 3 * youngs_modulus * area_moment / distance**3
@@ -79,12 +133,34 @@ def finger_stiffness(fingers, youngs_modulus, width, thickness, distance):
 
 def finger_thickness(fingers, youngs_modulus, width, distance, stiffness):
     """The finger thickness h [m] that gives a hand stiffness K_H [N/m]: the
-    inverse of :func:`finger_stiffness` in h, ``h = (12·l³·K_H/(3·n_f·E·b))^(1/3)``."""
+    inverse of :func:`finger_stiffness` in h, ``h = (12·l³·K_H/(3·n_f·E·b))^(1/3)``.
+
+    Parameters
+    ----------
+    fingers : int, float or casadi.SX
+        n_f, number of fingers [-].
+    youngs_modulus : float or casadi.SX
+        E, Young's modulus [Pa].
+    width : float or casadi.SX
+        b, finger width [m].
+    distance : float or casadi.SX
+        l, clamp-to-contact distance [m].
+    stiffness : float or casadi.SX
+        K_H, the hand stiffness wanted at l [N/m].
+    """
     return (12.0 * distance**3 * stiffness / (3.0 * fingers * youngs_modulus * width)) ** (1.0 / 3.0)
 
 
 def spring_force(penetration, stiffness):
-    """Magnitude of the undamped finger force ``K_H·δ_H`` (eq. 11) [N]."""
+    """Magnitude of the undamped finger force ``K_H·δ_H`` (eq. 11) [N].
+
+    Parameters
+    ----------
+    penetration : float, casadi.SX or sim.taylor.Series
+        δ_H, penetration of the ball into the finger plane [m].
+    stiffness : float or casadi.SX
+        K_H, hand stiffness at the contact point [N/m].
+    """
     return stiffness * penetration
 
 
@@ -92,7 +168,21 @@ def spring_force(penetration, stiffness):
 
 def stribeck_coefficient(speed, mu_c, mu_s, v_s, alpha):
     """Friction coefficient of steady sliding, g(v) = μ_C + (μ_S − μ_C)·exp(−|v/v_s|^α)
-    (eq. 7) [-]; ``speed`` ≥ 0 is the slip speed [m/s]."""
+    (eq. 7) [-].
+
+    Parameters
+    ----------
+    speed : float or casadi.SX
+        |v| ≥ 0, the slip speed [m/s].
+    mu_c : float or casadi.SX
+        μ_C, Coulomb friction coefficient [-].
+    mu_s : float or casadi.SX
+        μ_S, static friction coefficient [-].
+    v_s : float or casadi.SX
+        v_s, Stribeck velocity [m/s].
+    alpha : float or casadi.SX
+        α, Stribeck exponent [-].
+    """
     return mu_c + (mu_s - mu_c) * ca.exp(-(speed / v_s) ** alpha)
 
 
@@ -109,9 +199,18 @@ def lugre_bristle_rate(bristle, velocity, sigma0, mu_c, mu_s, v_s, alpha):
 
     Parameters
     ----------
-    bristle : s, mean bristle deflection in the contact plane [m] (2-vector).
-    velocity : v, slip velocity of the contact point in the same plane [m/s].
-    sigma0 : σ0, bristle stiffness normalised by the normal force [1/m].
+    bristle : casadi.SX
+        s, mean bristle deflection in the contact plane (2-vector) [m].
+    velocity : casadi.SX
+        v, slip velocity of the contact point in the same plane (2-vector) [m/s].
+    sigma0 : float or casadi.SX
+        σ0, bristle stiffness normalised by the normal force [1/m].
+    mu_c, mu_s : float or casadi.SX
+        μ_C, μ_S, Coulomb and static friction coefficients [-].
+    v_s : float or casadi.SX
+        v_s, Stribeck velocity [m/s].
+    alpha : float or casadi.SX
+        α, Stribeck exponent [-].
     """
     speed = slip_speed(velocity)
     return velocity - sigma0 * speed * bristle / stribeck_coefficient(speed, mu_c, mu_s, v_s, alpha)
@@ -123,5 +222,22 @@ def lugre_force(bristle, bristle_rate, velocity, normal_force, sigma0, sigma1, s
 
     In steady sliding (ds/dt = 0) its magnitude is ``g(|v|)·|F_n| + σ2·|v|·|F_n|``;
     at rest it holds up to ``μ_S·|F_n|`` through the bristle deflection.
+
+    Parameters
+    ----------
+    bristle : casadi.SX
+        s, mean bristle deflection (2-vector) [m].
+    bristle_rate : casadi.SX
+        ds/dt of :func:`lugre_bristle_rate` (2-vector) [m/s].
+    velocity : casadi.SX
+        v, slip velocity of the contact point (2-vector) [m/s].
+    normal_force : float or casadi.SX
+        F_n, normal force of the contact [N]; only its magnitude enters.
+    sigma0 : float or casadi.SX
+        σ0, bristle stiffness normalised by the normal force [1/m].
+    sigma1 : float or casadi.SX
+        σ1, bristle damping normalised by the normal force [s/m].
+    sigma2 : float or casadi.SX
+        σ2, viscous friction normalised by the normal force [s/m].
     """
     return -(sigma0 * bristle + sigma1 * bristle_rate + sigma2 * velocity) * ca.fabs(normal_force)

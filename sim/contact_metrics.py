@@ -35,13 +35,34 @@ __all__ = ["derivative_coefficients", "hand_power", "hand_force_at", "hand_power
 
 
 def derivative_coefficients(coeffs: list) -> list:
-    """Coefficients of the derivative of the polynomial Σ c_n s^n (at least one term)."""
+    """Coefficients of the derivative of the polynomial Σ c_n s^n (at least one term).
+
+    Parameters
+    ----------
+    coeffs : list of float or casadi.SX
+        c_0, ..., c_N, in increasing powers of s.
+
+    Returns
+    -------
+    list
+        ``[c_1, 2·c_2, ..., N·c_N]``, or ``[0.0]`` for a constant.
+    """
     return [n * coeffs[n] for n in range(1, len(coeffs))] or [0.0]
 
 
 def hand_power(stiffness, penetration, hand_velocity):
     """K_H·δ_H·ż_H [W]: the power of the finger force K_H·δ_H (eq. 11) at the
-    hand's speed ż_H [m/s]; the hand's power on the ball is its negative."""
+    hand's speed ż_H [m/s]; the hand's power on the ball is its negative.
+
+    Parameters
+    ----------
+    stiffness : float or casadi.SX
+        K_H, hand stiffness [N/m].
+    penetration : float or casadi.SX
+        δ_H = z + r − z_H, penetration of the ball into the finger plane [m].
+    hand_velocity : float or casadi.SX
+        ż_H, vertical velocity of the finger plane [m/s].
+    """
     return spring_force(penetration, stiffness) * hand_velocity
 
 
@@ -53,20 +74,58 @@ def _hand_power_rates(stiffness, pen, pen_rate, pen_accel, velocity, accel, jerk
 
 
 def hand_force_at(s, penetration, stiffness):
-    """Finger force K_H·δ_H(s) [N] at a time s [s] of a step, from the
-    coefficients of the step's penetration δ_H."""
+    """Finger force K_H·δ_H(s) [N] at a time s [s] of a step.
+
+    Parameters
+    ----------
+    s : float or casadi.SX
+        Time from the step's start [s].
+    penetration : list
+        Coefficients of the step's penetration δ_H(s) = Σ c_n s^n [m/sⁿ].
+    stiffness : float or casadi.SX
+        K_H, hand stiffness [N/m].
+    """
     return spring_force(horner(penetration, s), stiffness)
 
 
 def hand_power_at(s, penetration, hand_velocity, stiffness):
-    """:func:`hand_power` [W] at a time s of a step, from the coefficients of
-    δ_H and of the hand's velocity ż_H."""
+    """:func:`hand_power` [W] at a time s of a step.
+
+    Parameters
+    ----------
+    s : float or casadi.SX
+        Time from the step's start [s].
+    penetration : list
+        Coefficients of δ_H(s) [m/sⁿ].
+    hand_velocity : list
+        Coefficients of the hand's velocity ż_H(s) [m/sⁿ⁺¹].
+    stiffness : float or casadi.SX
+        K_H, hand stiffness [N/m].
+    """
     return hand_power(stiffness, horner(penetration, s), horner(hand_velocity, s))
 
 
 def floor_force_at(s, height, radius, stiffness, damping):
     """Hunt-Crossley force (eq. 4) [N] at a time s of a floor step, from the
-    coefficients of the ball's height z: δ_F = r − z, dδ_F/dt = −ż."""
+    coefficients of the ball's height z: δ_F = r − z, dδ_F/dt = −ż.
+
+    The polynomial law without its clamp
+    (:func:`sim.contact.hunt_crossley_polynomial`), which is the force
+    throughout a floor contact.
+
+    Parameters
+    ----------
+    s : float or casadi.SX
+        Time from the step's start [s].
+    height : list
+        Coefficients of the ball's height z(s) [m/sⁿ].
+    radius : float or casadi.SX
+        r_B, ball radius [m].
+    stiffness : float or casadi.SX
+        K_F, floor stiffness [N/m].
+    damping : float or casadi.SX
+        D_F, floor damping [N·s/m²].
+    """
     velocity = derivative_coefficients(height)
     return hunt_crossley_polynomial(radius - horner(height, s), -horner(velocity, s),
                                     stiffness, damping)
@@ -75,7 +134,21 @@ def floor_force_at(s, height, radius, stiffness, damping):
 def hand_work(duration, penetration, hand_velocity, stiffness, points: int):
     """W_H = ∫ F_H·ż_H ds over [0, σ] [J] with F_H = −K_H·δ_H, by a
     Gauss-Legendre rule of ``points`` nodes (exact for the product of the
-    step's polynomials when ``points`` is the Taylor order)."""
+    step's polynomials when ``points`` is the Taylor order).
+
+    Parameters
+    ----------
+    duration : float or casadi.SX
+        σ, the step's duration [s].
+    penetration : list
+        Coefficients of δ_H(s) [m/sⁿ].
+    hand_velocity : list
+        Coefficients of ż_H(s) [m/sⁿ⁺¹].
+    stiffness : float or casadi.SX
+        K_H, hand stiffness [N/m].
+    points : int
+        Nodes of the Gauss-Legendre rule.
+    """
     nodes, weights = gauss_legendre(points)
     return -duration * sum(w * hand_power_at(duration * x, penetration, hand_velocity, stiffness)
                            for x, w in zip(nodes, weights))
@@ -83,7 +156,23 @@ def hand_work(duration, penetration, hand_velocity, stiffness, points: int):
 
 def floor_dissipation(duration, height, radius, stiffness, damping, order: int):
     """E_F = −∫ F_F·ż ds over [0, σ] [J], by the Gauss-Legendre rule that
-    integrates F_F·ż exactly: degree about 3N for Taylor order N."""
+    integrates F_F·ż exactly: degree about 3N for Taylor order N.
+
+    Parameters
+    ----------
+    duration : float or casadi.SX
+        σ, the step's duration [s].
+    height : list
+        Coefficients of the ball's height z(s) [m/sⁿ].
+    radius : float or casadi.SX
+        r_B, ball radius [m].
+    stiffness : float or casadi.SX
+        K_F, floor stiffness [N/m].
+    damping : float or casadi.SX
+        D_F, floor damping [N·s/m²].
+    order : int
+        N, Taylor order of the step; the rule has ``3N//2 + 1`` nodes.
+    """
     velocity = derivative_coefficients(height)
     nodes, weights = gauss_legendre((3 * order) // 2 + 1)
     return -duration * sum(w * floor_force_at(duration * x, height, radius, stiffness, damping)

@@ -65,6 +65,25 @@ def past_extremum(slope: Callable, curvature: Callable, lo, hi, rising_to_positi
     Symmetrically for a switch from > 0 to ≤ 0 with a rising start. The
     extremum is the zero of the slope, found by safeguarded Newton; without
     such a start, lo is returned unchanged.
+
+    Parameters
+    ----------
+    slope : callable
+        s ↦ dg/ds, the guard's derivative.
+    curvature : callable
+        s ↦ d²g/ds², the derivative of ``slope`` (Newton's method on the slope).
+    lo, hi : casadi.SX
+        The bracket [lo, hi] of the switch, in the guard's time variable.
+    rising_to_positive : bool
+        True for a switch from g ≤ 0 to g > 0, False for the reverse.
+    iterations : int
+        Safeguarded Newton iterations on the slope.
+
+    Returns
+    -------
+    casadi.SX
+        The new lower end: the extremum where the guard starts the wrong way,
+        else ``lo``.
     """
     s_lo = slope(lo)
     wrong_way = s_lo < 0 if rising_to_positive else s_lo > 0
@@ -95,6 +114,24 @@ def locate_root(f: Callable, df: Callable, lo, hi, f_lo, f_hi, iterations: int):
     inside it and bisects otherwise; a final plain Newton step makes the
     derivative of the result with respect to any input the implicit-function
     derivative ``−(∂f/∂·)/f'``.
+
+    Parameters
+    ----------
+    f : callable
+        s ↦ f(s), the guard (CasADi expressions in, out).
+    df : callable
+        s ↦ f'(s), its derivative.
+    lo, hi : casadi.SX
+        The bracket.
+    f_lo, f_hi : casadi.SX
+        f(lo) and f(hi), already evaluated; they give the secant start.
+    iterations : int
+        Safeguarded Newton iterations before the final plain Newton step.
+
+    Returns
+    -------
+    casadi.SX
+        The root (the final Newton step is not clipped to [lo, hi]).
     """
     denom = f_lo - f_hi
     s = ca.if_else(denom != 0, lo + (hi - lo) * f_lo / denom, 0.5 * (lo + hi))
@@ -135,7 +172,25 @@ def maximum_on(value: Callable, slope: Callable, curvature: Callable, length, sa
     """Maximum of a smooth function (of its modulus with ``absolute``) over
     [0, length]: the best of ``samples + 1`` equally spaced samples, refined by
     Newton's method on its slope (a local extremum is where the slope
-    vanishes; the refinement is kept only if it improves on the samples)."""
+    vanishes; the refinement is kept only if it improves on the samples).
+
+    Parameters
+    ----------
+    value : callable
+        x ↦ f(x), the function.
+    slope : callable
+        x ↦ f'(x).
+    curvature : callable
+        x ↦ f''(x); where it is zero the Newton iterate stays put.
+    length : float or casadi.SX
+        Right end of the interval [0, length].
+    samples : int
+        Number of sampling intervals.
+    iterations : int
+        Newton iterations from the best sample, each clipped to [0, length].
+    absolute : bool, optional
+        Maximise |f| instead of f.
+    """
     pick = (lambda x: ca.fabs(x)) if absolute else (lambda x: x)
     best_x, best = 0, pick(value(0))
     for j in range(1, samples + 1):

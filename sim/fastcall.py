@@ -15,7 +15,18 @@ __all__ = ["FastFunction", "dense_function"]
 
 
 def dense_function(name: str, inputs: list, outputs: list) -> ca.Function:
-    """A CasADi Function whose outputs are stored dense (no structural zeros)."""
+    """A CasADi Function whose outputs are stored dense (no structural zeros),
+    as :class:`FastFunction` needs.
+
+    Parameters
+    ----------
+    name : str
+        Name of the function (also its symbol in generated code).
+    inputs : list of casadi.SX or casadi.MX
+        The symbolic inputs.
+    outputs : list of casadi.SX or casadi.MX
+        Expressions of the inputs; each is densified.
+    """
     return ca.Function(name, inputs, [ca.densify(o) for o in outputs])
 
 
@@ -24,7 +35,14 @@ class FastFunction:
 
     Inputs are copied into preallocated arrays (column-major for matrices);
     outputs are returned as fresh numpy arrays shaped like the CasADi outputs
-    (vectors as 1-D arrays).
+    (vectors as 1-D arrays); a single output is returned alone, several as a
+    tuple.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        The function to call; all its outputs must be dense
+        (:func:`dense_function`), else ``ValueError``.
     """
 
     def __init__(self, function: ca.Function):

@@ -54,7 +54,16 @@ class HandPose:
 
     @classmethod
     def from_coordinates(cls, coords, rates) -> "HandPose":
-        """Pose from the six hand coordinates ``(x, y, z, ψ, θ1, θ2)`` and their rates."""
+        """Pose from the six hand coordinates and their rates.
+
+        Parameters
+        ----------
+        coords : casadi.SX or sequence
+            ``(x, y, z, ψ, θ1, θ2)``: the {EE} origin p_E [m] and the Euler
+            angles of R = Rz(ψ)·Rx(θ1)·Ry(θ2) [rad].
+        rates : casadi.SX or sequence
+            Their time derivatives [m/s, rad/s]; the Euler rates give ω_E.
+        """
         rotation = euler_rotation(coords[3], coords[4], coords[5])
         return cls(coords[0:3], rotation, rates[0:3],
                    euler_angular_velocity(coords[3], coords[4], rates[3:6]))
@@ -65,7 +74,13 @@ class HandPose:
         return -self.rotation[:, 2]
 
     def clamp(self, plane_offset):
-        """Clamp point of the fingers: the foot of the {EE} origin in the finger plane [m]."""
+        """Clamp point of the fingers: the foot of the {EE} origin in the finger plane [m].
+
+        Parameters
+        ----------
+        plane_offset : float or casadi.SX
+            δ1, distance of the finger plane below the {EE} origin along −z_H [m].
+        """
         return self.position - plane_offset * self.rotation[:, 2]
 
     def point_velocity(self, point):
@@ -99,7 +114,35 @@ class FingerContact:
 def finger_contact(ball_position, radius, hand: HandPose, fingers, youngs_modulus, width,
                    thickness, length, plane_offset) -> FingerContact:
     """The contact geometry of a ball with centre ``ball_position`` and the
-    finger plane of ``hand`` (MODEL.md Section 4)."""
+    finger plane of ``hand`` (MODEL.md Section 4).
+
+    Parameters
+    ----------
+    ball_position : casadi.SX
+        p, the ball centre (world frame) [m].
+    radius : float or casadi.SX
+        r_B, ball radius [m].
+    hand : HandPose
+        The hand's pose.
+    fingers : int, float or casadi.SX
+        n_f, number of fingers side by side [-].
+    youngs_modulus : float or casadi.SX
+        E, Young's modulus of the fingers [Pa].
+    width : float or casadi.SX
+        b, width of one finger [m].
+    thickness : float or casadi.SX
+        h, finger thickness [m].
+    length : float or casadi.SX
+        L_f, free finger length from the clamp [m].
+    plane_offset : float or casadi.SX
+        δ1, finger plane below the {EE} origin [m].
+
+    Returns
+    -------
+    FingerContact
+        The stiffness K_H(l) is taken at max(l, 10⁻³·L_f): outside the
+        fingers the guard switches the force off, and l → 0 is singular.
+    """
     n = hand.normal
     clamp = hand.clamp(plane_offset)
     penetration = radius - ca.dot(n, ball_position - clamp)

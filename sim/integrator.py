@@ -93,7 +93,7 @@ class IntegratorSettings:
     levels: int = 19
     """Substep levels round(4·2^(k/2)), k < levels (4, 6, 8, 11, ... 2048 per tick)."""
     stability: float = 2.5
-    """Largest h·λ of the friction decay and h·ω of the bristle oscillation
+    """Largest h·λ of the friction decay and h·ω of the bristle oscillation [-]
     (RK4's stability limits are 2.79 on the real and 2.83 on the imaginary axis)."""
     resolution: float = 0.02
     """Largest h·ω of the normal contact oscillation [rad] (RK4's error per
@@ -104,11 +104,32 @@ class IntegratorSettings:
     """Safeguarded Newton iterations to locate a switch."""
 
     def substeps(self, level: int) -> int:
+        """RK4 substeps per tick of a substep level: round(4·2^(level/2)).
+
+        Parameters
+        ----------
+        level : int
+            k, the substep level, 0 ≤ k < :attr:`levels`.
+        """
         return int(round(4 * 2 ** (level / 2)))
 
 
 def hand_coordinates_at(coefficients, tau):
-    """Hand coordinates and their rates at time τ into the tick."""
+    """Hand coordinates and their rates at time τ into the tick.
+
+    Parameters
+    ----------
+    coefficients : casadi.SX or casadi.MX
+        :data:`HAND_COEFFICIENTS` = 24 cubic coefficients, (c0, c1, c2, c3) of
+        each of the :data:`HAND_COORDINATES` in turn [m/sⁿ or rad/sⁿ].
+    tau : float, casadi.SX or casadi.MX
+        τ, time since the tick's start [s].
+
+    Returns
+    -------
+    coords, rates : casadi.SX or casadi.MX
+        ``(x, y, z, ψ, θ1, θ2)`` [m, rad] and their time derivatives [m/s, rad/s].
+    """
     c = ca.reshape(coefficients, 4, len(HAND_COORDINATES))
     powers = ca.vertcat(1, tau, tau * tau, tau * tau * tau)
     dpowers = ca.vertcat(0, 1, 2 * tau, 3 * tau * tau)
@@ -152,6 +173,12 @@ class BallIntegrator:
     """The CasADi functions that advance the 6-DoF ball over a tick.
 
     Parameters vector: :data:`sim.ball.BALL_KEYS`. Built on first use.
+
+    Parameters
+    ----------
+    settings : IntegratorSettings, optional
+        Segments per tick, substep levels and the stability and resolution
+        limits of the contact substeps.
     """
 
     def __init__(self, settings: IntegratorSettings = IntegratorSettings()):

@@ -49,11 +49,19 @@ CENTRE_DIRECTIONS = ("normal", "force")
 class ParameterError(ValueError):
     """A parameter key or value that is not allowed.
 
-    Attributes
+    Parameters
     ----------
     key : str
         Dotted key of the offending parameter (or the file name for a
         malformed file).
+    message : str
+        What is wrong and what is allowed; the exception's text is
+        ``"{key}: {message}"``.
+
+    Attributes
+    ----------
+    key : str
+        The ``key`` given.
     """
 
     def __init__(self, key: str, message: str):
@@ -203,19 +211,22 @@ class RobotParams:
     limits that a hand trajectory must respect."""
 
     base_height: float = _param("h_0", "m", _POSITIVE)
-    """Height of the robot base frame {0} above the floor [m]."""
+    """h_0, height of the robot base frame {0} above the floor [m]."""
     hand_speed_limit: float = _param("v_max", "m/s", _POSITIVE)
-    """Largest vertical speed of the hand |dz_H/dt| the arm can follow [m/s]."""
+    """v_max, largest vertical speed of the hand |dz_H/dt| the arm can follow [m/s]."""
     hand_acceleration_limit: float = _param("a_max", "m/s²", _POSITIVE)
-    """Largest vertical acceleration of the hand |d²z_H/dt²| [m/s²]."""
+    """a_max, largest vertical acceleration of the hand |d²z_H/dt²| [m/s²]."""
     hand_height_max: float = _param("z_H,max", "m", _POSITIVE)
-    """Highest finger-plane height the arm reaches with the hand pointing down [m]."""
+    """z_H,max, highest finger-plane height the arm reaches with the hand pointing
+    down [m]."""
     hand_clearance: float = _param("c_H", "m", _NON_NEGATIVE)
-    """Least height of the finger plane above the top of a ball lying on the floor [m]."""
+    """c_H, least height of the finger plane above the top of a ball lying on the
+    floor [m]."""
     reach_min: float = _param("d_min", "m", _POSITIVE)
-    """Least horizontal distance d_B of the ball from the base axis that the hand can follow [m]."""
+    """d_min, least horizontal distance d_B of the ball from the base axis that the
+    hand can follow [m]."""
     reach_max: float = _param("d_max", "m", _POSITIVE)
-    """Largest horizontal distance d_B the hand can follow [m]."""
+    """d_max, largest horizontal distance d_B the hand can follow [m]."""
 
 
 @dataclass(frozen=True)
@@ -229,7 +240,7 @@ class SensorParams:
     torque_noise: float = _param("σ_M", "N·m", _NON_NEGATIVE)
     """σ_M, standard deviation of the white noise on each moment axis [N·m]."""
     seed: int = _param("-", "-", (">= 0", lambda x: x >= 0), kind=int)
-    """Seed of the noise generator (a run is reproducible)."""
+    """Seed of the noise generator [-] (a run is reproducible)."""
 
 
 @dataclass(frozen=True)
@@ -251,7 +262,8 @@ class ObserverParams:
     prior_velocity: float = _param("σ_v0", "m/s", _POSITIVE)
     """σ_v0, deviation of the observer's first guess of the velocity [m/s]."""
     velocity_diffusion: float = _param("σ_q", "m/(s·√s)", _NON_NEGATIVE)
-    """σ_q, velocity random walk of what the observer's prediction leaves out [m/s/√s]."""
+    """σ_q, velocity random walk of what the observer's prediction leaves out
+    [m/(s·√s)]."""
     centre_direction: str = _param("-", "-", (f"one of {', '.join(CENTRE_DIRECTIONS)}",
                                               lambda x: x in CENTRE_DIRECTIONS), kind=str)
     """From the contact point to the ball centre along the plane normal
@@ -273,7 +285,7 @@ class LateralParams:
     kd_distance: float = _param("K_D,d", "rad·s/m", _NON_NEGATIVE)
     """K_D,d, derivative gain of the distance law [rad·s/m]."""
     kp_azimuth: float = _param("K_P,φ", "rad/rad", _NON_NEGATIVE)
-    """K_P,φ, tilt θ2 per radian of azimuth error [-]."""
+    """K_P,φ, tilt θ2 per radian of azimuth error [rad/rad]."""
     ki_azimuth: float = _param("K_I,φ", "1/s", _NON_NEGATIVE)
     """K_I,φ, integral gain of the azimuth law [1/s]."""
     kd_azimuth: float = _param("K_D,φ", "s", _NON_NEGATIVE)
@@ -289,13 +301,21 @@ class ParameterSet:
     gravity: float = _param("g", "m/s²", _POSITIVE)
     """g, gravitational acceleration along -z [m/s²]."""
     ball: BallParams = field(default_factory=BallParams)
+    """The ball: mass, radius, inertia (``ball.*``)."""
     floor: FloorParams = field(default_factory=FloorParams)
+    """Floor contact: Hunt-Crossley normal law and LuGre friction (``floor.*``)."""
     hand: HandParams = field(default_factory=HandParams)
+    """The elastic hand: fingers, their geometry and friction (``hand.*``)."""
     trajectory: TrajectoryParams = field(default_factory=TrajectoryParams)
+    """The periodic vertical hand trajectory z_H(t) (``trajectory.*``)."""
     robot: RobotParams = field(default_factory=RobotParams)
+    """Mounting of the arm and the limits of the hand motion (``robot.*``)."""
     sensor: SensorParams = field(default_factory=SensorParams)
+    """The wrist force/torque sensor: rate and noise (``sensor.*``)."""
     observer: ObserverParams = field(default_factory=ObserverParams)
+    """The force-only ball observer: filters and sliding mode (``observer.*``)."""
     lateral: LateralParams = field(default_factory=LateralParams)
+    """Lateral set-point and PID tilt gains (``lateral.*``)."""
 
     # --- access by dotted key ---------------------------------------------
 
@@ -329,7 +349,20 @@ class ParameterSet:
 
     @classmethod
     def from_dict(cls, tree: Mapping[str, Any]) -> "ParameterSet":
-        """Build and validate a complete set from a nested mapping."""
+        """Build and validate a complete set from a nested mapping.
+
+        Parameters
+        ----------
+        tree : mapping
+            Nested tables as in the TOML file; every key of the schema must be
+            present, none other.
+
+        Raises
+        ------
+        ParameterError
+            For a missing or unknown key, a wrong type, a value out of range or
+            a violated constraint between keys.
+        """
         params = _build(cls, tree, prefix="")
         _check_cross_constraints(params)
         return params
@@ -539,7 +572,24 @@ def provenance() -> dict[str, str]:
 
 def parse_assignment(text: str) -> tuple[str, Any]:
     """Parse ``KEY=VALUE`` of ``--set``; the value is read as a TOML value,
-    falling back to a bare string (so ``trajectory.shape=sine`` works)."""
+    falling back to a bare string (so ``trajectory.shape=sine`` works).
+
+    Parameters
+    ----------
+    text : str
+        The assignment ``KEY=VALUE``; spaces around the key and the value are
+        dropped. The key is not checked here.
+
+    Returns
+    -------
+    tuple of (str, value)
+        The dotted key and the parsed value.
+
+    Raises
+    ------
+    ParameterError
+        Without ``=`` or with an empty key.
+    """
     if "=" not in text:
         raise ParameterError(text, "expected KEY=VALUE, e.g. trajectory.amplitude=0.1")
     key, raw = (s.strip() for s in text.split("=", 1))

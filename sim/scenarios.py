@@ -56,8 +56,13 @@ class SetpointSchedule:
     (cubic smoothstep) ramps ``(t_start, t_end, Δd [m], Δφ [rad])``."""
 
     distance: float
+    """d_B,des before the first ramp [m]."""
     azimuth: float
+    """φ_B,des before the first ramp [rad]."""
     ramps: tuple[tuple[float, float, float, float], ...] = ()
+    """Per ramp (t_start [s], t_end [s], Δd [m], Δφ [rad]): the change is added
+    along the smoothstep 3σ² − 2σ³ of σ = (t − t_start)/(t_end − t_start)
+    clipped to [0, 1]; the changes of several ramps add."""
 
     def at(self, times: np.ndarray) -> np.ndarray:
         """(n, 2) set-points at the given times."""
@@ -89,7 +94,8 @@ class Scenario:
     ----------
     name, description : what it is.
     duration : default simulated time [s].
-    lateral : whether the lateral laws act; planar : 3-DoF ball in a plane.
+    lateral : whether the lateral laws act.
+    planar : 3-DoF ball in a plane.
     offset : initial offset of the ball from the set-point (Δd [m], Δφ [rad]).
     spin : initial angular velocity of the ball [rad/s] (world frame).
     observer_error : initial error of the observer's guess (position [m], velocity [m/s]).
@@ -122,6 +128,19 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
 
 
 def scenario(name: str) -> Scenario:
+    """The scenario of a name.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SCENARIOS` (``"vertical"``, ``"planar"``, ``"regulation"``,
+        ``"tracking"``).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown name (key ``--scenario``).
+    """
     if name not in SCENARIOS:
         raise ParameterError("--scenario", f"got {name!r}; allowed: {', '.join(SCENARIOS)}")
     return SCENARIOS[name]
@@ -131,7 +150,15 @@ _LOOPS: dict[tuple, ClosedLoop] = {}
 
 
 def closed_loop_for(params: ParameterSet) -> ClosedLoop:
-    """The (cached) closed loop for a parameter set's observer structure."""
+    """The (cached) closed loop for a parameter set's observer structure.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set. One compiled loop is kept per observer centre
+        direction and sensor rate; other values reuse it through
+        :meth:`ClosedLoop.with_parameters`.
+    """
     key = (params.observer.centre_direction, params.sensor.rate)
     if key not in _LOOPS:
         _LOOPS[key] = ClosedLoop(params)
@@ -145,21 +172,35 @@ class SimulationResult:
     """A run: its log, events, status and metrics."""
 
     scenario: Scenario
+    """The scenario that was run."""
     params: ParameterSet
+    """The parameter set of the run."""
     log: LoopLog
+    """The per-tick log; its first row is the initial state."""
     setpoints: np.ndarray
+    """(n, 2) set-points (d_B,des [m], φ_B,des [rad]) at the log times."""
     status: str
+    """``"kept"`` (dribbled to the end), ``"lost"`` or ``"failed"`` (see :func:`lost_reason`)."""
     reason: str | None
+    """Why the run ended early (None when kept)."""
     wall_seconds: float
+    """Wall-clock time of the loop's run, without building or loading it [s]."""
     events: list[tuple[float, int]]
+    """Contact events (time [s], code), codes as in :data:`sim.integrator.EVENT_NAMES`:
+    +1/−1 floor contact starts/ends, +2/−2 finger contact starts/ends."""
     period: float
+    """T, period of the vertical hand trajectory [s]."""
     noise: np.ndarray
+    """(ticks, 6) sensor noise added to the wrench samples [N, N·m]."""
 
     @property
     def duration(self) -> float:
+        """Simulated time covered by the log [s] (less than asked for when the
+        run ended early)."""
         return float(self.log.time[-1])
 
     def touchdowns(self) -> np.ndarray:
+        """Times of the floor touchdowns (event code +1) [s]."""
         return np.array([t for t, c in self.events if c == 1])
 
     def cycles(self) -> list[tuple[float, float]]:
@@ -232,6 +273,15 @@ class SimulationResult:
         }
 
     def to_json(self, robot: str = "ideal") -> dict:
+        """Summary of the run for JSON output: scenario, robot, duration [s],
+        wall time [s], status, reason and :meth:`metrics`.
+
+        Parameters
+        ----------
+        robot : str, optional
+            The robot model of the run, recorded as given (the result does not
+            store it).
+        """
         return {"scenario": self.scenario.name, "robot": robot, "duration": self.duration,
                 "wall_seconds": self.wall_seconds, "status": self.status, "reason": self.reason,
                 "metrics": self.metrics()}
@@ -339,8 +389,8 @@ def _trajectory_samples(params: ParameterSet, times: np.ndarray):
 
 
 def lost_reason(params: ParameterSet, period: float):
-    """The stop test of a run: a function of (log rows, first tick index,
-    times) returning (row index, status, reason) or None."""
+    """The stop test of a run: a function of (log rows, their times)
+    returning (row index, status, reason) or None."""
     slices = log_slices()
     reach = (params.robot.reach_min, params.robot.reach_max)
     state = {"last_hand": 0.0, "floor_since": None}

@@ -27,7 +27,20 @@ __all__ = ["contact_wrench", "wrench_on_hand", "sensor_noise"]
 
 
 def wrench_on_hand(forces, hand: HandPose):
-    """The ball's wrench on the hand at the {EE} origin, hand frame (f, m) (6)."""
+    """The ball's wrench on the hand at the {EE} origin, hand frame (f, m) (6).
+
+    Parameters
+    ----------
+    forces : sim.ball.ContactForces
+        Contact forces on the ball; its finger force F_H and contact point are used.
+    hand : HandPose
+        The hand pose: {EE} origin p_E and rotation R.
+
+    Returns
+    -------
+    casadi.SX
+        ``(f, m)`` with ``f = −Rᵀ·F_H`` [N] and ``m = Rᵀ·((c − p_E) × (−F_H))`` [N·m].
+    """
     rot_t = hand.rotation.T
     on_hand = -forces.hand_force
     moment = ca.cross(forces.fingers.point - hand.position, on_hand)
@@ -36,14 +49,48 @@ def wrench_on_hand(forces, hand: HandPose):
 
 def contact_wrench(x, hand: HandPose, sym: dict, floor_on, hand_on):
     """(wrench on the hand at the {EE} origin in the hand frame (6), finger
-    force on the ball in the hand frame (3), floor force on the ball (3))."""
+    force on the ball in the hand frame (3), floor force on the ball (3)).
+
+    Parameters
+    ----------
+    x : casadi.SX or casadi.MX
+        Ball state (17), as in :func:`sim.ball.contact_forces`.
+    hand : HandPose
+        Pose and twist of the hand.
+    sym : dict
+        Parameter entries by key (:func:`sim.ball.ball_symbols`).
+    floor_on, hand_on : 0 or 1 (or a symbolic flag)
+        Which contacts are active.
+
+    Returns
+    -------
+    wrench : casadi.SX
+        (f [N], m [N·m]) of :func:`wrench_on_hand`.
+    hand_force : casadi.SX
+        Rᵀ·F_H, the finger force on the ball in the hand frame [N].
+    floor_force : casadi.SX
+        F_F, the floor force on the ball in the world frame [N].
+    """
     forces = contact_forces(x, hand, sym, floor_on, hand_on)
     wrench = wrench_on_hand(forces, hand)
     return wrench, ca.mtimes(hand.rotation.T, forces.hand_force), forces.floor_force
 
 
 def sensor_noise(ticks: int, force_std: float, torque_std: float, seed: int) -> np.ndarray:
-    """(ticks, 6) samples of the sensor noise [N, N·m]."""
+    """(ticks, 6) samples of the sensor noise [N, N·m]: white Gaussian noise,
+    three force axes then three moment axes.
+
+    Parameters
+    ----------
+    ticks : int
+        Number of samples.
+    force_std : float
+        σ_F, standard deviation on each force axis [N].
+    torque_std : float
+        σ_M, standard deviation on each moment axis [N·m].
+    seed : int
+        Seed of :func:`numpy.random.default_rng`; the same seed gives the same noise.
+    """
     rng = np.random.default_rng(seed)
     scale = np.array([force_std] * 3 + [torque_std] * 3)
     return rng.standard_normal((ticks, 6)) * scale

@@ -180,7 +180,13 @@ def constant(value) -> Series:
 
 
 def known(values: Sequence) -> Series:
-    """A series with the given coefficients, e.g. those of the hand motion z_H."""
+    """A series with the given coefficients, e.g. those of the hand motion z_H.
+
+    Parameters
+    ----------
+    values : sequence of float or casadi.SX
+        Coefficients of orders 0, 1, ...; the series is zero beyond them.
+    """
     return _Known(values)
 
 
@@ -216,7 +222,15 @@ def coefficients_of(series: Series, order: int) -> list:
 
 
 def horner(coeffs: Sequence, s):
-    """Value of Σ c_n s^n (SX or float)."""
+    """Value of Σ c_n s^n (SX or float), by Horner's scheme.
+
+    Parameters
+    ----------
+    coeffs : sequence of float or casadi.SX
+        c_0, ..., c_N in increasing powers (at least one).
+    s : float or casadi.SX
+        Where to evaluate.
+    """
     out = coeffs[-1]
     for c in reversed(coeffs[:-1]):
         out = out * s + c
@@ -224,7 +238,15 @@ def horner(coeffs: Sequence, s):
 
 
 def horner_derivative(coeffs: Sequence, s):
-    """Value of d/ds Σ c_n s^n."""
+    """Value of d/ds Σ c_n s^n, by Horner's scheme.
+
+    Parameters
+    ----------
+    coeffs : sequence of float or casadi.SX
+        c_0, ..., c_N in increasing powers (at least one).
+    s : float or casadi.SX
+        Where to evaluate.
+    """
     n = len(coeffs) - 1
     if n == 0:
         return 0.0 * s

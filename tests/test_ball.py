@@ -18,6 +18,26 @@ from sim.integrator import FULL_STATE, HAND_COEFFICIENTS, BallIntegrator
 
 DT = 1e-3
 
+# Tolerances, and why.
+#: Free flight over 10 s: relative energy drift, quaternion norm and
+#: orientation (RK4 substeps of the free rotation, round-off only).
+FLIGHT_DRIFT = 1e-9
+#: Angular momentum of the free flight [kg·m²/s]: no torque acts at all.
+ANGULAR_MOMENTUM_DRIFT = 1e-12
+#: Sliding friction against the steady LuGre force (relative): the bristles
+#: lag the Stribeck curve by σ1·ds_ss/dt, kept below this share of g(v).
+STEADY_FRICTION, BRISTLE_LAG_SHARE = 1e-3, 0.02
+#: Rolling: the slip left [m/s] and the rolling speed against f_I·r·ω0/(1 + f_I) (relative).
+ROLLING_SLIP, ROLLING_SPEED = 1e-6, 1e-4
+#: Finger geometry [m] and the beam stiffness (relative): exact expressions,
+#: round-off only; the stiffness by automatic differentiation (relative).
+GEOMETRY, BEAM_STIFFNESS, STIFFNESS_AD = 1e-12, 1e-12, 1e-9
+#: The 1-DoF model as the vertical restriction: the same laws [m/s²].
+RESTRICTION = 1e-12
+#: The tick integrator against the 1-DoF engine at kT [m, m/s], and their
+#: energies (relative): two integrators, RK4 substeps and Taylor series.
+MAP_AGREEMENT, ENERGY_AGREEMENT = 1e-9, 1e-8
+
 
 @pytest.fixture(scope="module")
 def tick():
@@ -75,14 +95,14 @@ def test_free_flight_of_a_spinning_ball_conserves_energy_momentum_and_the_unit_q
         return 0.5 * m * s[3:6] @ s[3:6] + 0.5 * inertia * s[10:13] @ s[10:13] + m * g * s[2]
 
     e0 = energy(y)
-    assert max(abs(energy(s) - e0) for s in states[::97]) <= 1e-9 * abs(e0)
-    assert np.max(np.abs(states[:, 10:13] * inertia - inertia * omega)) <= 1e-12
-    assert np.max(np.abs(np.linalg.norm(states[:, 6:10], axis=1) - 1)) <= 1e-9
+    assert max(abs(energy(s) - e0) for s in states[::97]) <= FLIGHT_DRIFT * abs(e0)
+    assert np.max(np.abs(states[:, 10:13] * inertia - inertia * omega)) <= ANGULAR_MOMENTUM_DRIFT
+    assert np.max(np.abs(np.linalg.norm(states[:, 6:10], axis=1) - 1)) <= FLIGHT_DRIFT
     # The orientation is the exact free rotation q(t) = exp(ω t / 2) ⊗ q0.
     exact = Rotation.from_rotvec(omega * 10.0) * Rotation.from_quat(y[6:10], scalar_first=True)
     q = states[-1, 6:10]
     assert min(np.abs(q - exact.as_quat(scalar_first=True)).max(),
-               np.abs(q + exact.as_quat(scalar_first=True)).max()) <= 1e-9
+               np.abs(q + exact.as_quat(scalar_first=True)).max()) <= FLIGHT_DRIFT
 
 
 @pytest.mark.parametrize("sigma2", [0.0, 0.1])
@@ -129,16 +149,16 @@ def test_a_sliding_ball_reaches_the_lugre_steady_force_then_rolls(tick, params, 
         # Stribeck curve, which adds σ1·ds_ss/dt (about 1 % here).
         lag = fr.sigma1 / fr.sigma0 * (g_of(states[k + 1]) - g_of(states[k - 1])) / (2 * DT)
         steady = (g_of(s) + lag + sigma2 * speed) * abs(normal[0])
-        assert np.linalg.norm(floor_force[0:2]) == pytest.approx(steady, rel=1e-3)
-        assert abs(lag) < 0.02 * g_of(s)
+        assert np.linalg.norm(floor_force[0:2]) == pytest.approx(steady, rel=STEADY_FRICTION)
+        assert abs(lag) < BRISTLE_LAG_SHARE * g_of(s)
         sliding += 1
     assert sliding > 100  # a long steady slide (about 0.3 s)
     last = states[-1]
     slip = last[3:5] + np.cross(last[10:13], [0, 0, -r])[0:2]
-    assert np.linalg.norm(slip) <= 1e-6
+    assert np.linalg.norm(slip) <= ROLLING_SLIP
     rolling = f_i * r * omega0 / (1 + f_i)
-    assert np.linalg.norm(last[3:5]) == pytest.approx(rolling, rel=1e-4)
-    assert last[10] * r == pytest.approx(rolling, rel=1e-4)
+    assert np.linalg.norm(last[3:5]) == pytest.approx(rolling, rel=ROLLING_SPEED)
+    assert last[10] * r == pytest.approx(rolling, rel=ROLLING_SPEED)
 
 
 def test_the_finger_stiffness_at_the_contact_point_is_the_beam_formula(params):
@@ -163,14 +183,14 @@ def test_the_finger_stiffness_at_the_contact_point_is_the_beam_formula(params):
             state[0:3] = centre
             state[6] = 1.0
             out = [np.array(v).ravel() for v in deriv(state, coords, np.zeros(6), 0, 1)]
-            assert out[4][0] == pytest.approx(depth, abs=1e-12)
-            assert out[5][0] == pytest.approx(l + depth * 0, abs=1e-12)
+            assert out[4][0] == pytest.approx(depth, abs=GEOMETRY)
+            assert out[5][0] == pytest.approx(l + depth * 0, abs=GEOMETRY)
             beam = h.fingers * 3 * h.youngs_modulus * h.finger_width * h.finger_thickness ** 3 \
                 / 12 / l ** 3
-            assert out[3][0] == pytest.approx(beam * depth, rel=1e-12)
+            assert out[3][0] == pytest.approx(beam * depth, rel=BEAM_STIFFNESS)
             # dF_n/dδ along the normal: moving the ball by −n increases δ.
             grad = np.array(stiffness_fn(state)).ravel()[0:3]
-            assert float(-grad @ normal) == pytest.approx(beam, rel=1e-9)
+            assert float(-grad @ normal) == pytest.approx(beam, rel=STIFFNESS_AD)
     # Beyond the tips, beside the fingers or at the clamp: no contact.
     for l, across in ((0.16, 0.0), (0.1, 0.05), (-0.01, 0.0)):
         contact = clamp + l * rot[:, 1] + across * rot[:, 0]
@@ -209,9 +229,9 @@ def test_the_one_dof_model_is_the_vertical_restriction_of_the_six_dof_model(para
         floor_on = int(z < params.ball.radius)
         hand_on = int(z + params.ball.radius > z_h)
         xdot = np.array(deriv(state, coords, rates, floor_on, hand_on)[0]).ravel()
-        assert xdot[5] == pytest.approx(acc_1dof, rel=1e-12, abs=1e-12)
-        np.testing.assert_allclose(xdot[3:5], 0, atol=1e-12)
-        np.testing.assert_allclose(xdot[10:13], 0, atol=1e-12)
+        assert xdot[5] == pytest.approx(acc_1dof, rel=RESTRICTION, abs=RESTRICTION)
+        np.testing.assert_allclose(xdot[3:5], 0, atol=RESTRICTION)
+        np.testing.assert_allclose(xdot[10:13], 0, atol=RESTRICTION)
 
 
 def test_the_tick_integrator_reproduces_the_one_dof_map(tick, params):
@@ -241,8 +261,8 @@ def test_the_tick_integrator_reproduces_the_one_dof_map(tick, params):
     for k in (1, 2, 3):
         ref = solver.model.integrate([z0, v0], 0.0, solver.p, periods=k).x_end
         got = states[400 * k - 1]
-        assert abs(got[2] - ref[0]) <= 1e-9 and abs(got[5] - ref[1]) <= 1e-9
+        assert abs(got[2] - ref[0]) <= MAP_AGREEMENT and abs(got[5] - ref[1]) <= MAP_AGREEMENT
     # Energies: hand work equals floor dissipation over whole cycles.
-    assert y[17] == pytest.approx(3 * orbit.metrics.hand_work, rel=1e-8)
-    assert y[18] == pytest.approx(3 * orbit.metrics.floor_dissipation, rel=1e-8)
+    assert y[17] == pytest.approx(3 * orbit.metrics.hand_work, rel=ENERGY_AGREEMENT)
+    assert y[18] == pytest.approx(3 * orbit.metrics.floor_dissipation, rel=ENERGY_AGREEMENT)
     assert HAND_COEFFICIENTS == 24

@@ -23,6 +23,20 @@ from reports.figures import save_figure
 
 KEY = "trajectory.amplitude"
 VALUES = np.linspace(0.15, 0.32, 12)
+
+# Tolerances, and why.
+#: The diagram's fixed point against a direct solve [m, m/s]: both stop Newton
+#: within its step tolerance (1e-8), from different starts.
+STATE_AGREEMENT = 1e-7
+#: Multiplier moduli [-] and apex heights [m] of that orbit: evaluated at
+#: points up to 1e-8 apart, whose Jacobians and metrics differ by about that.
+MULTIPLIER_AGREEMENT, APEX_AGREEMENT = 1e-6, 1e-6
+#: The flip of the period-1 branch: 0.2650 m by bisection; the linear
+#: interpolation on this 12-value grid must land in this window [m].
+FLIP_WINDOW = (0.26, 0.27)
+#: A period-2 orbit: P^2(x) = x to Newton's tolerance [m, m/s], and P(x)
+#: farther than this from x [m, m/s] (a genuine period 2, not the period-1 orbit).
+PERIOD_2_RESIDUAL, PERIOD_2_SEPARATION = 1e-7, 1e-3
 STABLE, FLIP, NO_ORBIT = (STATUSES.index(s) for s in ("stable", "flip", "no-orbit"))
 ORBIT_VARIABLES = ("apex_height", "multiplier_real", "multiplier_imag", "multiplier_modulus",
                    "spectral_radius", "state")
@@ -81,11 +95,12 @@ def test_period_1_agrees_with_a_direct_solve(diagram, params, i):
     sub = diagram.sel(period_multiple=1).isel(value=i, orbit=_best_slot(diagram, 1, i))
     assert STATUSES[int(sub["orbit_status"])] == direct.status
     assert STATUSES[int(diagram["status"].sel(period_multiple=1).values[i])] == direct.status
-    np.testing.assert_allclose(sub["state"].values, direct.state, atol=1e-7)
+    np.testing.assert_allclose(sub["state"].values, direct.state, atol=STATE_AGREEMENT)
     np.testing.assert_allclose(sub["multiplier_modulus"].values, np.abs(direct.multipliers),
-                               atol=1e-6)
+                               atol=MULTIPLIER_AGREEMENT)
     # A period-1 orbit has the same apex in every hand period.
-    np.testing.assert_allclose(sub["apex_height"].values, direct.metrics.apex_height, atol=1e-6)
+    np.testing.assert_allclose(sub["apex_height"].values, direct.metrics.apex_height,
+                               atol=APEX_AGREEMENT)
 
 
 def test_period_1_flip_gives_birth_to_a_period_2_orbit(diagram, params):
@@ -94,7 +109,7 @@ def test_period_1_flip_gives_birth_to_a_period_2_orbit(diagram, params):
     assert len(flips) == 1
     a_flip = flips[0]
     # 0.2650 m by bisection; 0.2656 m interpolated linearly on this 12-value grid.
-    assert 0.26 < a_flip < 0.27
+    assert FLIP_WINDOW[0] < a_flip < FLIP_WINDOW[1]
     p1 = ds["status"].sel(period_multiple=1).values
     np.testing.assert_array_equal(p1, np.where(VALUES < a_flip, STABLE, FLIP))
 
@@ -116,8 +131,8 @@ def test_period_1_flip_gives_birth_to_a_period_2_orbit(diagram, params):
         x = sub["state"].values
         one = make_map("strobe", solver.model, solver.p, 1)
         # A genuine period-2 orbit: P^2(x) = x but P(x) != x.
-        np.testing.assert_allclose(solver.map(x), x, atol=1e-7)
-        assert np.max(np.abs(one(x) - x)) > 1e-3
+        np.testing.assert_allclose(solver.map(x), x, atol=PERIOD_2_RESIDUAL)
+        assert np.max(np.abs(one(x) - x)) > PERIOD_2_SEPARATION
         # Two alternating bounces, the higher first, around the period-1 apex.
         high, low = sub["apex_height"].values
         apex_1 = ds["apex_height"].sel(period_multiple=1).values[i, _best_slot(ds, 1, i), 0]

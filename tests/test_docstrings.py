@@ -18,7 +18,6 @@ from pathlib import Path
 
 import pytest
 
-from tests.command_line import REPO
 from tests.test_architecture import LAYERS, MODULES
 
 #: Modules whose names their package does not re-export (infrastructure,

@@ -63,14 +63,25 @@ class BasinSettings:
 
 @dataclass(frozen=True)
 class RobustnessSettings:
-    """The sampled parameter perturbations (relative half widths, uniform)."""
+    """The sampled parameter perturbations (relative half widths, uniform).
+
+    Each sample multiplies every perturbed value by its own factor
+    ``1 + w·u``, u uniform in [−1, 1], w the half width below.
+    """
 
     samples: int = 200
+    """Number of sampled parameter points."""
     ball_mass: float = 0.2
+    """Relative half width of the ball mass m [-]."""
     floor_stiffness: float = 0.3
+    """Relative half width of the floor stiffness K_F [-]."""
     floor_damping: float = 0.3
+    """Relative half width of the floor damping D_F [-]."""
     hand_stiffness: float = 0.3
+    """Relative half width of the hand stiffness K_H [-], applied through Young's
+    modulus E (K_H ∝ E, eq. 12-14)."""
     seed: int = 0
+    """Seed of the random generator (the same seed draws the same samples)."""
 
 
 @dataclass
@@ -80,9 +91,15 @@ class Basin:
     ``speeds[j]`` [m/s]; ``share`` of the grid that converges."""
 
     times: np.ndarray
+    """Offsets of the touchdown time from the cycle's touchdown [s], (points,)."""
     speeds: np.ndarray
+    """Changes of the touchdown velocity from the cycle's [m/s], (points,); the
+    perturbed velocity is kept at or below −1 mm/s (the ball still falls)."""
     converged: np.ndarray
+    """Booleans, (points, points): the start (times[i], speeds[j]) converges to
+    the cycle."""
     share: float
+    """Share of the grid that converges, in [0, 1] [-]."""
 
 
 @dataclass
@@ -90,17 +107,33 @@ class ComparisonRow:
     """One trajectory of the comparison (see the module documentation)."""
 
     name: str
+    """``"paper"``, ``"sine"`` or the objective of an optimum (:data:`OBJECTIVES`)."""
     params: ParameterSet
+    """The parameter point as played back (for an optimum: its trajectory file
+    and its co-designed fingers)."""
     orbit: Orbit
+    """The orbit found by the engine; for a failed solve, no orbit, with the
+    solver's status and reason."""
     peak_hand_acceleration: float
+    """max |d²z_H/dt²| over a period [m/s²] (NaN for a failed solve)."""
     peak_hand_speed: float
+    """max |dz_H/dt| over a period [m/s] (NaN for a failed solve)."""
     basin: Basin | None
+    """The basin of attraction; None without an orbit or when not computed."""
     robustness: float | None
+    """Share of the parameter perturbations under which the cycle stays stable
+    [-] (:func:`robustness`); None without an orbit or when not computed."""
     verified: bool
+    """For an optimum: its playback agrees with the prediction
+    (:attr:`Verification.verified`); for a sinusoid: it has an orbit."""
     verification: Verification | None = None
+    """The playback check of an optimum; None for the sinusoids."""
     file: str | None = None
+    """Path of the trajectory file of an optimum; None for the sinusoids."""
     result: OptimalResult | None = None
+    """The optimiser's result of an optimum; None for the sinusoids."""
     codesign: bool = False
+    """The fingers (thickness h, contact distance l) were optimised too."""
     cycle: dict | None = None
     """One cycle of the orbit from its floor touchdown (:func:`cycle_series`)."""
 
@@ -146,10 +179,18 @@ class Comparison:
     """Every row, and the task they share."""
 
     rows: list[ComparisonRow]
+    """The ``paper`` sinusoid, the ``sine`` for the task (when one is found) and
+    the fixed-hand optima in the order of the objectives."""
     codesign_rows: list[ComparisonRow] = field(default_factory=list)
+    """The optima with co-designed fingers."""
     task: object = None
+    """The shared :class:`~analysis.optimal.problem.DribblingTask` (period T,
+    apex height); None when no objective was solved."""
 
     def to_json(self) -> dict:
+        """The JSON object of ``dribble compare``: ``rows`` and ``codesign_rows``
+        (:meth:`ComparisonRow.to_json` each) and the ``task`` (``period`` [s],
+        ``apex_height`` [m]) or None."""
         return {"rows": [r.to_json() for r in self.rows],
                 "codesign_rows": [r.to_json() for r in self.codesign_rows],
                 "task": None if self.task is None else {"period": self.task.period,
@@ -161,7 +202,18 @@ def cycle_series(params: ParameterSet, orbit: Orbit, samples: int = 32) -> dict 
     ball ``height`` [m], ``hand_height`` [m], ``hand_velocity`` [m/s],
     ``hand_acceleration`` [m/s²], ``hand_force`` |F_H| [N], ``floor_force``
     [N] and ``hand_power`` |F_H·dz_H/dt| [W], on ``samples`` intervals per
-    integration step; None without an orbit."""
+    integration step; None without an orbit.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter point the orbit belongs to (its trajectory included).
+    orbit : Orbit
+        A fixed point of the stroboscopic map at ``params``; its
+        ``strobe_state`` gives the touchdown the cycle starts from.
+    samples : int
+        Dense-output samples per integration step.
+    """
     if not orbit.is_orbit:
         return None
     solver = FixedPointSolver(params)
@@ -189,7 +241,28 @@ def basin_of_attraction(solver: FixedPointSolver, orbit: Orbit,
                         settings: BasinSettings = BasinSettings()) -> Basin:
     """Share of a grid of perturbed touchdowns that converge to the cycle (all
     starts integrated at once, then the stroboscopic map iterated ten periods
-    per batch until each start converges or loses the hand)."""
+    per batch until each start converges or loses the hand).
+
+    A start counts as lost when its energy no longer reaches the lowest hand
+    height, when its integration fails, or when it repeats itself after ten
+    periods away from this cycle (another cycle); the iteration stops after
+    ``settings.max_periods`` periods.
+
+    Parameters
+    ----------
+    solver : FixedPointSolver
+        The stroboscopic solver at the parameter point (its model, trajectory
+        and period).
+    orbit : Orbit
+        The cycle, a fixed point of ``solver``'s map (``strobe_state`` used).
+    settings : BasinSettings
+        The grid of touchdown time and speed offsets and the convergence test.
+
+    Returns
+    -------
+    Basin
+        The grid and which of its starts converge.
+    """
     model, p, period = solver.model, solver.p, solver.period
     r, g = solver.params.ball.radius, solver.params.gravity
     phase, v_td = TouchdownMap(model, p).from_strobe(orbit.strobe_state)
@@ -232,7 +305,22 @@ def robustness(params: ParameterSet, orbit: Orbit,
                settings: RobustnessSettings = RobustnessSettings()) -> float:
     """Share of sampled parameter perturbations under which the cycle, continued
     from its nominal touchdown by Newton's method on the touchdown section, is a
-    stable dribbling orbit."""
+    stable dribbling orbit.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The nominal parameter point (its trajectory included).
+    orbit : Orbit
+        The nominal cycle at ``params`` (``strobe_state`` used).
+    settings : RobustnessSettings
+        Number of samples, relative half widths of m, K_F, D_F and K_H, seed.
+
+    Returns
+    -------
+    float
+        Stable samples over all samples, in [0, 1] [-].
+    """
     nominal = FixedPointSolver(params, "floor")
     touchdown = nominal.map.from_strobe(orbit.strobe_state)
     rng = np.random.default_rng(settings.seed)
@@ -260,6 +348,24 @@ def sine_for_task(params: ParameterSet, apex_height: float,
     the previous amplitude's orbit, the complete search at the first), the
     crossing of the task apex is located by the secant method, and the offset
     is then refined by Brent's bounded minimisation of ρ.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter point; its period T is kept, its shape set to ``"sine"``.
+    apex_height : float
+        The task's apex height of the ball centre [m].
+    offsets : array of float
+        The grid of offsets z0 scanned before the refinement [m], increasing.
+    amplitudes : int
+        Number of amplitudes A of the grid at each offset, from 0.02 m to
+        min(0.3 m, z0 − 2r − c_H − 1 mm).
+
+    Returns
+    -------
+    ParameterSet or None
+        ``params`` with the sine's amplitude and offset; None when no offset
+        of the grid reaches the task apex.
     """
     base = params.replace(**{"trajectory.shape": "sine", "trajectory.file": ""})
     r = params.ball.radius
@@ -324,7 +430,26 @@ def sine_for_task(params: ParameterSet, apex_height: float,
 
 def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = BasinSettings(),
             robust: RobustnessSettings | None = RobustnessSettings(), guess=None, **extra) -> ComparisonRow:
-    """A comparison row for a trajectory given by its parameters."""
+    """A comparison row for a trajectory given by its parameters.
+
+    Parameters
+    ----------
+    name : str
+        The row's name (``"paper"``, ``"sine"`` or an objective).
+    params : ParameterSet
+        The parameter point with the trajectory to play back.
+    basin : BasinSettings or None
+        The basin grid; None skips the basin.
+    robust : RobustnessSettings or None
+        The parameter perturbations; None skips the robustness.
+    guess : array of float, optional
+        A strobe state (z [m], v [m/s]) to refine the orbit from by Newton's
+        method (the optimiser's prediction); without it, or when the
+        refinement finds no orbit, the complete orbit search.
+    **extra
+        Further fields of :class:`ComparisonRow` (``verified`` defaults to
+        whether there is an orbit).
+    """
     solver = FixedPointSolver(params)
     orbit = solver.refine(guess) if guess is not None else best_orbit(solver)
     if guess is not None and not orbit.is_orbit:
@@ -370,6 +495,31 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
 
     The rows are independent tasks; with ``workers`` > 1 they run on that many
     local processes (the result does not depend on it).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter point; its ``paper`` orbit sets the task (T, apex height).
+    out_dir : path
+        Folder of the trajectory files ``<objective>[-codesign].json`` (created).
+    objectives : sequence of str
+        The fixed-hand objectives to solve (:data:`OBJECTIVES`).
+    codesign_objectives : sequence of str
+        The objectives solved again with co-designed fingers.
+    basin : BasinSettings or None
+        The basin grid of every row; None skips the basins.
+    robust : RobustnessSettings or None
+        The parameter perturbations of every row; None skips the robustness.
+    workers : int
+        Local processes for the rows after the ``paper`` one.
+    progress : callable, optional
+        Called with a one-line message per row: as it starts, or with
+        ``workers`` > 1 as it ends (the ``paper`` row always as it starts).
+
+    Raises
+    ------
+    sim.ParameterError
+        When the ``paper`` trajectory has no orbit at ``params``.
     """
     import concurrent.futures as cf
 

@@ -21,7 +21,30 @@ __all__ = ["baseline_guess"]
 
 
 def baseline_guess(problem: OptimalControlProblem, disc) -> dict:
-    """Values of the transcription's decisions along the paper's nominal orbit."""
+    """Values of the transcription's decisions along the paper's nominal orbit.
+
+    Parameters
+    ----------
+    problem : OptimalControlProblem
+        The problem: its parameter point (trajectory shape replaced by
+        ``"paper"``), its harmonics K, objective and co-design.
+    disc : Discretisation
+        The step counts of the contacts, which fix the number of nodes.
+
+    Returns
+    -------
+    dict
+        Keyed like
+        :meth:`~analysis.optimal.transcription.Transcription.variables`:
+        ``c``, ``d`` [s], ``x_exit``, ``x_floor``, ``x_rise``, ``x_fall``
+        [m, m/s], the paper orbit's peak or ρ as ``epigraph`` (not for
+        ``energy``), and zeros for ``codesign`` (the given fingers).
+
+    Raises
+    ------
+    sim.ParameterError
+        Naming ``trajectory`` when the paper trajectory has no orbit.
+    """
     params = problem.params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
     solver = FixedPointSolver(params)
     orbit = best_orbit(solver)

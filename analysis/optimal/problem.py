@@ -96,7 +96,19 @@ class DribblingTask:
     @classmethod
     def of_baseline(cls, params: ParameterSet) -> "DribblingTask":
         """The task of the nominal orbit of the ``paper`` trajectory at the
-        parameter point (its period and apex height)."""
+        parameter point (its period and apex height).
+
+        Parameters
+        ----------
+        params : ParameterSet
+            The parameter point; its trajectory shape is replaced by ``"paper"``
+            (amplitude A, period T and offset z0 kept).
+
+        Raises
+        ------
+        sim.ParameterError
+            Naming ``trajectory`` when the ``paper`` trajectory has no orbit.
+        """
         paper = params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
         orbit = best_orbit(FixedPointSolver(paper))
         if not orbit.is_orbit:
@@ -121,6 +133,14 @@ class HandLimits:
 
     @classmethod
     def of(cls, params: ParameterSet) -> "HandLimits":
+        """The limits of a parameter point.
+
+        Parameters
+        ----------
+        params : ParameterSet
+            Its ``robot.*`` values (clearance c_H, z_H,max, v_max, a_max) and
+            the ball radius r (``height_min = 2r + c_H``).
+        """
         robot = params.robot
         return cls(2 * params.ball.radius + robot.hand_clearance, robot.hand_height_max,
                    robot.hand_speed_limit, robot.hand_acceleration_limit)
@@ -163,7 +183,7 @@ class OptimalControlProblem:
     codesign : optimise the finger thickness and contact distance too.
     bounds : the manufacturable fingers (co-design).
     harmonics : K of the Fourier series.
-    stability_margin : every optimum keeps ρ(M) ≤ 1 − margin.
+    stability_margin : every optimum keeps ρ(M) ≤ 1 − margin [-], in [0, 1).
     """
 
     params: ParameterSet
@@ -186,16 +206,40 @@ class OptimalControlProblem:
     @classmethod
     def for_baseline(cls, params: ParameterSet, objective: str, codesign: bool = False,
                      **changes) -> "OptimalControlProblem":
-        """The problem of the paper's task at a parameter point."""
+        """The problem of the paper's task at a parameter point.
+
+        Parameters
+        ----------
+        params : ParameterSet
+            The parameter point: it gives the task
+            (:meth:`DribblingTask.of_baseline`) and the limits
+            (:meth:`HandLimits.of`).
+        objective : str
+            One of :data:`OBJECTIVES`.
+        codesign : bool
+            Optimise the finger thickness h and contact distance l too.
+        **changes
+            Further fields (``bounds``, ``harmonics``, ``stability_margin``).
+
+        Raises
+        ------
+        ObjectiveError
+            For an unknown ``objective``.
+        sim.ParameterError
+            When the ``paper`` trajectory has no orbit to take the task from.
+        """
         if objective not in OBJECTIVES:
             raise ObjectiveError(objective)
         return cls(params, objective, DribblingTask.of_baseline(params), HandLimits.of(params),
                    codesign, **changes)
 
     def with_task(self, **changes) -> "OptimalControlProblem":
+        """The same problem with other task values, e.g. ``apex_height=0.6``
+        (fields of :class:`DribblingTask`)."""
         return replace(self, task=replace(self.task, **changes))
 
     def describe(self) -> str:
+        """One line for messages: objective, task, hand limits, ρ bound and K."""
         extra = " with finger co-design" if self.codesign else ""
         return (f"{self.objective}{extra}: T = {self.task.period:g} s, apex "
                 f"{self.task.apex_height:.4g} m, |dz_H/dt| <= {self.limits.speed:g} m/s, "

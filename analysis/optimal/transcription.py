@@ -70,10 +70,10 @@ class Discretisation:
     """Phases of the period at which the hand limits are imposed."""
     limit_tightening: float = 0.005
     """The limits are imposed this much (relatively) tighter at the samples, so
-    that they also hold between them (checked on a 20 times finer grid)."""
+    that they also hold between them (checked on a 20 times finer grid) [-]."""
     regularisation: float = 1e-4
     """Weight of the hand's mean square acceleration (over its limit squared),
-    relative to the objective's scale (see :class:`Transcription`)."""
+    relative to the objective's scale (see :class:`Transcription`) [-]."""
 
 
 @dataclass
@@ -82,11 +82,16 @@ class OptimalResult:
 
     Attributes
     ----------
-    status : ``"optimal"``, ``"infeasible"`` (IPOPT found no feasible point, or
-        the task is out of reach before solving) or ``"failed"`` (IPOPT stopped
-        for another reason); ``reason`` says more.
+    status : ``"optimal"``, ``"infeasible"`` (IPOPT found no feasible point:
+        infeasible problem detected, restoration failed or local
+        infeasibility) or ``"failed"`` (IPOPT stopped for another reason);
+        ``reason`` says more.
+    reason : why the solve is not optimal (IPOPT's status, its iterations and
+        the problem); None for an optimum.
     problem : the problem solved.
-    objective_value : the objective at the solution (its unit: J, W, N or 1).
+    objective_value : the objective at the solution, without the regularisation
+        [J, W, N or -]: W_H [J], max |F_H·dz_H/dt| [W], max |F_H| [N] or the
+        bound ρ̄ on ρ(M) [-]; None when the solve failed.
     trajectory : the hand motion (numeric Fourier series), or None.
     hand : co-designed finger parameters (thickness, contact distance [m]) or None.
     durations : the five phase durations [s].
@@ -99,7 +104,10 @@ class OptimalResult:
         peaks the largest of the transcription's samples (a lower bound).
     limit_violation : largest violation of the hand limits on a fine grid,
         relative to each limit [-] (<= 0: within the limits).
-    solve_seconds, iterations, ipopt_status : solver statistics.
+    solve_seconds, iterations, ipopt_status : solver statistics: IPOPT's wall
+        time [s] (:func:`analysis.optimal.workflow.optimize` adds that of the
+        fixed-hand solve a co-design starts from), its iteration count and its
+        return status.
     values : every decision at the solution (the initial guess of a warm start).
     """
 
@@ -123,15 +131,18 @@ class OptimalResult:
 
     @property
     def multipliers(self) -> np.ndarray:
+        """Eigenvalues of the predicted :attr:`monodromy`, largest modulus first."""
         mult = np.linalg.eigvals(self.monodromy)
         return mult[np.argsort(-np.abs(mult), kind="stable")]
 
     @property
     def spectral_radius(self) -> float:
+        """ρ, the largest modulus of the predicted multipliers [-]."""
         return float(np.max(np.abs(self.multipliers)))
 
     @property
     def ok(self) -> bool:
+        """The solve found an optimum (``status == "optimal"``)."""
         return self.status == "optimal"
 
 
@@ -163,7 +174,25 @@ class Transcription:
         """One Taylor step of a contact: end state, state-transition matrix,
         guard, velocity, force and power at interior samples, and the hand's
         work (the floor's dissipation) over the step, with the engine's metric
-        functions (:mod:`sim.contact_metrics`)."""
+        functions (:mod:`sim.contact_metrics`).
+
+        Parameters
+        ----------
+        mode : int
+            The contact: :data:`sim.vertical.steps.FLOOR_MODE` or
+            :data:`~sim.vertical.steps.HAND_MODE`.
+
+        Returns
+        -------
+        casadi.Function
+            ``(z, v, t, h, c, p) ↦ (end, vec(Φ), δ, v, F, P, W, h_max)``: from the
+            state (z [m], v [m/s]) at time t [s] over a step h [s], with the
+            series coefficients c and the model parameters p
+            (:data:`~sim.vertical.steps.MODEL_KEYS`); δ, v, F and P at
+            :attr:`Discretisation.samples` interior samples (P zero on the
+            floor), W the hand's work or the floor's dissipation [J], h_max the
+            engine's step limit [s].
+        """
         z, v, t, h = (ca.SX.sym(n) for n in ("z", "v", "t", "h"))
         c = ca.SX.sym("c", 2 * self.K + 1)
         p = ca.SX.sym("p", len(MODEL_KEYS))
@@ -455,7 +484,17 @@ class Transcription:
 
     def set_problem_values(self, params=None, apex_height: float | None = None) -> None:
         """New parameter values and task apex for the same NLP (co-design keys
-        stay decisions)."""
+        stay decisions).
+
+        Parameters
+        ----------
+        params : ParameterSet, optional
+            The new parameter point (the values of
+            :data:`~sim.vertical.steps.MODEL_KEYS`; the period stays the task's).
+            None keeps the current values.
+        apex_height : float, optional
+            The new task apex height of the ball centre [m]; None keeps it.
+        """
         if params is not None:
             self.p_values = np.array([float(params.get(k)) if k != "trajectory.period"
                                       else self.problem.task.period for k in MODEL_KEYS])
@@ -479,6 +518,11 @@ class Transcription:
     # --- solving --------------------------------------------------------------
 
     def variables(self) -> dict:
+        """The NLP's decision variables by name: ``c`` (series coefficients
+        [m]), ``d`` (phase durations [s]), the node states ``x_exit``,
+        ``x_floor``, ``x_rise``, ``x_fall`` [m, m/s], and ``codesign``
+        (logarithms of h and l relative to the given fingers) and ``epigraph``
+        where the problem has them; the keys of an initial guess."""
         out = {"c": self.c, "d": self.d, "x_exit": self.x_exit, "x_floor": self.x_floor,
                "x_rise": self.x_rise, "x_fall": self.x_fall}
         if self.codesign_vars is not None:
@@ -562,7 +606,19 @@ def _limit_violation(trajectory: FourierTrajectory, prob: OptimalControlProblem,
 
 def solve(problem: OptimalControlProblem, initial: dict | None = None,
           discretisation: Discretisation | None = None) -> OptimalResult:
-    """Build and solve a problem (from the baseline's orbit without ``initial``)."""
+    """Build and solve a problem (from the baseline's orbit without ``initial``).
+
+    Parameters
+    ----------
+    problem : OptimalControlProblem
+        The problem to transcribe.
+    initial : dict, optional
+        Values of the decisions (:meth:`Transcription.variables`), e.g.
+        ``result.values`` of a neighbouring solution; by default
+        :func:`~analysis.optimal.initial_guess.baseline_guess`.
+    discretisation : Discretisation, optional
+        Step counts and samples (the defaults without it).
+    """
     transcription = Transcription(problem, discretisation)
     guess = initial if initial is not None else baseline_guess(problem, transcription.disc)
     return transcription.solve(guess)

@@ -64,7 +64,24 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
              discretisation: Discretisation | None = None) -> OptimalResult:
     """Solve a problem: warm from ``initial`` (``result.values`` of a neighbouring
     solution), or cold from the paper's orbit (a co-design problem from the
-    fixed-hand optimum of the same objective)."""
+    fixed-hand optimum of the same objective).
+
+    Parameters
+    ----------
+    problem : OptimalControlProblem
+        The problem to solve.
+    initial : dict, optional
+        Values of the decisions (:meth:`Transcription.variables`).
+    discretisation : Discretisation, optional
+        Step counts and samples (the defaults without it); the transcription
+        is built once per structure and process and reused.
+
+    Returns
+    -------
+    OptimalResult
+        The solve; a co-design whose fixed-hand start fails returns that
+        failure, its ``reason`` saying so.
+    """
     transcription = transcription_for(problem, discretisation)
     if initial is None and problem.codesign:
         fixed = optimize(dataclasses.replace(problem, codesign=False), None, discretisation)
@@ -81,7 +98,16 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
 
 
 def playback_parameters(result: OptimalResult, path) -> ParameterSet:
-    """The problem's parameters with the trajectory file (and co-designed fingers)."""
+    """The problem's parameters with the trajectory file (and co-designed fingers).
+
+    Parameters
+    ----------
+    result : OptimalResult
+        The optimum (its problem's parameters and period T, its ``hand``).
+    path : path
+        The trajectory file written by :func:`write_optimum`; the parameters
+        refer to it by absolute path (``trajectory.shape = "file"``).
+    """
     changes = {"trajectory.shape": "file", "trajectory.file": str(Path(path).resolve()),
                "trajectory.period": result.problem.task.period}
     for key, value in (result.hand or {}).items():
@@ -90,7 +116,27 @@ def playback_parameters(result: OptimalResult, path) -> ParameterSet:
 
 
 def write_optimum(result: OptimalResult, path) -> Path:
-    """The trajectory file of an optimum (INTERFACE.md), phase 0 at the hand exit."""
+    """The trajectory file of an optimum (INTERFACE.md), phase 0 in the middle
+    of the flight up (:attr:`OptimalResult.origin_shift` after the hand exit).
+
+    Parameters
+    ----------
+    result : OptimalResult
+        An optimum (``result.ok``): its series, period, predicted state,
+        multipliers, metrics and phase durations, and its solver statistics.
+    path : path
+        The file to write (its folder is created).
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        When ``result`` is not an optimum.
+    """
     if not result.ok:
         raise ValueError(f"no trajectory to write: {result.status} ({result.reason})")
     prob = result.problem
@@ -132,7 +178,10 @@ class Verification:
         with the prediction within :data:`STATE_TOLERANCE` and
         :data:`MONODROMY_TOLERANCE`.
     orbit : the orbit found afresh (its metrics are the engine's).
-    state_error, monodromy_error : the differences to the prediction.
+    state_error, monodromy_error : the differences to the prediction: the
+        largest |Δz| [m] or |Δv| [m/s] of the fixed point, and the largest entry
+        of the Jacobian's difference over max(1, the largest |entry| of the
+        predicted matrix) [-]; None without an orbit.
     reason : why it is not verified (None when it is).
     """
 
@@ -144,7 +193,19 @@ class Verification:
 
 
 def verify(result: OptimalResult, path) -> Verification:
-    """Play a written optimum back and compare with its prediction."""
+    """Play a written optimum back and compare with its prediction.
+
+    The fixed point is refined by Newton's method from the predicted state
+    with the event-located engine, on the parameters of
+    :func:`playback_parameters`.
+
+    Parameters
+    ----------
+    result : OptimalResult
+        The optimum with its prediction (state, monodromy matrix).
+    path : path
+        Its trajectory file (:func:`write_optimum`).
+    """
     params = playback_parameters(result, path)
     solver = FixedPointSolver(params)
     solver.step_tolerance = 0.0  # converge the residual: the Jacobian belongs to the point

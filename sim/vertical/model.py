@@ -90,11 +90,27 @@ class VerticalModel:
         self._stiffness = FastFunction(self.steps.stiffness_function())
 
     def columns(self, jacobian: str | None) -> int:
-        """Columns of the chained Jacobian of a derivative variant."""
+        """Columns of the chained Jacobian of a derivative variant.
+
+        Parameters
+        ----------
+        jacobian : {None, "state", "parameters"}
+            0 columns, 3 (x0, t0), or 3 + n_p (x0, t0, p).
+        """
         return self.steps.columns(jacobian)
 
     def step_function(self, mode: int, jacobian: str | None = None, dense: bool = False) -> ca.Function:
-        """The symbolic step function of a mode (:meth:`StepBuilder.step_function`)."""
+        """The symbolic step function of a mode (:meth:`StepBuilder.step_function`).
+
+        Parameters
+        ----------
+    mode : int
+        Integration mode: 0 flight, 1 floor contact, 2 hand contact.
+    jacobian : {None, "state", "parameters"}, optional
+        Derivative variant: none, with respect to (x0, t0), or also to p.
+    dense : bool, optional
+        Also output the step's duration, polynomials and :data:`SUMMARY`.
+        """
         return self.steps.step_function(mode, jacobian, dense)
 
     #: Step-function variants compiled together: those every map evaluation
@@ -120,7 +136,17 @@ class VerticalModel:
 
     def evaluator(self, mode: int, jacobian: str | None = None, dense: bool = False) -> ca.Function:
         """The step function as it is evaluated: compiled when possible
-        (:mod:`sim.compiled`), else in CasADi's virtual machine."""
+        (:mod:`sim.compiled`), else in CasADi's virtual machine.
+
+        Parameters
+        ----------
+    mode : int
+        Integration mode: 0 flight, 1 floor contact, 2 hand contact.
+    jacobian : {None, "state", "parameters"}, optional
+        Derivative variant: none, with respect to (x0, t0), or also to p.
+    dense : bool, optional
+        Also output the step's duration, polynomials and :data:`SUMMARY`.
+        """
         group = next(g for g, variants in self._COMPILE_GROUPS.items()
                      if (jacobian, dense) in variants)
         compiled = self._compiled_group(group)
@@ -137,7 +163,14 @@ class VerticalModel:
 
     def parameter_vector(self, params: ParameterSet) -> np.ndarray:
         """The parameter vector p of a set: the values of :data:`MODEL_KEYS`, then
-        the data of its trajectory (the coefficients of a trajectory file)."""
+        the data of its trajectory (the coefficients of a trajectory file).
+
+        Parameters
+        ----------
+        params : ParameterSet
+            The parameter set; its trajectory must be of this model's kind
+            (same number of data values), else ``ValueError``.
+        """
         values = np.array([float(get(params)) for get in MODEL_GETTERS])
         if not self.trajectory.data_size:
             return values
@@ -155,6 +188,16 @@ class VerticalModel:
         ``hand_force`` F_H [N] (negative: pushes down), ``hand_height`` z_H [m],
         ``hand_velocity`` dz_H/dt [m/s], ``floor_penetration`` and
         ``hand_penetration`` [m].
+
+        Parameters
+        ----------
+        times : numpy.ndarray
+            (n,) sample times [s].
+        states : numpy.ndarray
+            (2, n) ball states (z [m], v [m/s]) at those times; the hand signals
+            do not depend on them.
+        p : numpy.ndarray
+            Parameter vector (:meth:`parameter_vector`).
         """
         times = np.asarray(times, dtype=float)
         aux = self._aux_on(times.size)(states[:2], times, p)
@@ -170,12 +213,30 @@ class VerticalModel:
         }
 
     def hand_penetration_at(self, x: np.ndarray, t: float, p: np.ndarray) -> tuple[float, float]:
-        """δ_H = z + r − z_H(t) [m] and its rate dδ_H/dt [m/s] at one state and time."""
+        """δ_H = z + r − z_H(t) [m] and its rate dδ_H/dt [m/s] at one state and time.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            Ball state (z [m], v [m/s]).
+        t : float
+            Time [s].
+        p : numpy.ndarray
+            Parameter vector (:meth:`parameter_vector`).
+        """
         aux = self._aux(x, t, p)
         return aux[1], aux[3]
 
     def hand_motion(self, times: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """z_H [m], dz_H/dt [m/s] and d²z_H/dt² [m/s²] at the given times [s]."""
+        """z_H [m], dz_H/dt [m/s] and d²z_H/dt² [m/s²] at the given times [s].
+
+        Parameters
+        ----------
+        times : numpy.ndarray
+            Sample times [s] (flattened).
+        p : numpy.ndarray
+            Parameter vector (:meth:`parameter_vector`).
+        """
         times = np.asarray(times, dtype=float).ravel()
         motion = self.steps.hand_motion_function.map(times.size)
         return tuple(np.array(v).ravel() for v in motion(times.reshape(1, -1), p))
@@ -211,7 +272,16 @@ class VerticalModel:
         return base + 2.0  # pragma: no cover - the offsets reach 2
 
     def next_breakpoints(self, t: np.ndarray, period: float) -> np.ndarray:
-        """:meth:`_next_breakpoint` for an array of times."""
+        """:meth:`_next_breakpoint` for an array of times: the smallest breakpoint
+        of the hand trajectory strictly after each time, in periods.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            (n,) times [s].
+        period : float
+            T, the trajectory's period [s].
+        """
         c = np.asarray(t) / period
         cand = np.floor(c)[:, None] + self._breakpoint_offsets[None, :]
         cand[cand <= c[:, None] + 1e-12] = np.inf
@@ -219,7 +289,28 @@ class VerticalModel:
 
     def initial_mode(self, x: np.ndarray, t: float, p: np.ndarray) -> int:
         """Integration mode at a start state (a contact on its boundary counts
-        as active when the ball moves into it)."""
+        as active when the ball moves into it).
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            Start state (z [m], v [m/s]).
+        t : float
+            Start time [s].
+        p : numpy.ndarray
+            Parameter vector (:meth:`parameter_vector`).
+
+        Returns
+        -------
+        int
+            0 flight, 1 floor contact, 2 hand contact.
+
+        Raises
+        ------
+        IntegrationFailure
+            If both contacts are active, or the ball is inside the floor moving
+            up at v ≥ K_F/D_F (where the floor force is clamped to zero).
+        """
         aux = self._aux(x, t, p)
         active = []
         for c in (FLOOR, HAND):
@@ -239,7 +330,15 @@ class VerticalModel:
 
     def floor_bounce(self, speed: float, p: np.ndarray) -> tuple[float, float]:
         """One floor contact entered at ``speed`` [m/s]: its duration [s] and the
-        lift-off speed [m/s] (the contact is autonomous: nothing else matters)."""
+        lift-off speed [m/s] (the contact is autonomous: nothing else matters).
+
+        Parameters
+        ----------
+        speed : float
+            Touchdown speed; only its magnitude is used (the ball moves down) [m/s].
+        p : numpy.ndarray
+            Parameter vector (:meth:`parameter_vector`).
+        """
         p = np.asarray(p, dtype=float)
         r = p[MODEL_KEYS.index("ball.radius")]
         k_floor = self.contact_constants(p)[0]
@@ -274,6 +373,7 @@ class VerticalModel:
         jacobian : None, ``"state"`` (derivatives with respect to x0 and t0) or
             ``"parameters"`` (also with respect to p).
         dense : keep every step with its polynomial (for metrics and plots).
+        max_steps : the most steps taken before giving up.
 
         Raises
         ------
@@ -401,6 +501,9 @@ class VerticalModel:
         jacobian : None or ``"state"`` (derivatives with respect to x0, t0).
         jacobian0 : (n, 3, 3) Jacobians to chain onto (default: identity), e.g.
             those of a floor bounce shared by many starts.
+        max_steps : the most sweeps; a start still running then fails.
+        chunk : the largest batch of one mapped step function (smaller
+            remainders use chunk/2, chunk/4, ...).
         """
         if sum(a is not None for a in (floor_entries, floor_exits, periods)) != 1:
             raise ValueError("give exactly one of floor_entries, floor_exits and periods")
@@ -518,6 +621,13 @@ def model_of(params: ParameterSet, contacts: tuple[str, ...] = CONTACTS) -> Vert
     One model serves every trajectory of a kind: the built-in shapes by name,
     the trajectory files by their number of harmonics (a file's coefficients
     are inputs of the model, like every other parameter).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set whose ``trajectory`` picks the model.
+    contacts : tuple of str, optional
+        The contacts that exist (:data:`CONTACTS`); ``("floor",)`` removes the hand.
     """
     trajectory = params.trajectory.hand_trajectory()
     key = (trajectory.template_identity(), tuple(contacts))

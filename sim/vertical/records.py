@@ -64,16 +64,23 @@ class Sensitivity:
     """Derivatives of the end point of a hybrid trajectory.
 
     ``d x_end / d(x_start, t_start, p)`` and ``d t_end / d(...)``, where p is
-    the parameter vector ordered as :data:`sim.vertical.MODEL_KEYS` (None
-    when only state derivatives were asked for).
+    the parameter vector ordered as :data:`sim.vertical.MODEL_KEYS` (then the
+    trajectory's data, for a trajectory file); the p derivatives are None
+    when only state derivatives were asked for.
     """
 
     dx_dx0: np.ndarray
+    """(2, 2) d(z, v)_end/d(z, v)_start [-, s; 1/s, -] (DP_S for the stroboscopic map)."""
     dx_dt0: np.ndarray
+    """(2,) d(z, v)_end/dt_start [m/s, m/s²]."""
     dx_dp: np.ndarray | None
+    """(2, n_p) d(z, v)_end/dp (with ``jacobian="parameters"``, else None)."""
     dt_dx0: np.ndarray
+    """(2,) dt_end/d(z, v)_start [s/m, s²/m] (zero for a fixed stop time)."""
     dt_dt0: float
+    """dt_end/dt_start [-] (zero for a fixed stop time)."""
     dt_dp: np.ndarray | None
+    """(n_p,) dt_end/dp (with ``jacobian="parameters"``, else None)."""
 
 
 @dataclass
@@ -82,8 +89,10 @@ class HybridTrajectory:
 
     Attributes
     ----------
-    t_start, t_end : times [s]; x_start, x_end : states (z [m], v [m/s]).
-    events : contact switches as ``(time, contact index, entering)``.
+    t_start, t_end : start and end times [s].
+    x_start, x_end : start and end states (z [m], v [m/s]).
+    events : contact switches as ``(time [s], contact index, entering)``, the
+        index :data:`sim.vertical.FLOOR` or :data:`sim.vertical.HAND`.
     contact_times : total time in floor and in hand contact [s].
     start_mode : the contact flags at the start.
     p : the parameter vector.
@@ -147,7 +156,8 @@ class BatchResult:
 
     Attributes
     ----------
-    x_end : (n, 2) end states; t_end : (n,) end times [s].
+    x_end : (n, 2) end states (z [m], v [m/s]).
+    t_end : (n,) end times [s].
     jacobian : (n, 3, c) chained Jacobians of (z, v, t) (c columns as in
         :meth:`sim.vertical.StepBuilder.step_function`), or None.
     ok : (n,) whether the start reached its stop.

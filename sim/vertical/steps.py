@@ -163,7 +163,21 @@ def contact_step_limit(mode: int, z, v, sym: dict, trajectory: HandTrajectory,
                        settings: TaylorSettings):
     """Longest Taylor step of a contact mode from (z, v) [s]: θ_F/(ω_F + (D_F/m)·a)
     in floor contact (a the amplitude of the contact), θ_H/max(ω_H, Ω) in hand
-    contact (Ω the highest frequency of the hand motion)."""
+    contact (Ω the highest frequency of the hand motion).
+
+    Parameters
+    ----------
+    mode : int
+        :data:`FLOOR_MODE` or :data:`HAND_MODE` (any other mode is treated as hand).
+    z, v : casadi.SX
+        Start state: height [m] and velocity [m/s] of the ball centre.
+    sym : dict
+        Symbolic parameters by key (:func:`parameter_symbols`).
+    trajectory : HandTrajectory
+        The hand motion, which gives Ω.
+    settings : TaylorSettings
+        Step lengths θ_F, θ_H [rad].
+    """
     m, r = sym["ball.mass"], sym["ball.radius"]
     if mode == FLOOR_MODE:
         k_floor, d_floor = sym["floor.stiffness"], sym["floor.damping"]
@@ -185,6 +199,30 @@ def contact_expansion(mode: int, z, v, t, h, sym: dict, trajectory: HandTrajecto
 
     This is the one place where the contact laws of :mod:`sim.contact` enter
     the integration; the optimal-control transcription expands the same way.
+
+    Parameters
+    ----------
+    mode : int
+        :data:`FLOOR_MODE` or :data:`HAND_MODE`.
+    z, v : casadi.SX
+        State at t: height [m] and velocity [m/s] of the ball centre.
+    t : casadi.SX
+        Start time of the step [s].
+    h : casadi.SX
+        Step length [s]; in hand contact it selects the trajectory piece that
+        holds t + h/2.
+    sym : dict
+        Symbolic parameters by key (:func:`parameter_symbols`).
+    trajectory : HandTrajectory
+        The hand motion z_H(t).
+    settings : TaylorSettings
+        Taylor orders N_F, N_H.
+
+    Returns
+    -------
+    zc, vc, zh, guard : list
+        Coefficients (orders 0..N) of z, v, z_H (None on the floor) and of the
+        penetration δ_F = r − z or δ_H = z + r − z_H.
     """
     g, m, r = sym["gravity"], sym["ball.mass"], sym["ball.radius"]
     if mode == FLOOR_MODE:
@@ -210,12 +248,25 @@ def contact_expansion(mode: int, z, v, t, h, sym: dict, trajectory: HandTrajecto
 
 
 def parameter_symbols(p) -> dict:
-    """The entries of a parameter vector (ordered as :data:`MODEL_KEYS`) by key."""
+    """The entries of a parameter vector (ordered as :data:`MODEL_KEYS`) by key.
+
+    Parameters
+    ----------
+    p : casadi.SX
+        The first ``len(MODEL_KEYS)`` entries of a parameter vector (entries
+        beyond them are ignored).
+    """
     return dict(zip(MODEL_KEYS, ca.vertsplit(p)))
 
 
 def hand_stiffness(sym: dict):
-    """K_H(l) of the symbolic parameters (eq. 12-14)."""
+    """K_H(l) of the symbolic parameters (eq. 12-14), at l = ``hand.contact_distance``.
+
+    Parameters
+    ----------
+    sym : dict
+        Symbolic parameters by key (:func:`parameter_symbols`).
+    """
     return finger_stiffness(sym["hand.fingers"], sym["hand.youngs_modulus"],
                             sym["hand.finger_width"], sym["hand.finger_thickness"],
                             sym["hand.contact_distance"])
@@ -259,7 +310,14 @@ class StepBuilder:
         return p, parameter_symbols(p[:N_P]), self.trajectory.with_data(p[N_P:])
 
     def columns(self, jacobian: str | None) -> int:
-        """Columns of the chained Jacobian of a derivative variant."""
+        """Columns of the chained Jacobian of a derivative variant.
+
+        Parameters
+        ----------
+        jacobian : {None, "state", "parameters"}
+            0 columns, 3 (x0, t0), or 3 + n_p (x0, t0, p); anything else is a
+            ``ValueError``.
+        """
         if jacobian not in JACOBIAN_VARIANTS:
             raise ValueError(f"jacobian: got {jacobian!r}; allowed: None, 'state', 'parameters'")
         return {None: 0, "state": 3, "parameters": 3 + self.n_p}[jacobian]
@@ -491,6 +549,17 @@ class StepBuilder:
         return out
 
     def function_name(self, mode: int, jacobian: str | None, dense: bool) -> str:
-        """The name of a step function (also its symbol in compiled code)."""
+        """The name of a step function (also its symbol in compiled code):
+        ``{trajectory}_{flight|floor|hand}_step[_{jacobian}][_dense]``.
+
+        Parameters
+        ----------
+        mode : int
+            Integration mode: 0 flight, 1 floor contact, 2 hand contact.
+        jacobian : {None, "state", "parameters"}
+            Derivative variant.
+        dense : bool
+            Whether the function has the dense output.
+        """
         return (f"{self.trajectory.name}_{('flight', 'floor', 'hand')[mode]}_step"
                 f"{'' if jacobian is None else '_' + jacobian}{'_dense' if dense else ''}")
