@@ -33,7 +33,7 @@ _EXPORTS = {
     ],
     "continuation": [
         "COLD_SEARCH_SPACING", "PREDICTOR_JUMP", "Start", "ContinuationStep",
-        "secant_predictor", "continue_orbits"
+        "secant_predictor", "continue_orbits", "no_fallbacks"
     ],
     "fixed_points": [
         "STATUSES", "STATUS_CODES", "Orbit", "FixedPointSolver", "NewtonFailure", "classify",

@@ -23,7 +23,7 @@ twice.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
@@ -32,7 +32,7 @@ from analysis.fixed_points import FixedPointSolver, Orbit, same_orbit
 from analysis.orbit_search import search_orbits
 
 __all__ = ["COLD_SEARCH_SPACING", "PREDICTOR_JUMP", "Start", "ContinuationStep",
-           "secant_predictor", "continue_orbits"]
+           "secant_predictor", "continue_orbits", "no_fallbacks"]
 
 #: Without a stable orbit among the continued ones, the complete search runs
 #: again after this many values (1: at every such value).
@@ -68,6 +68,11 @@ def secant_predictor(state, previous, ratio: float = 1.0) -> np.ndarray:
     return state + (state - previous) * ratio
 
 
+def no_fallbacks() -> tuple:
+    """No fallback starts (the default of :attr:`Start.fallbacks`)."""
+    return ()
+
+
 @dataclass
 class Start:
     """Where a continued orbit's Newton iteration starts.
@@ -81,7 +86,7 @@ class Start:
     """
 
     guess: np.ndarray
-    fallbacks: Callable[[], Sequence[np.ndarray]] = field(default=lambda: ())
+    fallbacks: Callable[[], Sequence[np.ndarray]] = no_fallbacks
     tag: object = None
 
 

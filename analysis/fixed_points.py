@@ -311,7 +311,7 @@ class FixedPointSolver:
         traj = ev.trajectory
         if self.section != "strobe" or traj.segments is None:
             traj = self.model.integrate(strobe, 0.0, self.p, periods=self.k, dense=True)
-        metrics = orbit_metrics(self.model, traj)
+        metrics = orbit_metrics(traj)
         mult = np.linalg.eigvals(ev.jacobian)
         mult = mult[np.argsort(-np.abs(mult), kind="stable")]
         orbit = Orbit("failed", None, self.section, self.k, y, mult, ev.jacobian,

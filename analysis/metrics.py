@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim import HybridTrajectory, VerticalModel
+from sim import HybridTrajectory
 from sim.vertical import FLOOR, HAND, SUMMARY
 
 __all__ = ["OrbitMetrics", "orbit_metrics", "polynomial_maximum", "period_apexes"]
@@ -57,14 +57,12 @@ class OrbitMetrics:
 _METRIC_FIELDS = tuple(OrbitMetrics.__dataclass_fields__)
 
 
-def orbit_metrics(model: VerticalModel, traj: HybridTrajectory) -> OrbitMetrics:
-    """Metrics of a dense trajectory that spans exactly one period of an orbit.
+def orbit_metrics(traj: HybridTrajectory) -> OrbitMetrics:
+    """Metrics of a dense trajectory that spans exactly one period of an orbit
+    (every step's summary already holds its extremes and integrals).
 
     Parameters
     ----------
-    model : sim.VerticalModel
-        The model that integrated ``traj`` (not used here: every step's summary
-        already holds its extremes and integrals).
     traj : sim.HybridTrajectory
         The trajectory over one orbit period kT, integrated with ``dense=True``.
         A contact that lasts through the whole trajectory without a switch
@@ -99,8 +97,8 @@ def orbit_metrics(model: VerticalModel, traj: HybridTrajectory) -> OrbitMetrics:
 _GRID = np.linspace(0.0, 1.0, 33)
 
 
-def polynomial_maximum(coeffs: np.ndarray, duration: float, start: float = 0.0) -> float:
-    """Maximum of Σ c_n s^n over s ∈ [start, duration]: the best of a sampled
+def polynomial_maximum(coeffs: np.ndarray, end: float, start: float = 0.0) -> float:
+    """Maximum of Σ c_n s^n over s ∈ [start, end]: the best of a sampled
     grid, refined by Newton's method on the derivative (to machine precision
     for the smooth polynomials of one step).
 
@@ -109,16 +107,15 @@ def polynomial_maximum(coeffs: np.ndarray, duration: float, start: float = 0.0) 
     coeffs : array_like
         The coefficients c_n, constant term first (trailing zeros ignored; none
         at all: the maximum is 0).
-    duration : float
-        Upper end of the interval in the step's local time s [s] (the end, not
-        the length, when ``start`` > 0).
+    end : float
+        Upper end of the interval in the step's local time s [s].
     start : float
         Lower end of the interval in local time [s].
     """
     coeffs = np.trim_zeros(np.asarray(coeffs, dtype=float), "b")
     if coeffs.size == 0:
         return 0.0
-    s = start + (duration - start) * _GRID
+    s = start + (end - start) * _GRID
     values = np.polynomial.polynomial.polyval(s, coeffs)
     i = int(np.argmax(values))
     d1 = np.polynomial.polynomial.polyder(coeffs)
@@ -128,7 +125,7 @@ def polynomial_maximum(coeffs: np.ndarray, duration: float, start: float = 0.0) 
         curvature = np.polynomial.polynomial.polyval(x, d2)
         if curvature >= 0:
             break
-        x = min(max(x - np.polynomial.polynomial.polyval(x, d1) / curvature, start), duration)
+        x = min(max(x - np.polynomial.polynomial.polyval(x, d1) / curvature, start), end)
     return float(max(values[i], np.polynomial.polynomial.polyval(x, coeffs)))
 
 

@@ -45,7 +45,8 @@ from analysis.stiffness_study import StiffnessStudy, run_stiffness_study
 from analysis.sweep import boundary_points, run_region, status_counts
 from analysis.validation import (DecayComparison, OrbitComparison, orbit_start, validate_decay,
                                  validate_orbit)
-from sim import IntegrationFailure, ParameterSet, load_parameters
+from controllers.trajectory_file import read_trajectory_file
+from sim import IntegrationFailure, ParameterSet
 from sim.scenarios import SCENARIOS, SimulationResult, closed_loop_for, simulate
 
 __all__ = ["REGION_MAPS", "REGION_GRID", "QUICK_REGION_GRID", "BIFURCATION", "STIFFNESS_STUDY",
@@ -301,13 +302,15 @@ def validation(params: ParameterSet, optimum_file=None, orbit: Orbit | None = No
     Parameters
     ----------
     params : the parameter set of the paper trajectory.
-    optimum_file : a trajectory file whose playback is checked too (3 cycles).
+    optimum_file : a trajectory file whose playback is checked too (3 cycles),
+        with ``params`` and the file's co-designed fingers, if any.
     orbit : the nominal orbit of ``params``, if already solved.
     """
     checks = [("paper", validate_orbit(params, orbit=orbit))]
     if optimum_file is not None:
-        file_params = load_parameters(overrides={"trajectory.shape": "file",
-                                                 "trajectory.file": str(optimum_file)})
+        loaded = read_trajectory_file(optimum_file)
+        file_params = params.replace(**{"trajectory.shape": "file", "trajectory.file": loaded.path,
+                                        **{f"hand.{k}": v for k, v in (loaded.hand or {}).items()}})
         checks.append((f"{Path(optimum_file).stem} optimum", validate_orbit(file_params, cycles=3)))
     return Validation(checks, validate_decay(params, orbit=orbit))
 

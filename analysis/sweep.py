@@ -339,8 +339,10 @@ def with_boundaries(ds: xr.Dataset, edges: list[EdgeResult]) -> xr.Dataset:
         boundary_x=(dim, np.array([p.x for p in points]), dict(ds["x"].attrs)),
         boundary_y=(dim, np.array([p.y for p in points]), dict(ds["y"].attrs)),
         boundary_condition=(dim, np.array([p.condition for p in points]),
-                            {"long_name": "residual of the boundary condition: |λ|−1 of the "
-                                          "critical multiplier, or δ_H [m] for grazing"}),
+                            {"long_name": "residual of the boundary condition at the point: "
+                                          "|λ+1| (flip), |λ−1| (fold), max|λ|−1 "
+                                          "(neimark-sacker) of the critical multiplier, or "
+                                          "δ_H [m] (grazing)"}),
         boundary_edge=((dim, "end", "index"), np.array([p.edge for p in points],
                                                       dtype=np.int32).reshape(-1, 2, 2),
                        {"long_name": "grid edge ((i, j), (i2, j2)), stable end first"}),

@@ -50,18 +50,18 @@ def derivative_coefficients(coeffs: list) -> list:
     return [n * coeffs[n] for n in range(1, len(coeffs))] or [0.0]
 
 
-def hand_power(stiffness, penetration, hand_velocity):
+def hand_power(penetration, hand_velocity, stiffness):
     """K_H·δ_H·ż_H [W]: the power of the finger force K_H·δ_H (eq. 11) at the
     hand's speed ż_H [m/s]; the hand's power on the ball is its negative.
 
     Parameters
     ----------
-    stiffness : float or casadi.SX
-        K_H, hand stiffness [N/m].
     penetration : float or casadi.SX
         δ_H = z + r − z_H, penetration of the ball into the finger plane [m].
     hand_velocity : float or casadi.SX
         ż_H, vertical velocity of the finger plane [m/s].
+    stiffness : float or casadi.SX
+        K_H, hand stiffness [N/m].
     """
     return spring_force(penetration, stiffness) * hand_velocity
 
@@ -102,7 +102,7 @@ def hand_power_at(s, penetration, hand_velocity, stiffness):
     stiffness : float or casadi.SX
         K_H, hand stiffness [N/m].
     """
-    return hand_power(stiffness, horner(penetration, s), horner(hand_velocity, s))
+    return hand_power(horner(penetration, s), horner(hand_velocity, s), stiffness)
 
 
 def floor_force_at(s, height, radius, stiffness, damping):
@@ -200,7 +200,7 @@ def hand_step_metrics(duration, height, hand_height, penetration, stiffness, ord
     u1, u2 = d(u0), d(d(u0))
 
     def power(x):
-        return hand_power(stiffness, horner(g0, x), horner(u0, x))
+        return hand_power(horner(g0, x), horner(u0, x), stiffness)
 
     def power_rates(x):
         return _hand_power_rates(stiffness, horner(g0, x), horner(g1, x), horner(g2, x),

@@ -254,5 +254,5 @@ def test_the_optimiser_measures_each_step_with_the_engines_function(optima):
         assert float(ocp[6]) == summary[work if contact == HAND else dissipation]
         checked[contact] += 1
     assert checked[FLOOR] >= 2 and checked[HAND] >= 2
-    metrics = orbit_metrics(model, traj)
+    metrics = orbit_metrics(traj)
     assert metrics.hand_work == pytest.approx(result.predicted["hand_work"], rel=1e-8)

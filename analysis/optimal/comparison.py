@@ -30,7 +30,7 @@ from scipy.optimize import minimize_scalar
 from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.orbit_search import best_orbit
 from analysis.return_maps import TouchdownMap
-from analysis.optimal.problem import OBJECTIVES, OptimalControlProblem
+from analysis.optimal.problem import OBJECTIVES, DribblingTask, HandLimits, OptimalControlProblem
 from analysis.optimal.transcription import OptimalResult
 from analysis.optimal.workflow import Verification, optimize, playback_parameters, verify, write_optimum
 from sim import ParameterError, ParameterSet
@@ -183,7 +183,7 @@ class Comparison:
     the fixed-hand optima in the order of the objectives."""
     codesign_rows: list[ComparisonRow] = field(default_factory=list)
     """The optima with co-designed fingers."""
-    task: object = None
+    task: DribblingTask | None = None
     """The shared :class:`~analysis.optimal.problem.DribblingTask` (period T,
     apex height); None when no objective was solved."""
 
@@ -463,10 +463,11 @@ def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = Basin
         verified=extra.pop("verified", ok), cycle=cycle_series(params, orbit), **extra)
 
 
-def _optimum_row(params: ParameterSet, objective: str, codesign: bool, out_dir: str,
-                 basin: BasinSettings | None, robust: RobustnessSettings | None) -> ComparisonRow:
+def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, codesign: bool,
+                 out_dir: str, basin: BasinSettings | None,
+                 robust: RobustnessSettings | None) -> ComparisonRow:
     """Solve, write, verify and evaluate one optimum (an independent task)."""
-    problem = OptimalControlProblem.for_baseline(params, objective, codesign)
+    problem = OptimalControlProblem(params, objective, task, HandLimits.of(params), codesign)
     result = optimize(problem)
     if not result.ok:
         orbit = Orbit(result.status, result.reason, "strobe", 1)
@@ -533,10 +534,13 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
         raise ParameterError("trajectory", f"the paper trajectory has no orbit: "
                                            f"{paper_row.orbit.reason}")
     apex = paper_row.orbit.metrics.apex_height
+    # The paper orbit's period and apex (DribblingTask.of_baseline, solved once).
+    task = DribblingTask(paper.trajectory.period, apex)
     tasks = [(_sine_row, (params, apex, basin, robust), "sine sinusoid for the same task")]
     for codesign, names in ((False, objectives), (True, codesign_objectives)):
         for objective in names:
-            tasks.append((_optimum_row, (params, objective, codesign, str(out_dir), basin, robust),
+            tasks.append((_optimum_row, (params, task, objective, codesign, str(out_dir), basin,
+                                         robust),
                           f"optimum: {objective}{' with co-design' if codesign else ''}"))
     if workers > 1:
         with cf.ProcessPoolExecutor(max_workers=workers) as pool:
@@ -553,5 +557,4 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
     rows = [paper_row] + [r for r in results[:1] if r is not None]
     rest = results[1:]
     rows += [r for r in rest if not r.codesign]
-    task = OptimalControlProblem.for_baseline(params, objectives[0]).task if objectives else None
-    return Comparison(rows, [r for r in rest if r.codesign], task)
+    return Comparison(rows, [r for r in rest if r.codesign], task if objectives else None)
