@@ -255,12 +255,12 @@ def _solve_value(solver: FixedPointSolver, i: int, values: list, points: list[_P
         if t is None:
             continue
         t_before = _branch_orbit(before, t.branch)
-        ratio = (values[i] - values[i - 1]) / (values[i - 1] - values[i - 2]) if i > 1 else 1.0
         previous = None if t_before is None or i < 2 else t_before.orbit.state
+        steps = (values[i] - values[i - 1], values[i - 1] - values[i - 2]) if i > 1 else (None, None)
         # The plain previous state, then its other cycle points: near the birth
         # of a period-2m orbit, Newton from one of them can fall onto the
         # period-m orbit while another one continues the branch.
-        starts.append(Start(secant_predictor(t.orbit.state, previous, ratio),
+        starts.append(Start(secant_predictor(t.orbit.state, previous, *steps),
                             lambda t=t: _cycle_points(last_solver, t), (j, t.branch)))
     ladders = None if half is None else (lambda have: _flip_guesses(half, i, have))
     last_cold = max((j for j, p in enumerate(points) if p.cold), default=None)

@@ -44,15 +44,20 @@ COLD_SEARCH_SPACING = 1
 PREDICTOR_JUMP = 0.05
 
 
-def secant_predictor(state, previous, ratio: float = 1.0) -> np.ndarray:
-    """Secant predictor ``y + (y − y_prev)·ratio`` of a branch's next fixed point.
+def secant_predictor(state, previous, step: float | None = None,
+                     previous_step: float | None = None) -> np.ndarray:
+    """Secant predictor of a branch's next fixed point.
+
+    On a uniform grid (no steps given) the guess is ``2·y − y_prev``; for steps
+    of the parameter Δ (to the next value) and Δ_prev (from the value before),
+    ``y + (y − y_prev)·Δ/Δ_prev``.
 
     Parameters
     ----------
     state : the branch's fixed point y at the last value (section coordinates).
-    previous : its fixed point at the value before, or None.
-    ratio : (next value − last value) / (last value − value before): the
-        secant's step in units of the previous step (1 on a uniform grid).
+    previous : its fixed point y_prev at the value before, or None.
+    step, previous_step : Δ and Δ_prev [the parameter's unit], or None for a
+        uniform grid.
 
     Returns
     -------
@@ -65,7 +70,9 @@ def secant_predictor(state, previous, ratio: float = 1.0) -> np.ndarray:
     previous = np.asarray(previous, dtype=float)
     if np.max(np.abs(state - previous)) > PREDICTOR_JUMP:
         return state
-    return state + (state - previous) * ratio
+    if step is None:
+        return 2 * state - previous
+    return state + (state - previous) * step / previous_step
 
 
 def no_fallbacks() -> tuple:

@@ -244,15 +244,15 @@ def _previous_state(state: np.ndarray, previous: dict | None) -> np.ndarray | No
     return best
 
 
-def solve_point(solver: FixedPointSolver, i: int, records: list[dict], ratio: float = 1.0) -> dict:
+def solve_point(solver: FixedPointSolver, i: int, records: list[dict]) -> dict:
     """Orbits at one grid point, continued from the records of the row so far.
 
     The complete search runs at the row start, wherever a continued branch is
     lost, and every :data:`~analysis.continuation.COLD_SEARCH_SPACING` points
     while no stable orbit is tracked (:func:`analysis.continuation.continue_orbits`);
     its orbits join the continued ones. A point is only reported without a
-    stable orbit after a complete search of its own. ``ratio`` is the grid
-    step to this point over the step before (the secant predictor's scale).
+    stable orbit after a complete search of its own. The grid is uniform, so
+    the secant predictor extrapolates by one step.
 
     Parameters
     ----------
@@ -262,8 +262,6 @@ def solve_point(solver: FixedPointSolver, i: int, records: list[dict], ratio: fl
         The point's x index along the row.
     records : list of dict
         The records of the row's points 0, …, i − 1 (:func:`point_record`).
-    ratio : float
-        As above [-].
 
     Returns
     -------
@@ -275,7 +273,7 @@ def solve_point(solver: FixedPointSolver, i: int, records: list[dict], ratio: fl
     starts = []
     for o in (last["orbits"] if last is not None else ()):
         state = np.asarray(o["state"])
-        guess = secant_predictor(state, _previous_state(state, before_last), ratio)
+        guess = secant_predictor(state, _previous_state(state, before_last))
         starts.append(Start(guess, lambda state=state: [state]))
     last_cold = max((r["i"] for r in records if r.get("cold")), default=None)
     step = continue_orbits(solver, starts, i, last_cold, first=last is None)
@@ -354,11 +352,9 @@ def solve_row(spec_json: dict, j: int, out: str | None = None, progress=None) ->
                 f.write(json.dumps(rec) + "\n")
         log = path.open("a", encoding="utf-8")
     try:
-        values = spec.x.values
         for i in range(len(records), spec.x.n):
             solver = FixedPointSolver(spec.point_params(i, j), spec.section, spec.period_multiple)
-            ratio = (values[i] - values[i - 1]) / (values[i - 1] - values[i - 2]) if i > 1 else 1.0
-            rec = solve_point(solver, i, records, ratio)
+            rec = solve_point(solver, i, records)
             records.append(rec)
             if log is not None:
                 log.write(json.dumps(rec) + "\n")

@@ -46,7 +46,7 @@ _EXPORTS = {
         "slip_speed", "lugre_bristle_rate", "lugre_force", "SLIP_SPEED_REGULARISATION"
     ],
     "contact_metrics": [
-        "derivative_coefficients", "hand_power", "hand_force_at", "hand_power_at",
+        "derivative_coefficients", "hand_power", "hand_power_at",
         "floor_force_at", "hand_work", "floor_dissipation", "hand_step_metrics",
         "floor_step_metrics"
     ],

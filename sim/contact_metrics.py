@@ -29,7 +29,7 @@ from sim.contact import hunt_crossley_polynomial, hunt_crossley_rates, spring_fo
 from sim.events import gauss_legendre, maximum_on
 from sim.taylor import horner
 
-__all__ = ["derivative_coefficients", "hand_power", "hand_force_at", "hand_power_at",
+__all__ = ["derivative_coefficients", "hand_power", "hand_power_at",
            "floor_force_at", "hand_work", "floor_dissipation", "hand_step_metrics",
            "floor_step_metrics"]
 
@@ -71,21 +71,6 @@ def _hand_power_rates(stiffness, pen, pen_rate, pen_accel, velocity, accel, jerk
     first = stiffness * (pen_rate * velocity + pen * accel)
     second = stiffness * (pen_accel * velocity + 2 * pen_rate * accel + pen * jerk)
     return first, second
-
-
-def hand_force_at(s, penetration, stiffness):
-    """Finger force K_H·δ_H(s) [N] at a time s [s] of a step.
-
-    Parameters
-    ----------
-    s : float or casadi.SX
-        Time from the step's start [s].
-    penetration : list
-        Coefficients of the step's penetration δ_H(s) = Σ c_n s^n [m/sⁿ].
-    stiffness : float or casadi.SX
-        K_H, hand stiffness [N/m].
-    """
-    return spring_force(horner(penetration, s), stiffness)
 
 
 def hand_power_at(s, penetration, hand_velocity, stiffness):
@@ -150,7 +135,9 @@ def hand_work(duration, penetration, hand_velocity, stiffness, points: int):
         Nodes of the Gauss-Legendre rule.
     """
     nodes, weights = gauss_legendre(points)
-    return -duration * sum(w * hand_power_at(duration * x, penetration, hand_velocity, stiffness)
+    # Each node's weight scales the stiffness: the power is linear in K_H.
+    return -duration * sum(hand_power(horner(penetration, duration * x),
+                                      horner(hand_velocity, duration * x), w * stiffness)
                            for x, w in zip(nodes, weights))
 
 
@@ -200,7 +187,7 @@ def hand_step_metrics(duration, height, hand_height, penetration, stiffness, ord
     u1, u2 = d(u0), d(d(u0))
 
     def power(x):
-        return hand_power(horner(g0, x), horner(u0, x), stiffness)
+        return hand_power_at(x, g0, u0, stiffness)
 
     def power_rates(x):
         return _hand_power_rates(stiffness, horner(g0, x), horner(g1, x), horner(g2, x),

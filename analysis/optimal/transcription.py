@@ -41,8 +41,9 @@ import numpy as np
 from analysis.optimal.initial_guess import baseline_guess
 from analysis.optimal.problem import OptimalControlProblem
 from controllers.trajectories import FourierTrajectory
+from sim.contact import spring_force
 from sim.contact_metrics import (derivative_coefficients, floor_dissipation, floor_force_at,
-                                 hand_force_at, hand_power_at, hand_work)
+                                 hand_power_at, hand_work)
 from sim.taylor import horner
 from sim.vertical.steps import (FLOOR_MODE, HAND_MODE, MODEL_KEYS, TaylorSettings,
                                 contact_expansion, contact_step_limit, hand_stiffness,
@@ -203,13 +204,14 @@ class Transcription:
         phi = ca.jacobian(end, ca.vertcat(z, v))
         n = self.disc.samples
         s = [h * (j + 1) / (n + 1) for j in range(n)]
-        pen = ca.vertcat(*[horner(guard, x) for x in s])
+        penetrations = [horner(guard, x) for x in s]
+        pen = ca.vertcat(*penetrations)
         vel = ca.vertcat(*[horner(vc, x) for x in s])
         limit = contact_step_limit(mode, z, v, sym, trajectory, self.settings)
         if mode == HAND_MODE:
             k_hand = hand_stiffness(sym)
             dzh = derivative_coefficients(zh)
-            force = ca.vertcat(*[hand_force_at(x, guard, k_hand) for x in s])
+            force = ca.vertcat(*[spring_force(value, k_hand) for value in penetrations])
             power = ca.vertcat(*[hand_power_at(x, guard, dzh, k_hand) for x in s])
             work = hand_work(h, guard, dzh, k_hand, self.settings.hand_order)
         else:

@@ -104,12 +104,12 @@ class VerticalModel:
 
         Parameters
         ----------
-    mode : int
-        Integration mode: 0 flight, 1 floor contact, 2 hand contact.
-    jacobian : {None, "state", "parameters"}, optional
-        Derivative variant: none, with respect to (x0, t0), or also to p.
-    dense : bool, optional
-        Also output the step's duration, polynomials and :data:`SUMMARY`.
+        mode : int
+            Integration mode: 0 flight, 1 floor contact, 2 hand contact.
+        jacobian : {None, "state", "parameters"}, optional
+            Derivative variant: none, with respect to (x0, t0), or also to p.
+        dense : bool, optional
+            Also output the step's duration, polynomials and :data:`SUMMARY`.
         """
         return self.steps.step_function(mode, jacobian, dense)
 
@@ -140,12 +140,12 @@ class VerticalModel:
 
         Parameters
         ----------
-    mode : int
-        Integration mode: 0 flight, 1 floor contact, 2 hand contact.
-    jacobian : {None, "state", "parameters"}, optional
-        Derivative variant: none, with respect to (x0, t0), or also to p.
-    dense : bool, optional
-        Also output the step's duration, polynomials and :data:`SUMMARY`.
+        mode : int
+            Integration mode: 0 flight, 1 floor contact, 2 hand contact.
+        jacobian : {None, "state", "parameters"}, optional
+            Derivative variant: none, with respect to (x0, t0), or also to p.
+        dense : bool, optional
+            Also output the step's duration, polynomials and :data:`SUMMARY`.
         """
         group = next(g for g, variants in self._COMPILE_GROUPS.items()
                      if (jacobian, dense) in variants)
