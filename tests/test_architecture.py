@@ -211,3 +211,12 @@ def test_the_drawing_names_every_module_in_its_box(package):
     modules = {m.split(".")[1] for m in MODULES if m.startswith(package + ".")}
     named = set(re.findall(r"[a-z_]+", _drawing_blocks().get(package, ""))) & modules
     assert named == modules, f"{package}: missing from its box: {sorted(modules - named)}"
+
+
+def test_the_drawing_shows_every_package_edge():
+    """Below each package's box, the drawing's arrow says which packages it imports."""
+    drawn = {}
+    for package, block in _drawing_blocks().items():
+        m = re.search(r"imports (.+)", block)
+        drawn[package] = set(re.findall(r"\w+", m.group(1))) & set(LAYERS) if m else None
+    assert drawn == package_graph()
