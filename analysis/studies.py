@@ -27,6 +27,7 @@ and settings of both are the constants below.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import tempfile
 from dataclasses import dataclass
@@ -166,8 +167,10 @@ def region_maps(params: ParameterSet, quick: bool = False, work_dir=None,
     workers : local processes per sweep.
     """
     nx, ny = QUICK_REGION_GRID if quick else REGION_GRID
-    with tempfile.TemporaryDirectory(prefix="dribble-regions-") as tmp:
-        base = Path(work_dir) if work_dir is not None else Path(tmp)
+    where = contextlib.nullcontext(work_dir) if work_dir is not None else \
+        tempfile.TemporaryDirectory(prefix="dribble-regions-")
+    with where as directory:
+        base = Path(directory)
         maps = []
         for name, xkey, (x0, x1), ykey, (y0, y1) in REGION_MAPS:
             spec = RegionSpec(params, Axis(xkey, x0, x1, nx), Axis(ykey, y0, y1, ny))
