@@ -23,6 +23,8 @@ from controllers.trajectories import HandTrajectory, trajectory_for
 from sim.contact import finger_stiffness, hunt_crossley_force, spring_force
 from sim.fastcall import FastFunction, dense_function
 from sim.parameters import ParameterSet
+# The parameter vector's order and the contacts are the engine's: both take the same p.
+from sim.vertical import CONTACTS, FLOOR, HAND, MODEL_KEYS
 
 __all__ = [
     "MODEL_KEYS",
@@ -34,27 +36,7 @@ __all__ = [
     "IntegrationFailure",
 ]
 
-#: Parameters of the vertical model, in the order of its parameter vector p.
-MODEL_KEYS = (
-    "gravity",
-    "ball.mass",
-    "ball.radius",
-    "floor.stiffness",
-    "floor.damping",
-    "hand.fingers",
-    "hand.youngs_modulus",
-    "hand.finger_width",
-    "hand.finger_thickness",
-    "hand.contact_distance",
-    "trajectory.amplitude",
-    "trajectory.period",
-    "trajectory.offset",
-)
 _PERIOD_INDEX = MODEL_KEYS.index("trajectory.period")
-
-#: Contact names, in the order of the guard vector (δ_F, δ_H).
-CONTACTS = ("floor", "hand")
-FLOOR, HAND = 0, 1
 
 _MODES = ((False, False), (True, False), (False, True), (True, True))
 

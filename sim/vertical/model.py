@@ -136,17 +136,8 @@ class VerticalModel:
 
     def evaluator(self, mode: int, jacobian: str | None = None, dense: bool = False) -> ca.Function:
         """The step function as it is evaluated: compiled when possible
-        (:mod:`sim.compiled`), else in CasADi's virtual machine.
-
-        Parameters
-        ----------
-        mode : int
-            Integration mode: 0 flight, 1 floor contact, 2 hand contact.
-        jacobian : {None, "state", "parameters"}, optional
-            Derivative variant: none, with respect to (x0, t0), or also to p.
-        dense : bool, optional
-            Also output the step's duration, polynomials and :data:`SUMMARY`.
-        """
+        (:mod:`sim.compiled`), else in CasADi's virtual machine; ``mode``,
+        ``jacobian`` and ``dense`` as in :meth:`step_function`."""
         group = next(g for g, variants in self._COMPILE_GROUPS.items()
                      if (jacobian, dense) in variants)
         compiled = self._compiled_group(group)
