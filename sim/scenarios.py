@@ -10,8 +10,9 @@
                back (paper Sec. IV-B, Fig. 12)
 ``regulation`` the 6-DoF ball started 4 cm and 3° off the set-point, with
                spin, both tilt laws acting
-``tracking``   the set-point turns by 45° in φ_B and moves 7 cm in d_B
-               while the ball is dribbled (paper Fig. 15)
+``tracking``   the set-point turns by 45° in φ_B and moves 7 cm in d_B at
+               the same time, along 4 s ramps, while the ball is dribbled
+               (paper Fig. 15)
 =============  ==============================================================
 
 The ball starts at hand phase 0 in a given vertical state (z, v); the caller
@@ -121,9 +122,9 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in (
     Scenario("regulation", "6-DoF ball with spin, started 4 cm and 3 degrees off the set-point",
              10.0, lateral=True, offset=(0.04, math.radians(3.0)), spin=(0.3, -0.3, 3.0),
              observer_error=(0.01, 0.05)),
-    Scenario("tracking", "set-point turned by 45 degrees in phi_B, then moved 7 cm in d_B, "
-             "while dribbling", 16.0, lateral=True, observer_error=(0.01, 0.05),
-             ramps=((3.0, 7.0, 0.0, math.radians(45.0)), (9.0, 12.0, 0.07, 0.0))),
+    Scenario("tracking", "set-point turned by 45 degrees in phi_B and moved 7 cm in d_B at "
+             "the same time (4 s ramps) while dribbling", 12.0, lateral=True,
+             observer_error=(0.01, 0.05), ramps=((3.0, 7.0, 0.07, math.radians(45.0)),)),
 )}
 
 
