@@ -76,7 +76,8 @@ _EXPORTS = {
         "DATASET_NAME"
     ],
     "validation": [
-        "TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "validate_orbit",
+        "TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "task_apex",
+        "validate_orbit",
         "validate_decay"
     ],
 }

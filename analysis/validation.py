@@ -35,7 +35,8 @@ from analysis.orbit_search import best_orbit
 from sim.parameters import ParameterError, ParameterSet
 from sim.scenarios import SimulationResult, simulate
 
-__all__ = ["TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "validate_orbit",
+__all__ = ["TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "task_apex",
+           "validate_orbit",
            "validate_decay"]
 
 #: metric → (tolerance, "abs" or "rel", why)
@@ -123,6 +124,28 @@ def orbit_start(params: ParameterSet, orbit: Orbit | None = None) -> tuple[float
         raise ParameterError("trajectory", f"no 1-DoF dribbling orbit to start from: "
                                            f"{orbit.reason}")
     return tuple(float(c) for c in orbit.strobe_state)
+
+
+def task_apex(params: ParameterSet, orbit: Orbit | None = None) -> float:
+    """The apex height [m] of the commanded cycle: the 1-DoF orbit's (as in
+    :func:`orbit_start`), which a 6-DoF run's verdict compares with.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set whose period-1 strobe orbit is searched.
+    orbit : Orbit, optional
+        That orbit, if already solved.
+
+    Raises
+    ------
+    sim.ParameterError
+        Naming ``trajectory`` when there is no orbit.
+    """
+    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
+    if not orbit.is_orbit or orbit.metrics is None:
+        raise ParameterError("trajectory", f"no 1-DoF dribbling orbit: {orbit.reason}")
+    return float(orbit.metrics.apex_height)
 
 
 def _nominal(params: ParameterSet, orbit: Orbit | None) -> tuple[FixedPointSolver, Orbit]:

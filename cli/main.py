@@ -11,11 +11,16 @@ import argparse
 import json
 import math
 import sys
+import time
 import traceback
 
 import tomli_w
 
 __all__ = ["main"]
+
+# The command's clock starts here: the interpreter's own start-up (some
+# 30 ms) is before it.
+_STARTED = time.perf_counter()
 
 
 class UsageError(Exception):
@@ -94,6 +99,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--oracle", action="store_true",
                    help="feed the controllers the true ball state instead of the estimate")
     p.add_argument("--no-animation", action="store_true", help="skip the tracking animation")
+    p.add_argument("--ramp-time", type=_positive(float, "--ramp-time"), metavar="S",
+                   help="duration of each set-point ramp [s] (tracking; default 4)")
 
     p = sub.add_parser("report", help="regenerate every figure and table into DIR/index.html")
     _common(p)
@@ -289,8 +296,9 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from analysis.validation import orbit_start
-    from reports.simulation_figures import save_simulation
+    from analysis.orbit_search import best_orbit
+    from analysis.fixed_points import FixedPointSolver
+    from analysis.validation import orbit_start, task_apex
     from sim.scenarios import ROBOTS, SCENARIOS, simulate
     params = _resolve_params(args)
     if args.scenario not in SCENARIOS:
@@ -300,22 +308,40 @@ def _cmd_simulate(args) -> int:
     if args.robot == "lwr":
         raise UsageError("--robot: 'lwr' (the flexible-joint arm of MODEL.md Section 6) is not "
                          "built yet; allowed now: ideal")
-    result = simulate(params, args.scenario, orbit_start(params), duration=args.duration,
-                      robot=args.robot, oracle=args.oracle)
+    orbit = best_orbit(FixedPointSolver(params))
+    result = simulate(params, args.scenario, orbit_start(params, orbit), duration=args.duration,
+                      robot=args.robot, oracle=args.oracle, task_apex=task_apex(params, orbit),
+                      ramp_time=args.ramp_time)
+    # Start-up: everything before the loop ran (imports, the orbit, the
+    # compiled loop); the loop's own time is the result's.
+    startup = time.perf_counter() - _STARTED - result.wall_seconds
+    output_start = time.perf_counter()
+    from reports.simulation_figures import save_simulation
     files = save_simulation(result, args.out, animation=not args.no_animation)
-    payload = result.to_json(args.robot)
+    split = {"startup": startup, "simulation": result.wall_seconds,
+             "output": time.perf_counter() - output_start}
+    payload = result.to_json(args.robot, wall_split=split)
     payload["out"] = str(args.out)
     payload["files"] = sorted(files)
     m = payload["metrics"]
     fmt = lambda v, f: "-" if v is None else format(v, f)  # noqa: E731
+    failed = [k for k, c in payload["checks"].items() if not c["passed"]]
     lines = [f"{args.scenario}: {result.status}" + (f" ({result.reason})" if result.reason else ""),
+             f"  checks: {len(payload['checks']) - len(failed)} of {len(payload['checks'])} "
+             f"passed" + (f"; failed: {', '.join(failed)}" if failed else ""),
              f"  simulated {result.duration:.3f} s in {result.wall_seconds:.3f} s "
-             f"({fmt(m.get('realtime_factor'), '.0f')}x real time)",
+             f"({fmt(m.get('realtime_factor'), '.0f')}x real time); the whole command "
+             f"{payload['wall_seconds']:.2f} s (start-up {split['startup']:.2f} s, output "
+             f"{split['output']:.2f} s)",
              f"  last {min(5, m['cycles'])} cycles: apex {fmt(m['apex_height'], '.5f')} m, period "
              f"{fmt(m['period'], '.5f')} s, peak finger force {fmt(m['peak_hand_force'], '.3f')} N",
              f"  lateral error {fmt(m['lateral_error'], '.4f')} m, observer error "
-             f"{fmt(m['observer_error'], '.4f')} m",
-             f"  wrote {args.out}/ ({', '.join(sorted(files))})"]
+             f"{fmt(m['observer_error'], '.4f')} m"]
+    if "tracking_lag" in m:
+        lines.append(f"  tracking: lag {fmt(m['tracking_lag'], '.3f')} s at 50 %, "
+                     f"{fmt(m['tracking_settle_time'], '.3f')} s at 98 %, peak error "
+                     f"{fmt(m['peak_tracking_error'], '.4f')} m")
+    lines.append(f"  wrote {args.out}/ ({', '.join(sorted(files))})")
     _emit(args, payload, "\n".join(lines))
     return 0
 

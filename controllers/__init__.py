@@ -28,7 +28,7 @@ _EXPORTS = {
     "lateral": ["LateralGains", "TiltController", "ball_polar", "hand_coordinates", "wrap_angle"],
     "observer": [
         "ObserverSettings", "ObserverModel", "BallObserver", "solidify", "CENTRE_DIRECTIONS",
-        "OBSERVER_OUTPUTS"
+        "OBSERVER_METHODS", "OBSERVER_OUTPUTS"
     ],
     "trajectories": [
         "HandTrajectory", "PaperTrajectory", "SineTrajectory", "FourierTrajectory",

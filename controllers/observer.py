@@ -53,9 +53,11 @@ from controllers.filters import (coefficient_count, filter_step, group_delay, pt
 from controllers.hand_pose import euler_rotation
 
 __all__ = ["ObserverSettings", "ObserverModel", "BallObserver", "solidify",
-           "CENTRE_DIRECTIONS", "OBSERVER_OUTPUTS"]
+           "CENTRE_DIRECTIONS", "OBSERVER_METHODS", "OBSERVER_OUTPUTS"]
 
 CENTRE_DIRECTIONS = ("normal", "force")
+#: The two contact corrections: a Kalman filter per axis, the paper's sliding-mode observer.
+OBSERVER_METHODS = ("kalman", "sliding_mode")
 #: Names and sizes of the observer's outputs, in order.
 OBSERVER_OUTPUTS = (("estimated_position", 3), ("estimated_velocity", 3),
                     ("filtered_position", 3), ("filtered_velocity", 3), ("in_contact", 1),
@@ -74,9 +76,9 @@ class ObserverSettings:
     """f_PT3, corner frequency of each of the three lags on the estimate [Hz]."""
     contact_threshold: float
     """|F| above which the ball counts as touching the fingers [N]."""
-    boundary_layer: float
-    """φ, width of the sliding-mode boundary layer [m]: larger errors are
-    injected saturated."""
+    innovation_limit: float
+    """e_max, largest position innovation of the Kalman correction [m]:
+    larger errors are injected saturated."""
     prior_position: float
     """σ_p0, deviation of the first guess of the position [m]."""
     prior_velocity: float
@@ -85,6 +87,25 @@ class ObserverSettings:
     """σ_q, velocity random walk of what the prediction leaves out [m/s/√s]."""
     centre_direction: str = "normal"
     """Direction from the contact point to the ball centre: ``"normal"`` or ``"force"``."""
+    method: str = "kalman"
+    """The contact correction: ``"kalman"`` or ``"sliding_mode"`` (:data:`OBSERVER_METHODS`)."""
+    sliding_position_gain: float = 0.1
+    """k_1, switching gain of the sliding-mode observer on the position [m/s]."""
+    sliding_velocity_gain: float = 0.3
+    """k_2, its switching gain on the velocity [m/s²]."""
+    linear_position_gain: float = 80.0
+    """α_1, its linear gain on the position [1/s]."""
+    linear_velocity_gain: float = 300.0
+    """α_2, its linear gain on the velocity [1/s²]."""
+
+    @property
+    def sliding_mode(self) -> float:
+        """1.0 for the sliding-mode correction, 0.0 for the Kalman one (a number,
+        so that both share one compiled graph)."""
+        if self.method not in OBSERVER_METHODS:
+            raise ValueError(f"observer.method: got {self.method!r}; allowed: "
+                             f"{', '.join(OBSERVER_METHODS)}")
+        return float(self.method == "sliding_mode")
 
 
 @dataclass(frozen=True)
@@ -155,8 +176,9 @@ def solidify(force, moment, model: ObserverModel, direction: str = "normal"):
 
 
 #: Settings and model values that enter the observer's step (in its parameter vector).
-_STEP_SETTINGS = ("contact_threshold", "boundary_layer", "prior_position", "prior_velocity",
-                  "velocity_diffusion")
+_STEP_SETTINGS = ("contact_threshold", "innovation_limit", "prior_position", "prior_velocity",
+                  "velocity_diffusion", "sliding_mode", "sliding_position_gain",
+                  "sliding_velocity_gain", "linear_position_gain", "linear_velocity_gain")
 _MODEL_VALUES = tuple(f.name for f in fields(ObserverModel))
 
 
@@ -193,6 +215,8 @@ class BallObserver:
         self.floor_law = floor_law
         self.wrench_order = wrench_order
         self.estimate_order = estimate_order
+        # 1 selects the sliding-mode correction; a symbol in a traced graph.
+        self.sliding_flag = settings.sliding_mode
 
     @classmethod
     def design(cls, settings: ObserverSettings, model: ObserverModel,
@@ -241,15 +265,19 @@ class BallObserver:
             k += n
             return out
 
-        settings = replace(self.settings, **{name: take(1) for name in _STEP_SETTINGS})
+        values = {name: take(1) for name in _STEP_SETTINGS}
+        flag = values.pop("sliding_mode")
+        settings = replace(self.settings, **values)
         model = ObserverModel(**{name: take(1) for name in _MODEL_VALUES})
         filters = []
         for order in (self.wrench_order, self.estimate_order):
             coeffs = take(coefficient_count(order))
             filters.append(unpack_coefficients(coeffs, order))
         delay = take(1)
-        return BallObserver(settings, model, filters[0], filters[1], delay, self.floor_law,
-                            self.wrench_order, self.estimate_order)
+        out = BallObserver(settings, model, filters[0], filters[1], delay, self.floor_law,
+                           self.wrench_order, self.estimate_order)
+        out.sliding_flag = flag
+        return out
 
     # --- state layout -------------------------------------------------------
 
@@ -344,16 +372,24 @@ class BallObserver:
         lever = ca.norm_2(point_h)
         noise = (mdl.torque_noise ** 2 + (lever * mdl.force_noise) ** 2) / ca.fmax(magnitude, 1e-3) ** 2
         noise = noise + (1e-4) ** 2  # a floor: the PT2 and the delay model are not exact either
-        phi = s.boundary_layer
+        limit = s.innovation_limit
         diffusion = s.velocity_diffusion ** 2 * dt
+        sliding = self.sliding_flag
         new_p, new_v, new_cov = [], [], []
         for i in range(3):
             pp, pv, vv = covariance[0, i], covariance[1, i], covariance[2, i]
             gain_p = pp / (pp + noise)
             gain_v = pv / (pp + noise)
-            e = phi * ca.fmin(ca.fmax((measured[i] - p[i]) / phi, -1), 1) * in_contact
-            new_p.append(p[i] + gain_p * e)
-            new_v.append(v[i] + gain_v * e)
+            error = (measured[i] - p[i]) * in_contact
+            gated = limit * ca.fmin(ca.fmax(error / limit, -1), 1)
+            # The paper's sliding-mode observer (Slotine, Hedrick, Misawa 1987):
+            # dp/dt = v + α_1·e + k_1·sgn(e), dv/dt = g + F/m + α_2·e + k_2·sgn(e);
+            # its injection over one period (the model part is the prediction).
+            switch = ca.sign(error)
+            sliding_p = dt * (s.linear_position_gain * error + s.sliding_position_gain * switch)
+            sliding_v = dt * (s.linear_velocity_gain * error + s.sliding_velocity_gain * switch)
+            new_p.append(p[i] + (1 - sliding) * gain_p * gated + sliding * sliding_p)
+            new_v.append(v[i] + (1 - sliding) * gain_v * gated + sliding * sliding_v)
             # Update (only in contact), then the prediction over one period.
             pp, pv, vv = (ca.if_else(in_contact, pp - gain_p * pp, pp),
                           ca.if_else(in_contact, pv - gain_p * pv, pv),

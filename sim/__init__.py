@@ -61,7 +61,7 @@ _EXPORTS = {
     "parameters": [
         "ParameterError", "FrictionParams", "BallParams", "FloorParams", "HandParams",
         "TrajectoryParams", "RobotParams", "SensorParams", "ObserverParams", "LateralParams",
-        "ParameterSet", "TRAJECTORY_SHAPES", "default_parameters", "load_parameters",
+        "VerdictParams", "ParameterSet", "TRAJECTORY_SHAPES", "default_parameters", "load_parameters",
         "parse_assignment"
     ],
     "scenarios": [
@@ -69,6 +69,7 @@ _EXPORTS = {
         "SetpointSchedule", "closed_loop_for"
     ],
     "sensor": ["contact_wrench", "wrench_on_hand", "sensor_noise"],
+    "verdict": ["Check", "STATUS_ORDER", "judge", "tracking_metrics", "severity"],
     "vertical.model": ["VerticalModel", "model_of"],
     "vertical.records": [
         "IntegrationFailure", "Segment", "Sensitivity", "HybridTrajectory", "BatchResult"

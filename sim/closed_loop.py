@@ -129,13 +129,19 @@ class LoopLog:
 def _observer_for(params: ParameterSet, dt: float) -> BallObserver:
     o, h = params.observer, params.hand
     settings = ObserverSettings(o.wrench_cutoff, o.wrench_damping, o.estimate_cutoff,
-                                o.contact_threshold, o.boundary_layer, o.prior_position,
-                                o.prior_velocity, o.velocity_diffusion, o.centre_direction)
+                                o.contact_threshold, o.innovation_limit, o.prior_position,
+                                o.prior_velocity, o.velocity_diffusion, o.centre_direction,
+                                o.method, o.sliding_position_gain, o.sliding_velocity_gain,
+                                o.linear_position_gain, o.linear_velocity_gain)
     # c_H: K_H(l)·l³, the beam constant of eq. 12-14.
     constant = finger_stiffness(h.fingers, h.youngs_modulus, h.finger_width, h.finger_thickness, 1.0)
-    model = ObserverModel(params.ball.mass, params.ball.radius, params.ball.inertia_factor,
-                          params.gravity, float(constant), h.plane_offset, h.finger_length,
-                          params.floor.stiffness, params.floor.damping,
+    # What the observer believes of the ball and the floor: the plant's values
+    # unless a model error is asked for (observer.model_*_scale).
+    model = ObserverModel(params.ball.mass * o.model_mass_scale, params.ball.radius,
+                          params.ball.inertia_factor, params.gravity, float(constant),
+                          h.plane_offset, h.finger_length,
+                          params.floor.stiffness * o.model_floor_stiffness_scale,
+                          params.floor.damping * o.model_floor_damping_scale,
                           params.sensor.force_noise, params.sensor.torque_noise, dt)
     return BallObserver.design(settings, model, hunt_crossley_force)
 

@@ -35,6 +35,7 @@ __all__ = [
     "SensorParams",
     "ObserverParams",
     "LateralParams",
+    "VerdictParams",
     "ParameterSet",
     "TRAJECTORY_SHAPES",
     "default_parameters",
@@ -44,6 +45,7 @@ __all__ = [
 
 TRAJECTORY_SHAPES = ("paper", "sine", "file")
 CENTRE_DIRECTIONS = ("normal", "force")
+OBSERVER_METHODS = ("kalman", "sliding_mode")
 
 
 class ParameterError(ValueError):
@@ -255,8 +257,25 @@ class ObserverParams:
     """f_PT3, corner frequency of the three lags of the PT3 on the estimate [Hz]."""
     contact_threshold: float = _param("F_c", "N", _POSITIVE)
     """F_c, filtered force above which the ball counts as touching the fingers [N]."""
-    boundary_layer: float = _param("φ", "m", _POSITIVE)
-    """φ, boundary layer of the sliding mode [m]."""
+    method: str = _param("-", "-", (f"one of {', '.join(OBSERVER_METHODS)}",
+                                    lambda x: x in OBSERVER_METHODS), kind=str)
+    """How a contact corrects the estimate: ``"kalman"`` (injection gains of a
+    Kalman filter per axis, the innovation limited to ±e_max) or
+    ``"sliding_mode"`` (the paper's sliding-mode observer, fixed linear and
+    switching gains)."""
+    innovation_limit: float = _param("e_max", "m", _POSITIVE)
+    """e_max, largest position innovation the Kalman correction takes in one
+    sample [m] (a gate against a solidification at a tiny force)."""
+    sliding_position_gain: float = _param("k_1", "m/s", _NON_NEGATIVE)
+    """k_1, switching gain of the sliding-mode observer on the position, the
+    rate ``k_1·sgn(e)`` [m/s]."""
+    sliding_velocity_gain: float = _param("k_2", "m/s²", _NON_NEGATIVE)
+    """k_2, switching gain on the velocity, ``k_2·sgn(e)`` [m/s²]."""
+    linear_position_gain: float = _param("α_1", "1/s", _NON_NEGATIVE)
+    """α_1, linear injection ``α_1·e`` into the position rate of the
+    sliding-mode observer [1/s]."""
+    linear_velocity_gain: float = _param("α_2", "1/s²", _NON_NEGATIVE)
+    """α_2, linear injection ``α_2·e`` into the velocity rate [1/s²]."""
     prior_position: float = _param("σ_p0", "m", _POSITIVE)
     """σ_p0, deviation of the observer's first guess of the position [m]."""
     prior_velocity: float = _param("σ_v0", "m/s", _POSITIVE)
@@ -268,6 +287,13 @@ class ObserverParams:
                                               lambda x: x in CENTRE_DIRECTIONS), kind=str)
     """From the contact point to the ball centre along the plane normal
     (``"normal"``) or the measured force (``"force"``, as eq. 19 is written)."""
+    model_mass_scale: float = _param("m̂_B/m_B", "-", _POSITIVE)
+    """The ball mass the observer assumes, relative to the plant's ``ball.mass`` [-]
+    (1: it knows the plant)."""
+    model_floor_stiffness_scale: float = _param("K̂_F/K_F", "-", _POSITIVE)
+    """The floor stiffness it assumes, relative to ``floor.stiffness`` [-]."""
+    model_floor_damping_scale: float = _param("D̂_F/D_F", "-", _POSITIVE)
+    """The floor damping it assumes, relative to ``floor.damping`` [-]."""
 
 
 @dataclass(frozen=True)
@@ -292,6 +318,32 @@ class LateralParams:
     """K_D,φ, derivative gain of the azimuth law [s]."""
     max_tilt: float = _param("θ_max", "rad", ("in (0, 0.5]", lambda x: 0 < x <= 0.5))
     """θ_max, largest tilt of either law [rad]."""
+    tilt_per_speed: float = _param("k_ff", "rad·s/m", _NON_NEGATIVE)
+    """k_ff, set-point feed-forward: the tilt per m/s of the set-point's
+    horizontal velocity that gives the ball that velocity in steady
+    dribbling [rad·s/m] (0: the paper's PID laws alone)."""
+
+
+@dataclass(frozen=True)
+class VerdictParams:
+    """When a run counts as ``kept`` (INTERFACE.md, ``dribble simulate``): the
+    tolerances of its checks."""
+
+    judged_cycles: int = _param("N_j", "-", (">= 1", lambda x: x >= 1), kind=int)
+    """N_j, the last cycles on which the apex, the period and the lateral error
+    are judged [-]."""
+    apex_tolerance: float = _param("Δz_apex", "m", _POSITIVE)
+    """Largest |apex − task apex| over the judged cycles [m]."""
+    period_tolerance: float = _param("ΔT", "s", _POSITIVE)
+    """Largest |touchdown interval − T| over the judged cycles [s]."""
+    lateral_tolerance: float = _param("Δd_lat", "m", _POSITIVE)
+    """Largest horizontal distance of the ball from the set-point at the apex
+    over the judged cycles [m]."""
+    observer_tolerance: float = _param("Δr_obs", "m", _POSITIVE)
+    """Largest observer error over every cycle after the first [m]."""
+    tracking_tolerance: float = _param("Δr_track", "m", _POSITIVE)
+    """Largest distance between the ball and the moving set-point during a
+    set-point change and the second after it [m]."""
 
 
 @dataclass(frozen=True)
@@ -313,9 +365,11 @@ class ParameterSet:
     sensor: SensorParams = field(default_factory=SensorParams)
     """The wrist force/torque sensor: rate and noise (``sensor.*``)."""
     observer: ObserverParams = field(default_factory=ObserverParams)
-    """The force-only ball observer: filters and sliding mode (``observer.*``)."""
+    """The force-only ball observer: filters, contact correction and model (``observer.*``)."""
     lateral: LateralParams = field(default_factory=LateralParams)
     """Lateral set-point and PID tilt gains (``lateral.*``)."""
+    verdict: VerdictParams = field(default_factory=VerdictParams)
+    """Tolerances of a simulation run's checks (``verdict.*``)."""
 
     # --- access by dotted key ---------------------------------------------
 

@@ -43,6 +43,7 @@ from sim.closed_loop import INPUT_SIZE, LOG_FIELDS, ClosedLoop, LoopConfig, Loop
 from sim.integrator import FULL_STATE, TICK_STATUS
 from sim.parameters import ParameterError, ParameterSet
 from sim.sensor import sensor_noise
+from sim.verdict import Check, judge, tracking_metrics
 from sim.vertical import model_of
 
 __all__ = ["SCENARIOS", "ROBOTS", "Scenario", "SimulationResult", "simulate", "scenario",
@@ -181,9 +182,11 @@ class SimulationResult:
     setpoints: np.ndarray
     """(n, 2) set-points (d_B,des [m], φ_B,des [rad]) at the log times."""
     status: str
-    """``"kept"`` (dribbled to the end), ``"lost"`` or ``"failed"`` (see :func:`lost_reason`)."""
+    """``"kept"`` (dribbled to the end on the commanded cycle, every check
+    passed), ``"degraded"`` (dribbled to the end, a check failed), ``"lost"`` or
+    ``"failed"`` (ended early, see :func:`lost_reason`); :mod:`sim.verdict`."""
     reason: str | None
-    """Why the run ended early (None when kept)."""
+    """Why the run ended early or which checks failed (None when kept)."""
     wall_seconds: float
     """Wall-clock time of the loop's run, without building or loading it [s]."""
     events: list[tuple[float, int]]
@@ -193,6 +196,12 @@ class SimulationResult:
     """T, period of the vertical hand trajectory [s]."""
     noise: np.ndarray
     """(ticks, 6) sensor noise added to the wrench samples [N, N·m]."""
+    schedule: SetpointSchedule
+    """The set-point schedule of the run (its ramps, stretched by ``ramp_time``)."""
+    task_apex: float | None = None
+    """The apex of the commanded cycle [m] (the 1-DoF orbit's), None if not given."""
+    checks: dict[str, Check] | None = None
+    """The verdict's checks by name (:func:`sim.verdict.judge`)."""
 
     @property
     def duration(self) -> float:
@@ -273,19 +282,34 @@ class SimulationResult:
             "realtime_factor": self.duration / self.wall_seconds if self.wall_seconds > 0 else None,
         }
 
-    def to_json(self, robot: str = "ideal") -> dict:
-        """Summary of the run for JSON output: scenario, robot, duration [s],
-        wall time [s], status, reason and :meth:`metrics`.
+    def to_json(self, robot: str = "ideal", wall_split: dict | None = None) -> dict:
+        """Summary of the run for JSON output (INTERFACE.md): scenario, robot,
+        duration [s], wall time [s], status, reason, checks and :meth:`metrics`
+        (with the tracking metrics of :func:`sim.verdict.tracking_metrics` for
+        a run with set-point ramps).
 
         Parameters
         ----------
         robot : str, optional
             The robot model of the run, recorded as given (the result does not
             store it).
+        wall_split : dict, optional
+            {"startup", "simulation", "output"} wall times of the whole command
+            [s]; ``wall_seconds`` is then their sum. Without it, ``wall_seconds``
+            is the loop's run alone.
         """
-        return {"scenario": self.scenario.name, "robot": robot, "duration": self.duration,
-                "wall_seconds": self.wall_seconds, "status": self.status, "reason": self.reason,
-                "metrics": self.metrics()}
+        metrics = self.metrics()
+        if self.schedule.ramps:
+            metrics.update(tracking_metrics(self))
+        out = {"scenario": self.scenario.name, "robot": robot, "duration": self.duration,
+               "wall_seconds": self.wall_seconds if wall_split is None
+               else float(sum(wall_split.values())),
+               "status": self.status, "reason": self.reason,
+               "checks": {k: c.to_json() for k, c in (self.checks or {}).items()},
+               "metrics": metrics}
+        if wall_split is not None:
+            out["wall_split"] = {k: float(v) for k, v in wall_split.items()}
+        return out
 
     def to_dataset(self):
         """The time series of INTERFACE.md as an xarray Dataset."""
@@ -368,8 +392,9 @@ def _contact_time(events, contact: int, t0: float, t1: float) -> float:
     return total
 
 
-def _initial(params: ParameterSet, sc: Scenario, model_state):
-    """Initial ball state, hand pose and set-point schedule."""
+def _initial(params: ParameterSet, sc: Scenario, model_state, ramp_time: float | None):
+    """Initial ball state and the set-point schedule (ramps stretched to
+    ``ramp_time`` from their starts)."""
     lat = params.lateral
     d0, phi0 = lat.distance, lat.azimuth
     d_ball, phi_ball = d0 + sc.offset[0], phi0 + sc.offset[1]
@@ -379,7 +404,9 @@ def _initial(params: ParameterSet, sc: Scenario, model_state):
     ball[5] = v
     ball[6] = 1.0
     ball[10:13] = sc.spin
-    return ball, SetpointSchedule(d0, phi0, sc.ramps)
+    ramps = sc.ramps if ramp_time is None else \
+        tuple((t0, t0 + ramp_time, dd, dphi) for t0, _, dd, dphi in sc.ramps)
+    return ball, SetpointSchedule(d0, phi0, ramps)
 
 
 def _trajectory_samples(params: ParameterSet, times: np.ndarray):
@@ -449,15 +476,22 @@ def lost_reason(params: ParameterSet, period: float):
 
 def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float], *,
              duration: float | None = None, robot: str = "ideal", oracle: bool = False,
-             progress: bool | None = None) -> SimulationResult:
-    """Run a scenario.
+             progress: bool | None = None, task_apex: float | None = None,
+             ramp_time: float | None = None) -> SimulationResult:
+    """Run a scenario and judge it (:mod:`sim.verdict`).
 
     Parameters
     ----------
-    params : the parameter set (trajectory, ball, hand, sensor, observer, lateral).
+    params : the parameter set (trajectory, ball, hand, sensor, observer,
+        lateral, verdict).
     name : one of :data:`SCENARIOS`.
     initial_state : (z [m], v [m/s]) of the ball at hand phase 0, e.g. the
         1-DoF fixed point (:func:`analysis.validation.orbit_start`).
+    task_apex : the apex of the commanded cycle [m] (the 1-DoF orbit's,
+        :func:`analysis.validation.task_apex`), which the verdict's
+        ``apex_error`` compares with; None leaves that check out.
+    ramp_time : the duration of each set-point ramp [s] (default: the
+        scenario's, 4 s for ``tracking``); only for a scenario with ramps.
     duration : simulated time [s] (default: the scenario's).
     robot : ``"ideal"`` (the hand follows the command exactly). ``"lwr"``, the
         flexible-joint arm of MODEL.md Section 6, is not built yet.
@@ -473,12 +507,19 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
     duration = sc.duration if duration is None else float(duration)
     if not duration > 0 or not math.isfinite(duration):
         raise ParameterError("--duration", f"got {duration!r} s; allowed: > 0")
+    if ramp_time is not None:
+        if not sc.ramps:
+            raise ParameterError("--ramp-time", f"scenario {name!r} has no set-point ramp; "
+                                                f"allowed only with: "
+                                                f"{', '.join(n for n, s in SCENARIOS.items() if s.ramps)}")
+        if not (ramp_time > 0 and math.isfinite(ramp_time)):
+            raise ParameterError("--ramp-time", f"got {ramp_time!r} s; allowed: > 0")
     dt = 1.0 / params.sensor.rate
     ticks = int(round(duration / dt))
     times = np.arange(ticks + 1) * dt
     z_h, zdot_h = _trajectory_samples(params, times)
     period = params.trajectory.period
-    ball, schedule = _initial(params, sc, initial_state)
+    ball, schedule = _initial(params, sc, initial_state, ramp_time)
     setpoints = schedule.at(times)
     h = params.hand
     # The hand: finger plane at z_H, the ball at the contact distance l
@@ -547,9 +588,19 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
     all_rows = np.vstack([initial_row, rows])
     log = LoopLog(times[:all_rows.shape[0]], all_rows)
     events = _events(log)
-    status = outcome.get("status", "kept")
-    return SimulationResult(sc, params, log, setpoints[:all_rows.shape[0]], status,
-                            outcome.get("reason"), wall, events, period, noise)
+    result = SimulationResult(sc, params, log, setpoints[:all_rows.shape[0]],
+                              outcome.get("status", "kept"), outcome.get("reason"), wall, events,
+                              period, noise, schedule, task_apex)
+    result.checks, failing = judge(result, task_apex)
+    if result.status == "kept" and failing:
+        result.status = "degraded"
+        result.reason = "; ".join(_failure_text(name, result.checks[name]) for name in failing)
+    return result
+
+
+def _failure_text(name: str, check: Check) -> str:
+    relation = "<" if name == "judged_cycles" else ">"
+    return f"{name} {check.value:.4g} {relation} {check.tolerance:.4g}"
 
 
 def _initial_row(loop: ClosedLoop, acc0: np.ndarray, config: LoopConfig, setpoint) -> np.ndarray:
