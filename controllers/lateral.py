@@ -14,7 +14,13 @@ the hand *follows* the (observed) ball and *tilts* to steer it:
   is a PID law on its set-point error,
   ``θ1 = K_P·e_d + K_I·∫e_d + K_D·de_d/dt`` with ``e_d = d_B,des − d_B``, and
   likewise ``θ2`` on ``e_φ = φ_B,des − φ_B`` (wrapped to (−π, π]), limited to
-  ``±θ_max`` with the integrators clamped so they cannot wind up beyond it.
+  ``±θ_max`` with the integrators clamped so they cannot wind up beyond it;
+* set-point feed-forward (not in the paper): a moving set-point adds the
+  tilts ``k_ff·v_des·e_d`` and ``k_ff·v_des·e_φ`` that give the ball the
+  set-point's own horizontal velocity ``v_des`` (its mean over the coming hand
+  period: the ball flies straight between contacts, the set-point may turn),
+  so that the ball follows the set-point instead of chasing it; ``k_ff = 0``
+  leaves the paper's PID laws alone.
 
 Ball coordinates (eq. 2): ``φ_B = atan2(−x_B, y_B)``, ``d_B = √(x_B² + y_B²)``.
 The laws take the ball estimate as data (never the simulator's state) and
@@ -50,6 +56,9 @@ class LateralGains:
     """K_D,φ [s]."""
     max_tilt: float
     """θ_max, largest tilt [rad]."""
+    tilt_per_speed: float = 0.0
+    """k_ff, feed-forward tilt per m/s of the set-point's horizontal velocity
+    [rad·s/m] (0: the paper's PID laws alone)."""
 
 
 def wrap_angle(angle):
@@ -125,9 +134,11 @@ class TiltController:
         names = [f.name for f in fields(LateralGains)]
         return cls(LateralGains(**{n: vector[i] for i, n in enumerate(names)}))
 
-    def step(self, state, position, velocity, setpoint, dt, setpoint_rate=(0.0, 0.0)):
+    def step(self, state, position, velocity, setpoint, dt, setpoint_rate=(0.0, 0.0),
+             setpoint_velocity=(0.0, 0.0)):
         """One control period: PID on the errors, the D term on the errors'
-        rates (eq. 24–25), so that a moving set-point is fed forward.
+        rates (eq. 24–25), plus the set-point feed-forward k_ff·v_des along the
+        ball's radial and tangential directions.
 
         Parameters
         ----------
@@ -136,6 +147,9 @@ class TiltController:
         setpoint : (d_B,des [m], φ_B,des [rad]).
         dt : the control period [s], the integration step of the integrals.
         setpoint_rate : their rates [m/s, rad/s] (smooth set-points: no kick).
+        setpoint_velocity : (v_x, v_y), the set-point's mean horizontal velocity
+            over the coming hand period [m/s]: the chord, not the tangent, so
+            that the ball's straight flight between contacts follows an arc.
 
         Returns
         -------
@@ -151,10 +165,19 @@ class TiltController:
         bound_phi = k.max_tilt / ca.fmax(k.ki_azimuth, 1e-12)
         int_d = ca.fmin(ca.fmax(int_d, -bound_d), bound_d)
         int_phi = ca.fmin(ca.fmax(int_phi, -bound_phi), bound_phi)
+        # Feed-forward: the tilts that give the ball the set-point's own
+        # velocity over the coming cycle, along the ball's radial and
+        # tangential directions (the tilts' axes), so that the PID laws
+        # correct the error instead of making the motion.
+        radial = ca.vertcat(-ca.sin(phi), ca.cos(phi))
+        tangential = ca.vertcat(-ca.cos(phi), -ca.sin(phi))
+        v_ff = ca.vertcat(setpoint_velocity[0], setpoint_velocity[1])
         theta1 = (k.kp_distance * e_d + k.ki_distance * int_d
-                  + k.kd_distance * (setpoint_rate[0] - d_rate))
+                  + k.kd_distance * (setpoint_rate[0] - d_rate)
+                  + k.tilt_per_speed * ca.dot(v_ff, radial))
         theta2 = (k.kp_azimuth * e_phi + k.ki_azimuth * int_phi
-                  + k.kd_azimuth * (setpoint_rate[1] - phi_rate))
+                  + k.kd_azimuth * (setpoint_rate[1] - phi_rate)
+                  + k.tilt_per_speed * ca.dot(v_ff, tangential))
         limit = k.max_tilt
         theta1 = ca.fmin(ca.fmax(theta1, -limit), limit)
         theta2 = ca.fmin(ca.fmax(theta2, -limit), limit)

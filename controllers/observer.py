@@ -346,10 +346,11 @@ class BallObserver:
         rot = euler_rotation(hand_coordinates[3], hand_coordinates[4], hand_coordinates[5])
         hand_then = hand_coordinates[0:3] - tau * hand_rates[0:3]
         magnitude = ca.norm_2(force_h)
-        in_contact = magnitude > s.contact_threshold
+        threshold = ca.fmax(s.contact_threshold, 8 * mdl.force_noise)
+        in_contact = magnitude > threshold
         # The measured force moves the ball above a quarter of the threshold
         # (a dead band against integrating the noise in flight).
-        pushing = magnitude > 0.25 * s.contact_threshold
+        pushing = magnitude > ca.fmax(0.25 * s.contact_threshold, 6 * mdl.force_noise)
         force_w = -ca.mtimes(rot, force_h) * pushing  # on the ball
         point_h, centre_h, _ = solidify(force_h, moment_h, mdl, s.centre_direction)
         measured = hand_then + ca.mtimes(rot, centre_h)

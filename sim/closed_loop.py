@@ -75,8 +75,9 @@ LOG_FIELDS = (
 )
 LOG_SIZE = sum(n for _, n in LOG_FIELDS)
 #: Per-tick inputs: noise (6), set-point (d, φ), trajectory (z_H, dz_H/dt) now and
-#: next, the set-point's rate.
-INPUT_SIZE = 14
+#: next, the set-point's rate (ḋ, φ̇) and its mean horizontal velocity over the
+#: coming hand period (v_x, v_y).
+INPUT_SIZE = 16
 
 
 @lru_cache(maxsize=None)
@@ -149,7 +150,7 @@ def _observer_for(params: ParameterSet, dt: float) -> BallObserver:
 def _gains(params: ParameterSet) -> LateralGains:
     lat = params.lateral
     return LateralGains(lat.kp_distance, lat.ki_distance, lat.kd_distance, lat.kp_azimuth,
-                        lat.ki_azimuth, lat.kd_azimuth, lat.max_tilt)
+                        lat.ki_azimuth, lat.kd_azimuth, lat.max_tilt, lat.tilt_per_speed)
 
 
 class ClosedLoop:
@@ -282,6 +283,7 @@ class ClosedLoop:
         noise, setpoint = u[0:6], u[6:8]
         z_now, z_next, zdot_next = u[8], u[10], u[11]
         setpoint_rate = u[12:14]
+        setpoint_velocity = u[14:16]
         measured = a["wrench"] + noise
         hand, hand_rate = a["hand"], a["hand_rate"]
         obs_state, obs_out = observer.step(a["observer"], measured, hand, hand_rate)
@@ -297,7 +299,7 @@ class ClosedLoop:
         use_p = ca.if_else(planar, flat_p, use_p)
         use_v = ca.if_else(planar, flat_v, use_v)
         tilt_state, angles, errors = tilt.step(a["tilt"], use_p, use_v, setpoint, dt,
-                                                 setpoint_rate)
+                                                 setpoint_rate, setpoint_velocity)
         angles = ca.vertcat(angles[0], angles[1] * (1 - planar))
         _, phi, _, _ = ball_polar(use_p, use_v)
         psi = hand[3] + wrap_angle(phi - hand[3])  # continuous yaw
@@ -468,7 +470,8 @@ class ClosedLoop:
         inputs : numpy.ndarray
             (ticks, :data:`INPUT_SIZE`) per-tick inputs: sensor noise (6), set-point
             (d_B,des [m], φ_B,des [rad]), z_H [m] and dz_H/dt [m/s] at the tick's
-            start and end, the set-point's rate [m/s, rad/s]. A last partial chunk
+            start and end, the set-point's rate [m/s, rad/s], its mean horizontal
+            velocity over the coming hand period (v_x, v_y) [m/s]. A last partial chunk
             is padded with the last row.
         config : numpy.ndarray
             The constant inputs (:meth:`config_vector`).

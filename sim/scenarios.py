@@ -26,7 +26,9 @@ force lies in the plane.
 
 A run ends early when the ball is lost (:func:`lost_reason`): it stops
 bouncing, rests on the floor, leaves the hand's reach or the workspace, or
-the integration fails (status ``failed``).
+strikes the hand at the clamp instead of the fingers; or when the
+integration fails (status ``failed``). A run that reaches its end is judged
+(:mod:`sim.verdict`): ``kept`` or ``degraded``.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controllers.hand_pose import euler_rotation
 from sim.ball import BALL_KEYS, STATE_SIZE
 from sim.closed_loop import INPUT_SIZE, LOG_FIELDS, ClosedLoop, LoopConfig, LoopLog, log_slices
 from sim.integrator import FULL_STATE, TICK_STATUS
@@ -76,6 +79,25 @@ class SetpointSchedule:
             d = d + dd * smooth
             phi = phi + dphi * smooth
         return np.column_stack([d, phi])
+
+    def position(self, times: np.ndarray) -> np.ndarray:
+        """(n, 2) horizontal positions (x, y) of the set-points [m] (eq. 2)."""
+        sp = self.at(times)
+        return np.column_stack([-sp[:, 0] * np.sin(sp[:, 1]), sp[:, 0] * np.cos(sp[:, 1])])
+
+    def mean_velocity(self, times: np.ndarray, horizon: float) -> np.ndarray:
+        """(n, 2) mean horizontal velocity (v_x, v_y) of the set-point over
+        ``[t, t + horizon]`` [m/s]: the chord of its path.
+
+        Parameters
+        ----------
+        times : numpy.ndarray
+            The start times t [s].
+        horizon : float
+            The averaging horizon [s], > 0 (the hand period: the ball flies
+            straight from one contact to the next).
+        """
+        return (self.position(times + horizon) - self.position(times)) / horizon
 
     def rate(self, times: np.ndarray) -> np.ndarray:
         """(n, 2) rates of the set-points [m/s, rad/s] at the given times."""
@@ -416,12 +438,29 @@ def _trajectory_samples(params: ParameterSet, times: np.ndarray):
     return sig["hand_height"], sig["hand_velocity"]
 
 
+#: A finger contact within this share of L_f from the clamp strikes the hand
+#: itself (K_H(l) = c_H/l³ is 1000 times its value at l = L_f there).
+CLAMP_SHARE = 0.1
+
+
+def _finger_coordinate(row: np.ndarray, plane_offset: float) -> float:
+    """l of the ball centre in a log row: its distance along the fingers from
+    the clamp [m]."""
+    sl = log_slices()
+    hand = row[sl["hand_coordinates"]]
+    psi, theta1, theta2 = hand[3:6]
+    rot = np.array(euler_rotation(psi, theta1, theta2), dtype=float)
+    clamp = hand[0:3] - plane_offset * rot[:, 2]
+    return float((row[sl["ball_state"]][0:3] - clamp) @ rot[:, 1])
+
+
 def lost_reason(params: ParameterSet, period: float):
     """The stop test of a run: a function of (log rows, their times)
     returning (row index, status, reason) or None."""
     slices = log_slices()
     reach = (params.robot.reach_min, params.robot.reach_max)
-    state = {"last_hand": 0.0, "floor_since": None}
+    h = params.hand
+    state = {"last_hand": 0.0, "floor_since": None, "last_row": None}
 
     def check(rows: np.ndarray, times: np.ndarray):
         """Vectorised over the chunk: the first row with a reason, if any."""
@@ -430,8 +469,17 @@ def lost_reason(params: ParameterSet, period: float):
         bad = np.flatnonzero(status != 0)
         if bad.size:
             i = int(bad[0])
-            found.append((i, "failed", f"integration failed at t = {times[i]:.4f} s: "
-                                       f"{TICK_STATUS.get(int(status[i]), 'unknown')}"))
+            before = rows[i - 1] if i > 0 else state["last_row"]
+            at = None if before is None else _finger_coordinate(before, h.plane_offset)
+            if int(status[i]) == 2 and at is not None and at < CLAMP_SHARE * h.finger_length:
+                # K_H(l) = c_H/l³: at the clamp the hand is rigid, the model's
+                # elastic fingers end there. The ball struck the hand itself.
+                found.append((i, "lost", f"the ball struck the hand at its clamp at t = "
+                                         f"{times[i]:.4f} s (l = {1e3 * at:.1f} mm from it, "
+                                         f"where the fingers are rigid), not the fingers"))
+            else:
+                found.append((i, "failed", f"integration failed at t = {times[i]:.4f} s: "
+                                           f"{TICK_STATUS.get(int(status[i]), 'unknown')}"))
         ball = rows[:, slices["ball_state"]]
         mode = rows[:, slices["mode"]][:, 0]
         d = np.hypot(ball[:, 0], ball[:, 1])
@@ -468,6 +516,7 @@ def lost_reason(params: ParameterSet, period: float):
             i = int(rest[0])
             found.append((i, "lost", f"the ball came to rest on the floor at t = {times[i]:.3f} s"))
         state["last_hand"] = float(last_hand[-1])
+        state["last_row"] = rows[-1].copy()
         state["floor_since"] = float(filled[idx][-1]) if on_floor[-1] else None
         return min(found, key=lambda f: f[0]) if found else None
 
@@ -544,6 +593,7 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
     inputs[:, 8], inputs[:, 9] = z_h[:-1], zdot_h[:-1]
     inputs[:, 10], inputs[:, 11] = z_h[1:], zdot_h[1:]
     inputs[:, 12:14] = schedule.rate(times[:-1])
+    inputs[:, 14:16] = schedule.mean_velocity(times[:-1], period)
     # Observer guess: off by the scenario's error, radially outward and up.
     guess_p = ball[0:3].copy()
     guess_v = ball[3:6].copy()
