@@ -8,7 +8,12 @@
 Both have unit DC gain. They are discretised at the control rate by the
 bilinear (Tustin) transform with the cutoff pre-warped, so the discrete
 filter has the continuous one's gain at its cutoff, and realised in the
-observable canonical form of the discrete transfer function.
+observable canonical form of the discrete transfer function. The transform
+is written out here (:func:`tustin`, a substitution of polynomials): the
+simulation then starts without importing python-control, which takes a
+second, a third of a short run's budget; :attr:`DiscreteFilter.continuous`
+and :attr:`DiscreteFilter.discrete` are python-control systems for analysis,
+and the tests hold the transform to ``control.sample_system``.
 :class:`DiscreteFilter` applies one realisation to several channels at once,
 with plain arithmetic, so that it also runs inside a CasADi graph.
 """
@@ -17,11 +22,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import control
 import numpy as np
 
 __all__ = ["DiscreteFilter", "pt2", "pt3", "group_delay", "filter_step", "unpack_coefficients",
-           "coefficient_count"]
+           "coefficient_count", "tustin"]
 
 
 @dataclass(frozen=True)
@@ -32,8 +36,11 @@ class DiscreteFilter:
     Attributes
     ----------
     name : the filter's name, ``"PT2"`` or ``"PT3"``.
-    continuous : the continuous transfer function (python-control).
-    discrete : its discretisation (python-control, ``dt`` set).
+    numerator, denominator : coefficients of the continuous transfer function
+        in s, highest power first.
+    discrete_numerator, discrete_denominator : those of its discretisation in
+        z, highest power first, the denominator monic.
+    dt : the sample time [s].
     a, b, c : the state-space matrices A (order × order), B (order × 1) and
         C (1 × order) of the discrete realisation (observable canonical form).
     d : D, its direct feedthrough [-] (output per input: a filter of unit DC
@@ -41,8 +48,11 @@ class DiscreteFilter:
     """
 
     name: str
-    continuous: control.TransferFunction
-    discrete: control.TransferFunction
+    numerator: np.ndarray
+    denominator: np.ndarray
+    discrete_numerator: np.ndarray
+    discrete_denominator: np.ndarray
+    dt: float
     a: np.ndarray
     b: np.ndarray
     c: np.ndarray
@@ -54,9 +64,18 @@ class DiscreteFilter:
         return self.a.shape[0]
 
     @property
-    def dt(self) -> float:
-        """Sample time of the discrete filter [s]."""
-        return float(self.discrete.dt)
+    def continuous(self):
+        """The continuous transfer function as a python-control system."""
+        import control
+
+        return control.tf(self.numerator, self.denominator)
+
+    @property
+    def discrete(self):
+        """The discrete transfer function as a python-control system (``dt`` set)."""
+        import control
+
+        return control.tf(self.discrete_numerator, self.discrete_denominator, self.dt)
 
     def frequency_response(self, omega) -> tuple[np.ndarray, np.ndarray]:
         """G(jω) of the continuous filter and of its discretisation at angular
@@ -72,6 +91,8 @@ class DiscreteFilter:
         -------
         (continuous, discrete) : complex arrays, one value per frequency.
         """
+        import control
+
         return tuple(np.squeeze(control.frequency_response(system, omega).complex)
                      for system in (self.continuous, self.discrete))
 
@@ -136,15 +157,45 @@ def coefficient_count(order: int) -> int:
     return order * order + 2 * order + 1
 
 
-def _realise(name: str, continuous: control.TransferFunction, cutoff: float,
-             dt: float) -> DiscreteFilter:
-    # Tustin with pre-warping at the cutoff [rad/s].
-    discrete = control.sample_system(continuous, dt, method="tustin", prewarp_frequency=cutoff)
-    num = np.atleast_1d(np.squeeze(discrete.num[0][0]))
-    den = np.atleast_1d(np.squeeze(discrete.den[0][0]))
-    num, den = num / den[0], den / den[0]
+def tustin(numerator, denominator, dt: float, prewarp: float) -> tuple[np.ndarray, np.ndarray]:
+    """The bilinear (Tustin) transform of a continuous transfer function with
+    pre-warping: s → c·(z − 1)/(z + 1), c = ω/tan(ω·dt/2).
+
+    Parameters
+    ----------
+    numerator, denominator : array_like
+        Coefficients of G(s) in s, highest power first (proper: the
+        numerator no longer than the denominator).
+    dt : float
+        The sample time [s].
+    prewarp : float
+        ω, the frequency where the discrete filter matches the continuous
+        one exactly [rad/s].
+
+    Returns
+    -------
+    (numerator, denominator) of G(z) in z, highest power first, the
+    denominator monic and both of the denominator's length.
+    """
+    num = np.atleast_1d(np.asarray(numerator, dtype=float))
+    den = np.atleast_1d(np.asarray(denominator, dtype=float))
     n = den.size - 1
-    num = np.concatenate([np.zeros(n + 1 - num.size), num])
+    c = prewarp / np.tan(prewarp * dt / 2)
+    # Σ p_k s^k over (z + 1)^n: each s^k becomes c^k (z − 1)^k (z + 1)^(n − k).
+    def substitute(coefficients):
+        out = np.zeros(n + 1)
+        for power, value in enumerate(coefficients[::-1]):
+            term = np.polymul(np.poly1d([1.0, -1.0]) ** power, np.poly1d([1.0, 1.0]) ** (n - power))
+            out += value * c ** power * np.asarray(term.coeffs, dtype=float)
+        return out
+    num_z, den_z = substitute(num), substitute(den)
+    return num_z / den_z[0], den_z / den_z[0]
+
+
+def _realise(name: str, numerator, denominator, cutoff: float, dt: float) -> DiscreteFilter:
+    # Tustin with pre-warping at the cutoff [rad/s].
+    num, den = tustin(numerator, denominator, dt, cutoff)
+    n = den.size - 1
     # Observable canonical form of y = (b0 + b1 z⁻¹ + ...)/(1 + a1 z⁻¹ + ...) u.
     d = num[0]
     a = np.zeros((n, n))
@@ -153,7 +204,9 @@ def _realise(name: str, continuous: control.TransferFunction, cutoff: float,
     b = (num[1:] - den[1:] * d).reshape(n, 1)
     c = np.zeros((1, n))
     c[0, 0] = 1.0
-    return DiscreteFilter(name, continuous, discrete, a, b, c, float(d))
+    return DiscreteFilter(name, np.asarray(numerator, dtype=float),
+                          np.asarray(denominator, dtype=float), num, den, float(dt), a, b, c,
+                          float(d))
 
 
 def pt2(cutoff_hz: float, damping: float, dt: float) -> DiscreteFilter:
@@ -170,8 +223,7 @@ def pt2(cutoff_hz: float, damping: float, dt: float) -> DiscreteFilter:
         The sample time of the discretisation, the control period [s].
     """
     w = 2 * np.pi * cutoff_hz
-    continuous = control.tf([w * w], [1.0, 2 * damping * w, w * w])
-    return _realise("PT2", continuous, w, dt)
+    return _realise("PT2", [w * w], [1.0, 2 * damping * w, w * w], w, dt)
 
 
 def pt3(cutoff_hz: float, dt: float) -> DiscreteFilter:
@@ -186,8 +238,8 @@ def pt3(cutoff_hz: float, dt: float) -> DiscreteFilter:
         The sample time of the discretisation, the control period [s].
     """
     w = 2 * np.pi * cutoff_hz
-    lag = control.tf([1.0], [1.0 / w, 1.0])
-    return _realise("PT3", lag * lag * lag, w, dt)
+    lag = np.array([1.0 / w, 1.0])
+    return _realise("PT3", [1.0], np.polymul(np.polymul(lag, lag), lag), w, dt)
 
 
 def group_delay(filt: DiscreteFilter) -> float:
@@ -195,6 +247,5 @@ def group_delay(filt: DiscreteFilter) -> float:
     which is ``Σ(den₁/den₀) − Σ(num₁/num₀)`` of its transfer function
     coefficients (2ζ/ω for the PT2, 3/ω for the PT3), for the filter ``filt``
     (a :class:`DiscreteFilter`; its ``continuous`` transfer function is used)."""
-    num = np.atleast_1d(np.squeeze(filt.continuous.num[0][0]))
-    den = np.atleast_1d(np.squeeze(filt.continuous.den[0][0]))
+    num, den = filt.numerator, filt.denominator
     return float(den[-2] / den[-1] - (num[-2] / num[-1] if num.size > 1 else 0.0))

@@ -94,6 +94,14 @@ def test_the_filters_are_the_designed_transfer_functions(params):
             ys.append(float(y))
         _, ref = control.forced_response(filt.discrete, np.arange(300) * dt, u)
         np.testing.assert_allclose(ys, ref, atol=1e-12)
+        # The hand-written Tustin transform is python-control's.
+        sampled = control.sample_system(filt.continuous, dt, method="tustin",
+                                        prewarp_frequency=w)
+        num = np.atleast_1d(np.squeeze(sampled.num[0][0]))
+        den = np.atleast_1d(np.squeeze(sampled.den[0][0]))
+        num = np.concatenate([np.zeros(den.size - num.size), num]) / den[0]
+        np.testing.assert_allclose(filt.discrete_numerator, num, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(filt.discrete_denominator, den / den[0], rtol=0, atol=1e-13)
     assert group_delay(pt2(200.0, 0.7071, dt)) == pytest.approx(2 * 0.7071 / (2 * np.pi * 200))
     assert group_delay(pt3(5.0, dt)) == pytest.approx(3 / (2 * np.pi * 5.0))
 
