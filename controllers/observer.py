@@ -85,6 +85,9 @@ class ObserverSettings:
     """σ_v0, deviation of the first guess of the velocity [m/s]."""
     velocity_diffusion: float
     """σ_q, velocity random walk of what the prediction leaves out [m/s/√s]."""
+    model_uncertainty: float = 0.0
+    """κ, relative uncertainty of the modelled velocity change (the measured
+    force over the assumed mass, the assumed floor law) [-]."""
     centre_direction: str = "normal"
     """Direction from the contact point to the ball centre: ``"normal"`` or ``"force"``."""
     method: str = "kalman"
@@ -177,7 +180,7 @@ def solidify(force, moment, model: ObserverModel, direction: str = "normal"):
 
 #: Settings and model values that enter the observer's step (in its parameter vector).
 _STEP_SETTINGS = ("contact_threshold", "innovation_limit", "prior_position", "prior_velocity",
-                  "velocity_diffusion", "sliding_mode", "sliding_position_gain",
+                  "velocity_diffusion", "model_uncertainty", "sliding_mode", "sliding_position_gain",
                   "sliding_velocity_gain", "linear_position_gain", "linear_velocity_gain")
 _MODEL_VALUES = tuple(f.name for f in fields(ObserverModel))
 
@@ -395,14 +398,22 @@ class BallObserver:
             pp, pv, vv = (ca.if_else(in_contact, pp - gain_p * pp, pp),
                           ca.if_else(in_contact, pv - gain_p * pv, pv),
                           ca.if_else(in_contact, vv - gain_v * pv, vv))
-            new_cov.append(ca.vertcat(pp + 2 * dt * pv + dt * dt * vv, pv + dt * vv,
-                                      vv + diffusion))
+            new_cov.append((pp, pv, vv))
         p = ca.vertcat(*new_p)
         v = ca.vertcat(*new_v)
-        covariance = ca.horzcat(*new_cov)
         # The force over the coming period, extrapolated linearly from the last
         # two samples (held constant, it would act half a period late).
         p1, v1, w1 = self._predict(p, v, w, force_w / m, (force_w - previous_force) / (m * dt))
+        # What the model adds to the velocity besides gravity (the measured
+        # force over the assumed mass, the assumed floor) is uncertain by the
+        # share κ: a wrong mass or floor then widens the gains instead of
+        # biasing the release velocity that the whole flight rests on.
+        modelled = v1 - v - dt * gvec
+        kappa = s.model_uncertainty
+        covariance = ca.horzcat(*[
+            ca.vertcat(pp + 2 * dt * pv + dt * dt * vv, pv + dt * vv,
+                       vv + diffusion + (kappa * modelled[i]) ** 2)
+            for i, (pp, pv, vv) in enumerate(new_cov)])
         w1 = w1 + dt * ca.cross(arm, force_w) / inertia
         # Forward by τ to the present (and one period on: the next sample).
         accel = gvec + force_w / m

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import copy
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import cached_property, lru_cache
 from typing import Callable
 
@@ -129,11 +129,7 @@ class LoopLog:
 
 def _observer_for(params: ParameterSet, dt: float) -> BallObserver:
     o, h = params.observer, params.hand
-    settings = ObserverSettings(o.wrench_cutoff, o.wrench_damping, o.estimate_cutoff,
-                                o.contact_threshold, o.innovation_limit, o.prior_position,
-                                o.prior_velocity, o.velocity_diffusion, o.centre_direction,
-                                o.method, o.sliding_position_gain, o.sliding_velocity_gain,
-                                o.linear_position_gain, o.linear_velocity_gain)
+    settings = ObserverSettings(**{f.name: getattr(o, f.name) for f in fields(ObserverSettings)})
     # c_H: K_H(l)·l³, the beam constant of eq. 12-14.
     constant = finger_stiffness(h.fingers, h.youngs_modulus, h.finger_width, h.finger_thickness, 1.0)
     # What the observer believes of the ball and the floor: the plant's values

@@ -8,9 +8,12 @@ symbols and the Taylor series of :mod:`sim.taylor` alike.
 
 from __future__ import annotations
 
+import math
+
 import casadi as ca
 
 __all__ = ["hunt_crossley_force", "hunt_crossley_polynomial", "hunt_crossley_rates",
+           "hunt_crossley_restitution",
            "finger_stiffness", "finger_thickness", "spring_force", "stribeck_coefficient",
            "slip_speed", "lugre_bristle_rate", "lugre_force", "SLIP_SPEED_REGULARISATION"]
 
@@ -101,6 +104,43 @@ def hunt_crossley_force(penetration, penetration_rate, stiffness, damping):
         Magnitude of the normal force along the contact normal [N].
     """
     return ca.fmax(0, hunt_crossley_polynomial(penetration, penetration_rate, stiffness, damping))
+
+
+def hunt_crossley_restitution(stiffness: float, damping: float, speed: float) -> float:
+    """Coefficient of restitution e of a Hunt-Crossley impact (eq. 4) at an
+    approach speed, in closed form: independent of the mass.
+
+    With λ = D/K and u = dδ/dt, m·u·du/dδ = −K·δ·(1 + λu) separates into
+    u·du/(1 + λu) = −(K/m)·δ·dδ; from touchdown to lift-off (δ = 0 at both)
+    G(u_out) = G(u_in) with G(u) = u/λ − ln(1 + λu)/λ², whose root
+    u_out ∈ (−1/λ, 0) gives e = −u_out/u_in (solved by bisection: G is convex
+    with its minimum at 0). A float function, unlike the laws above.
+
+    Parameters
+    ----------
+    stiffness : float
+        K [N/m], > 0.
+    damping : float
+        D [N·s/m²], ≥ 0 (0: e = 1).
+    speed : float
+        The approach speed u_in = dδ/dt at touchdown [m/s], > 0.
+    """
+    lam = damping / stiffness
+    if lam * speed < 1e-12:
+        return 1.0
+
+    def g(u):
+        return u / lam - math.log1p(lam * u) / lam ** 2
+
+    target = g(speed)
+    lo, hi = -1.0 / lam * (1 - 1e-15), 0.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if g(mid) > target:
+            lo = mid
+        else:
+            hi = mid
+    return -0.5 * (lo + hi) / speed
 
 
 def finger_stiffness(fingers, youngs_modulus, width, thickness, distance):

@@ -283,6 +283,11 @@ class ObserverParams:
     velocity_diffusion: float = _param("σ_q", "m/(s·√s)", _NON_NEGATIVE)
     """σ_q, velocity random walk of what the observer's prediction leaves out
     [m/(s·√s)]."""
+    model_uncertainty: float = _param("κ", "-", _NON_NEGATIVE)
+    """κ, relative uncertainty of the velocity change the observer's model
+    predicts (the measured force over the assumed ball mass, the assumed
+    floor law) [-]: it widens the Kalman gains against a plant that differs
+    from the model."""
     centre_direction: str = _param("-", "-", (f"one of {', '.join(CENTRE_DIRECTIONS)}",
                                               lambda x: x in CENTRE_DIRECTIONS), kind=str)
     """From the contact point to the ball centre along the plane normal

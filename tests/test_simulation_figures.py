@@ -1,0 +1,222 @@
+"""The figures of ``dribble simulate`` read as the paper's Fig. 12–15: every
+panel says what it shows and in which unit, legends and tick labels hide
+nothing, the top view is to scale, the forces are those on the hand over a
+few cycles, and the tracking GIF is large enough, explained and shows the
+contacts.
+
+Short runs (2 s, tracking 4 s), each simulated once per module.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from analysis.validation import orbit_start
+from reports import simulation_plots as plots
+from reports.simulation_figures import SIMULATION_FIGURES, run_figures, save_simulation
+from sim import default_parameters
+from sim.scenarios import simulate
+
+UNIT = re.compile(r"\[[^\]]+\]")
+DURATIONS = {"regulation": 2.0, "planar": 2.0, "tracking": 4.0}
+
+
+@pytest.fixture(scope="module")
+def runs():
+    params = default_parameters()
+    start = orbit_start(params)
+    return {name: simulate(params, name, start, duration=duration, progress=False)
+            for name, duration in DURATIONS.items()}
+
+
+@pytest.fixture(scope="module")
+def figures(runs):
+    """{(scenario, file name): drawn figure} of every scenario."""
+    out = {}
+    for name, result in runs.items():
+        for file, fig in run_figures(result).items():
+            fig.canvas.draw()
+            out[name, file] = fig
+    return out
+
+
+def _data_axes(fig: Figure) -> list:
+    """The axes that show data (not the legend holders with their axis off)."""
+    return [ax for ax in fig.axes if ax.axison and ax.has_data()]
+
+
+def _label(ax, which: str) -> str:
+    """The axis label a reader finds for the axes: its own, or that of an
+    axes it shares the axis with (the bottom panel of a shared column)."""
+    shared = ax.get_shared_x_axes() if which == "x" else ax.get_shared_y_axes()
+    for other in [ax, *shared.get_siblings(ax)]:
+        text = other.get_xlabel() if which == "x" else other.get_ylabel()
+        if text:
+            return text
+    return ""
+
+
+def _legends(fig: Figure) -> list:
+    return list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+
+
+def _inside(inner, outer, tol: float = 1.0) -> bool:
+    return (inner.x0 >= outer.x0 - tol and inner.y0 >= outer.y0 - tol
+            and inner.x1 <= outer.x1 + tol and inner.y1 <= outer.y1 + tol)
+
+
+def _overlap(a, b, tol: float = 0.5) -> bool:
+    return (min(a.x1, b.x1) - max(a.x0, b.x0) > tol) and (min(a.y1, b.y1) - max(a.y0, b.y0) > tol)
+
+
+def _points_in(line, box) -> np.ndarray:
+    """Which of a line's points are drawn inside a display box."""
+    xy = line.get_transform().transform(np.asarray(line.get_xydata(), dtype=float))
+    return ((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1))
+
+
+def _check_readable(fig: Figure, what: str):
+    """Labels with units, legends inside the figure and over no line's
+    points, tick labels apart."""
+    renderer = fig.canvas.get_renderer()
+    axes = _data_axes(fig)
+    assert axes, what
+    for ax in axes:
+        for which in "xy":
+            label = _label(ax, which)
+            assert UNIT.search(label), f"{what}: axes {ax.get_title()!r} {which} label {label!r}"
+    for legend in _legends(fig):
+        box = legend.get_window_extent(renderer)
+        assert _inside(box, fig.bbox), f"{what}: a legend lies outside the figure: {box}"
+        for ax in axes:
+            if _overlap(box, ax.bbox):
+                hidden = [line.get_label() for line in ax.get_lines()
+                          if _points_in(line, box).any()]
+                assert not hidden, f"{what}: a legend covers {hidden} in {ax.get_title()!r}"
+    for ax in axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            boxes = [t.get_window_extent(renderer) for t in axis.get_ticklabels()
+                     if t.get_visible() and t.get_text()]
+            for a, b in zip(boxes, boxes[1:]):
+                assert not _overlap(a, b), f"{what}: tick labels collide on {ax.get_title()!r}"
+
+
+@pytest.mark.parametrize("scenario", list(DURATIONS))
+def test_every_figure_is_labelled_with_units_and_hides_nothing(figures, scenario):
+    names = [file for name, file in figures if name == scenario]
+    assert set(names) == set(SIMULATION_FIGURES)
+    for file in names:
+        _check_readable(figures[scenario, file], f"{scenario}/{file}")
+
+
+@pytest.mark.parametrize("scenario", list(DURATIONS))
+def test_the_top_view_is_to_scale_and_not_a_sliver(figures, scenario):
+    fig = figures[scenario, "lateral.png"]
+    (top,) = [ax for ax in fig.axes if ax.get_xlabel() == "x [m]"]
+    assert top.get_aspect() == 1.0
+    box = top.get_window_extent()
+    assert 0.5 < box.width / box.height < 2.0
+    # The axis limits hold the whole path of the ball.
+    ball = [line for line in top.get_lines() if line.get_label() == "ball"][0]
+    x, y = ball.get_xdata(), ball.get_ydata()
+    (x0, x1), (y0, y1) = top.get_xlim(), top.get_ylim()
+    assert x0 < x.min() and x.max() < x1 and y0 < y.min() and y.max() < y1
+
+
+@pytest.mark.parametrize("scenario", list(DURATIONS))
+def test_the_forces_are_on_the_hand_over_two_to_three_cycles(runs, figures, scenario):
+    result = runs[scenario]
+    window = plots.contact_window(result)
+    assert 2.0 <= (window[1] - window[0]) / result.period <= 3.0
+    fig = figures[scenario, "forces.png"]
+    normal = [ax for ax in fig.axes if ax.get_ylabel().startswith("fingers on the hand,\nnormal")]
+    assert normal and normal[0].get_xlim() == pytest.approx(window)
+    (line,) = [line for line in normal[0].get_lines() if line.get_label() == "F_z"]
+    t, force = line.get_xdata(), line.get_ydata()
+    mode = np.interp(t, result.log.time, result.log["mode"][:, 0])
+    in_hand = np.isin(mode, (2, 3))
+    assert in_hand.any()
+    # The ball pushes the hand up, along the plane normal: a positive force.
+    assert force[in_hand].max() > 10.0 and force[in_hand].min() > -0.5
+    # The window holds whole finger and floor contacts, each zoomed on.
+    titles = " ".join(ax.get_title() for ax in fig.axes)
+    assert "finger contact at" in titles and "floor contact at" in titles
+
+
+def test_a_given_window_sets_the_detail_of_the_time_series_and_the_forces(runs):
+    result = runs["regulation"]
+    fig = plots.time_series_figure(result, window=(0.5, 1.1))
+    assert fig.axes[0].get_xlim() == pytest.approx((0.5, 1.1))
+    assert fig.axes[-1].get_xlim() == pytest.approx((0.0, result.duration))
+    fig = plots.forces_figure(result, window=(0.3, 1.2))
+    assert fig.axes[0].get_xlim() == pytest.approx((0.3, 1.2))
+
+
+def test_the_time_series_shows_the_ball_touching_the_fingers(runs):
+    """In a finger contact the ball's top (z + r) is at the finger plane,
+    give or take the fingers' bending; in flight it is below."""
+    result = runs["regulation"]
+    fig = plots.time_series_figure(result)
+    z_axes = fig.axes[2]
+    assert z_axes.get_ylabel() == "z [m]" and z_axes.get_ylim()[0] < 0.0
+    lines = {line.get_color(): line for line in z_axes.get_lines()}
+    plane = lines[plots._HAND].get_ydata()
+    top = [line for line in z_axes.get_lines() if line.get_color() == plots._BALL][0].get_ydata()
+    t = lines[plots._HAND].get_xdata()
+    mode = np.interp(t, result.log.time, result.log["mode"][:, 0])
+    gap = top - plane
+    assert np.abs(gap[mode >= 2]).max() < 0.02
+    assert gap[mode == 0].max() < 0.0
+
+
+def test_the_animation_frames_are_explained(runs):
+    result = runs["tracking"]
+    fig, update = plots.animation_figure(result)
+    assert fig.get_size_inches()[0] * fig.dpi >= 900
+    for k in (0, result.log.time.size // 2, result.log.time.size - 1):
+        moved = update(k)
+        fig.canvas.draw()
+        _check_readable(fig, f"animation frame at row {k}")
+        (label,) = [a for a in moved if hasattr(a, "get_text")]
+        assert f"t = {result.log.time[k]:5.2f} s" in label.get_text()
+    labels = " ".join(t.get_text() for legend in _legends(fig) for t in legend.get_texts())
+    for thing in ("ball", "fingers", "set-point", "base axis", "floor"):
+        assert thing in labels
+    side = [ax for ax in fig.axes if ax.get_ylabel() == "z [m]"][0]
+    assert side.get_ylim()[0] < 0.0  # the floor is inside the axes, not on their edge
+
+
+def test_the_animation_shows_every_finger_contact(runs):
+    result = runs["tracking"]
+    rows = plots._frame_rows(result, 0.08)
+    shown = result.log.time[rows]
+    for start, end in plots._intervals(result, 2):
+        assert np.any((shown >= start) & (shown <= end)), (start, end)
+
+
+def test_save_simulation_writes_the_figures_and_a_large_gif(runs, tmp_path):
+    from PIL import Image
+
+    files = save_simulation(runs["tracking"], tmp_path, dpi=100)
+    assert set(files) == {*SIMULATION_FIGURES, "timeseries.nc", "tracking.gif"}
+    for name in files:
+        assert (tmp_path / name).stat().st_size > 0
+    with Image.open(tmp_path / "tracking.gif") as gif:
+        assert gif.width >= 900 and gif.height >= 450
+        # 12 fps play as 12.5 fps (80 ms) at real time: ~12.5 frames per second run.
+        assert gif.n_frames == pytest.approx(12.5 * DURATIONS["tracking"], abs=3)
+        assert gif.info["duration"] == 80
+    with Image.open(tmp_path / "time_series.png") as png:
+        assert png.width >= 1000
+    files = save_simulation(runs["regulation"], tmp_path / "regulation", animation=False)
+    assert "tracking.gif" not in files and "lateral.png" in files
+
+
+def test_figures_use_no_pyplot_state():
+    assert not hasattr(plots, "plt")
+    fig = plots.observer_error_figure([])
+    assert isinstance(fig, Figure) and fig.canvas is not None
