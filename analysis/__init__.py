@@ -31,6 +31,10 @@ _EXPORTS = {
         "BOUNDARY_TYPES", "BoundaryPoint", "EdgeResult", "trace_boundaries",
         "boundary_segments", "hand_penetration_maxima"
     ],
+    "closed_loop_robustness": [
+        "MODEL_SCALE_KEYS", "MismatchCase", "TrackingRun", "noise_sweep", "mismatch_sweep",
+        "mismatch_cases", "tracking_comparison", "touchdown_restitution"
+    ],
     "continuation": [
         "COLD_SEARCH_SPACING", "PREDICTOR_JUMP", "Start", "ContinuationStep",
         "secant_predictor", "continue_orbits", "no_fallbacks"

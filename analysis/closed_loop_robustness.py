@@ -30,16 +30,15 @@ import numpy as np
 import xarray as xr
 
 from analysis.fixed_points import FixedPointSolver
-from analysis.orbit_search import best_orbit
+from analysis.orbit_search import best_orbit, floor_restitution
 from analysis.validation import orbit_start, task_apex
 from controllers.observer import OBSERVER_METHODS
-from sim.contact import hunt_crossley_restitution
 from sim.parameters import ParameterError, ParameterSet
 from sim.scenarios import SimulationResult, simulate
 from sim.verdict import STATUS_ORDER, severity, tracking_metrics
 
 __all__ = ["MODEL_SCALE_KEYS", "MismatchCase", "TrackingRun", "noise_sweep", "mismatch_sweep",
-           "mismatch_cases", "tracking_comparison", "floor_restitution"]
+           "mismatch_cases", "tracking_comparison", "touchdown_restitution"]
 
 #: Plant key → the observer's key that keeps the observer on the nominal
 #: value when the plant's changes (its model is the plant's times the scale).
@@ -51,9 +50,10 @@ MODEL_SCALE_KEYS = {"ball.mass": "observer.model_mass_scale",
 _TORQUE_PER_FORCE = 0.04
 
 
-def floor_restitution(params: ParameterSet) -> float:
+def touchdown_restitution(params: ParameterSet) -> float:
     """The floor's coefficient of restitution at the touchdown speed of a ball
-    falling from the nominal apex, √(2g(z_apex − r)) (:func:`sim.contact.hunt_crossley_restitution`).
+    falling from the apex of the 1-DoF orbit, √(2g(z_apex − r)), from the
+    engine's floor contact (:func:`analysis.orbit_search.floor_restitution`).
 
     Parameters
     ----------
@@ -61,11 +61,12 @@ def floor_restitution(params: ParameterSet) -> float:
         The floor's K_F and D_F, g and r; the apex of its 1-DoF orbit (the
         offset z_0 + A if there is none).
     """
-    orbit = best_orbit(FixedPointSolver(params))
+    solver = FixedPointSolver(params)
+    orbit = best_orbit(solver)
     apex = orbit.metrics.apex_height if orbit.is_orbit and orbit.metrics is not None else \
         params.trajectory.offset + params.trajectory.amplitude
     speed = math.sqrt(2 * params.gravity * max(apex - params.ball.radius, 1e-6))
-    return hunt_crossley_restitution(params.floor.stiffness, params.floor.damping, speed)
+    return float(floor_restitution(solver, [speed])[0])
 
 
 def _run(params: ParameterSet, scenario: str, **kwargs) -> SimulationResult | str:
@@ -136,7 +137,8 @@ def noise_sweep(params: ParameterSet, noises, methods=OBSERVER_METHODS, seeds=(1
     Returns
     -------
     xarray.Dataset
-        Over (method, noise [N], seed): ``status``, ``severity`` (its rank in
+        Over (observer, noise [N], seed), ``observer`` being the method
+        (xarray's ``sel`` takes ``method`` for itself): ``status``, ``severity`` (its rank in
         :data:`sim.verdict.STATUS_ORDER`), ``reason``, ``observer_error`` and
         ``lateral_error`` (the verdict's values [m]), ``apex_height`` [m] and
         ``survived`` (simulated time before the run ended [s]).
@@ -157,7 +159,7 @@ def noise_sweep(params: ParameterSet, noises, methods=OBSERVER_METHODS, seeds=(1
                                       "sensor.seed": int(seed)})
                 records[i, j, k] = _errors(simulate(p, scenario, start, progress=False,
                                                     task_apex=apex))
-    return _dataset({"method": list(methods), "noise": noises, "seed": [int(s) for s in seeds]},
+    return _dataset({"observer": list(methods), "noise": noises, "seed": [int(s) for s in seeds]},
                     records, {"scenario": scenario,
                               "torque_noise_per_force_noise": _TORQUE_PER_FORCE,
                               "default_force_noise": params.sensor.force_noise})
@@ -195,18 +197,18 @@ def mismatch_sweep(params: ParameterSet, key: str, factors, methods=OBSERVER_MET
     Returns
     -------
     xarray.Dataset
-        Over (method, factor): as :func:`noise_sweep`, plus ``restitution``
-        (the plant floor's at its touchdown speed, :func:`floor_restitution`).
+        Over (observer, factor): as :func:`noise_sweep`, plus ``restitution``
+        (the plant floor's at its touchdown speed, :func:`touchdown_restitution`).
     """
     factors = [float(f) for f in factors]
     records = np.empty((len(methods), len(factors)), dtype=object)
     restitution = []
     for j, factor in enumerate(factors):
         plant = _mismatched(params, key, factor)
-        restitution.append(floor_restitution(plant))
+        restitution.append(touchdown_restitution(plant))
         for i, method in enumerate(methods):
             records[i, j] = _errors(_run(plant.replace(**{"observer.method": method}), scenario))
-    ds = _dataset({"method": list(methods), "factor": factors}, records,
+    ds = _dataset({"observer": list(methods), "factor": factors}, records,
                   {"scenario": scenario, "quantity": key,
                    "meaning": f"the plant's {key} over the observer's model"})
     ds["restitution"] = ("factor", np.array(restitution), {"units": "1"})
@@ -249,7 +251,7 @@ def mismatch_cases(params: ParameterSet, cases, methods=OBSERVER_METHODS,
         for key, factor in changes.items():
             plant = _mismatched(plant, key, factor)
         results = {m: _run(plant.replace(**{"observer.method": m}), scenario) for m in methods}
-        out.append(MismatchCase(label, dict(changes), floor_restitution(plant), results))
+        out.append(MismatchCase(label, dict(changes), touchdown_restitution(plant), results))
     return out
 
 

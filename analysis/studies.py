@@ -18,6 +18,8 @@ what they return; a user gets the same objects from Python in one call::
 :func:`comparison`          the optima against the sinusoids (report §5)
 :func:`validation`          the 1-DoF orbit and its decay on the 6-DoF layer (§6)
 :func:`scenarios`           the closed-loop scenarios, started on the 1-DoF orbit
+:func:`closed_loop`         the verdict against the sensor noise and the model
+                            error, and the tracking with and without feed-forward
 :func:`observer_filters`    the frequency responses of the observer's filters
 ==========================  ===================================================
 
@@ -37,6 +39,8 @@ import numpy as np
 import xarray as xr
 
 from analysis.bifurcation import bifurcation_diagram, flip_values
+from analysis.closed_loop_robustness import (MismatchCase, TrackingRun, mismatch_cases,
+                                             mismatch_sweep, noise_sweep, tracking_comparison)
 from analysis.boundaries import BoundaryPoint, boundary_segments
 from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.optimal.comparison import BasinSettings, Comparison, RobustnessSettings, compare
@@ -44,8 +48,8 @@ from analysis.orbit_search import best_orbit
 from analysis.regions import Axis, RegionSpec
 from analysis.stiffness_study import StiffnessStudy, run_stiffness_study
 from analysis.sweep import boundary_points, run_region, status_counts
-from analysis.validation import (DecayComparison, OrbitComparison, orbit_start, validate_decay,
-                                 validate_orbit)
+from analysis.validation import (DecayComparison, OrbitComparison, orbit_start, task_apex,
+                                 validate_decay, validate_orbit)
 from controllers.trajectory_file import read_trajectory_file
 from sim import IntegrationFailure, ParameterSet
 from sim.scenarios import SCENARIOS, SimulationResult, closed_loop_for, simulate
@@ -53,7 +57,9 @@ from sim.scenarios import SCENARIOS, SimulationResult, closed_loop_for, simulate
 __all__ = ["REGION_MAPS", "REGION_GRID", "QUICK_REGION_GRID", "BIFURCATION", "STIFFNESS_STUDY",
            "NominalOrbit", "RegionMap", "BifurcationDiagram", "Validation", "FilterResponse",
            "nominal_orbit", "region_maps", "bifurcation", "stiffness", "comparison",
-           "basin_settings", "robustness_settings", "validation", "scenarios", "observer_filters"]
+           "basin_settings", "robustness_settings", "validation", "scenarios", "observer_filters",
+           "NOISE_LEVELS", "QUICK_NOISE_LEVELS", "MISMATCH_FACTORS", "QUICK_MISMATCH_FACTORS",
+           "MISMATCH_CASES", "ClosedLoopStudy", "closed_loop"]
 
 
 # --- the nominal orbit -----------------------------------------------------------
@@ -330,8 +336,9 @@ def scenarios(params: ParameterSet, orbit: Orbit | None = None) -> list[Simulati
         The nominal orbit of ``params``, if already solved (else the complete
         search finds it).
     """
-    start = orbit_start(params, orbit)
-    return [simulate(params, name, start, progress=False) for name in SCENARIOS]
+    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
+    start, apex = orbit_start(params, orbit), task_apex(params, orbit)
+    return [simulate(params, name, start, progress=False, task_apex=apex) for name in SCENARIOS]
 
 
 @dataclass
@@ -372,3 +379,59 @@ def observer_filters(params: ParameterSet, points: int = 400) -> list[FilterResp
         out.append(FilterResponse(filt.name, filt.dt, omega / (2 * math.pi), continuous,
                                   discrete))
     return out
+
+
+# --- the closed loop: sensing, model errors, tracking ----------------------------------
+
+#: σ_F of the noise sweep [N] (the torque noise follows, 0.04 m × σ_F).
+NOISE_LEVELS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 5.0, 10.0)
+QUICK_NOISE_LEVELS = (0.01, 0.1, 0.3, 1.0, 10.0)
+#: Noise seeds of the sweep: its verdict is the worst over them.
+NOISE_SEEDS = (1, 2, 3)
+QUICK_NOISE_SEEDS = (1,)
+#: The plant's ball mass or floor damping over the observer's model [-].
+MISMATCH_FACTORS = (0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.5, 1.75)
+QUICK_MISMATCH_FACTORS = (0.8, 1.0, 1.2)
+#: The named cases of the issue: (label, {plant key: factor}). The restitution
+#: case is the lowest the trajectory still dribbles: D_F ×1.9 leaves no orbit.
+MISMATCH_CASES = (("ball 20 % heavier", {"ball.mass": 1.2}),
+                  ("floor damping +30 %", {"floor.damping": 1.3}),
+                  ("floor damping −30 %", {"floor.damping": 0.7}),
+                  ("floor restitution 0.08 lower (D_F ×1.75)", {"floor.damping": 1.75}))
+
+
+@dataclass
+class ClosedLoopStudy:
+    """How far the closed loop forgives (:mod:`analysis.closed_loop_robustness`)."""
+
+    noise: xr.Dataset
+    """:func:`~analysis.closed_loop_robustness.noise_sweep` of ``regulation``."""
+    mismatch: dict[str, xr.Dataset]
+    """Plant key → its :func:`~analysis.closed_loop_robustness.mismatch_sweep`."""
+    cases: list[MismatchCase]
+    """The named cases of :data:`MISMATCH_CASES`."""
+    tracking: list[TrackingRun]
+    """The paper's tracking, PID alone and with the feed-forward, 4 s and 2 s ramps."""
+
+
+def closed_loop(params: ParameterSet, quick: bool = False) -> ClosedLoopStudy:
+    """The verdict of ``regulation`` against the sensor noise (both observer
+    methods, :data:`NOISE_LEVELS`) and against the plant's ball mass and
+    floor damping differing from the observer's model
+    (:data:`MISMATCH_FACTORS`, :data:`MISMATCH_CASES`), and the tracking
+    comparison.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The nominal parameter set.
+    quick : bool
+        Coarse sweeps (:data:`QUICK_NOISE_LEVELS`, one seed,
+        :data:`QUICK_MISMATCH_FACTORS`).
+    """
+    noise = noise_sweep(params, QUICK_NOISE_LEVELS if quick else NOISE_LEVELS,
+                        seeds=QUICK_NOISE_SEEDS if quick else NOISE_SEEDS)
+    factors = QUICK_MISMATCH_FACTORS if quick else MISMATCH_FACTORS
+    mismatch = {key: mismatch_sweep(params, key, factors) for key in ("ball.mass", "floor.damping")}
+    return ClosedLoopStudy(noise, mismatch, mismatch_cases(params, MISMATCH_CASES),
+                           tracking_comparison(params))

@@ -408,11 +408,14 @@ class BallObserver:
         # force over the assumed mass, the assumed floor) is uncertain by the
         # share κ: a wrong mass or floor then widens the gains instead of
         # biasing the release velocity that the whole flight rests on.
-        modelled = v1 - v - dt * gvec
+        # Vertical only: there the hand's push and the floor's bounce are the
+        # motion; horizontally the model's share is the floor's friction,
+        # which σ_q covers (κ there would open the gains after every bounce).
+        modelled = v1[2] - v[2] + dt * g
         kappa = s.model_uncertainty
         covariance = ca.horzcat(*[
             ca.vertcat(pp + 2 * dt * pv + dt * dt * vv, pv + dt * vv,
-                       vv + diffusion + (kappa * modelled[i]) ** 2)
+                       vv + diffusion + (i == 2) * (kappa * modelled) ** 2)
             for i, (pp, pv, vv) in enumerate(new_cov)])
         w1 = w1 + dt * ca.cross(arm, force_w) / inertia
         # Forward by τ to the present (and one period on: the next sample).

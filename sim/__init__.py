@@ -42,7 +42,7 @@ _EXPORTS = {
     "closed_loop": ["ClosedLoop", "LoopConfig", "LOG_FIELDS", "LoopLog"],
     "contact": [
         "hunt_crossley_force", "hunt_crossley_polynomial", "hunt_crossley_rates",
-        "finger_stiffness", "finger_thickness", "spring_force", "stribeck_coefficient",
+        "hunt_crossley_restitution", "finger_stiffness", "finger_thickness", "spring_force", "stribeck_coefficient",
         "slip_speed", "lugre_bristle_rate", "lugre_force", "SLIP_SPEED_REGULARISATION"
     ],
     "contact_metrics": [

@@ -108,7 +108,10 @@ def hunt_crossley_force(penetration, penetration_rate, stiffness, damping):
 
 def hunt_crossley_restitution(stiffness: float, damping: float, speed: float) -> float:
     """Coefficient of restitution e of a Hunt-Crossley impact (eq. 4) at an
-    approach speed, in closed form: independent of the mass.
+    approach speed, in closed form: independent of the mass, without gravity
+    (with it, the engine's :func:`analysis.orbit_search.floor_restitution` is
+    0.5 % lower at 3 m/s on the default floor: the impact lasts 10 ms, and g
+    presses the ball into the floor meanwhile).
 
     With λ = D/K and u = dδ/dt, m·u·du/dδ = −K·δ·(1 + λu) separates into
     u·du/(1 + λu) = −(K/m)·δ·dδ; from touchdown to lift-off (δ = 0 at both)

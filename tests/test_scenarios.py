@@ -92,7 +92,7 @@ def test_the_ball_settles_at_the_set_point_and_the_observer_converges(params, st
         assert np.max(np.abs(ball[:, 11:13])) <= 1e-12
 
 
-def test_tracking_keeps_the_cycle_through_both_set_point_changes(params, start):
+def test_tracking_keeps_the_cycle_through_the_simultaneous_set_point_change(params, start):
     result = simulate(params, "tracking", start, progress=False)
     assert result.status == "kept", result.reason
     cycles = result.cycle_metrics()
@@ -100,8 +100,8 @@ def test_tracking_keeps_the_cycle_through_both_set_point_changes(params, start):
     sp = result.setpoints
     assert np.degrees(sp[-1, 1] - sp[0, 1]) == pytest.approx(45.0)
     assert sp[-1, 0] - sp[0, 0] == pytest.approx(0.07)
-    # The ball reaches the final set-point after the second ramp (ends at 12 s).
-    assert max(c["lateral_error"] for c in _settled(result, 14.0)) <= LATERAL_TOLERANCE
+    # The ball reaches the final set-point a second after the ramp (ends at 7 s).
+    assert max(c["lateral_error"] for c in _settled(result, 8.0)) <= LATERAL_TOLERANCE
     # The observer keeps up while the set-point moves.
     assert max(c["observer_error"] for c in cycles[1:]) <= OBSERVER_TOLERANCE
 
@@ -109,7 +109,7 @@ def test_tracking_keeps_the_cycle_through_both_set_point_changes(params, start):
 @pytest.mark.parametrize("name", ["planar", "regulation", "tracking"])
 def test_the_observer_converges_for_every_draw_of_the_sensor_noise(params, start, name):
     """Not one lucky noise sequence: five seeds of the sensor noise besides the default."""
-    settle = 14.0 if name == "tracking" else 2.5
+    settle = 8.0 if name == "tracking" else 2.5
     for seed in range(2, 7):  # the default is 1
         result = simulate(params.replace(**{"sensor.seed": seed}), name, start, progress=False)
         assert result.status == "kept", (seed, result.reason)
