@@ -22,7 +22,7 @@ import lazy_loader
 _EXPORTS = {
     "filters": [
         "DiscreteFilter", "pt2", "pt3", "group_delay", "filter_step", "unpack_coefficients",
-        "coefficient_count"
+        "coefficient_count", "tustin"
     ],
     "hand_pose": ["euler_rotation", "euler_angular_velocity"],
     "lateral": ["LateralGains", "TiltController", "ball_polar", "hand_coordinates", "wrap_angle"],

@@ -18,21 +18,32 @@ and estimates the ball's position and velocity:
    the friction) or, as the paper writes it, the force's
    (``"force"``: the two agree without friction). The PT2's delay is
    compensated by the relative velocity times its group delay.
-4. During hand contact a sliding-mode observer tracks that position: the
-   prediction with the measured contact force F (``dv/dt = g + F/m``) is
-   corrected by ``k_p·φ·sat(e/φ)`` in position and ``k_v·φ·sat(e/φ)`` in
-   velocity, e being the position error and φ the boundary layer. The gains
-   are those of a recursive least-squares fit over the contact with each
-   sample weighted by its solidification noise (from the sensor's noise and
-   the force), the prediction's covariance carried through the flights (a
-   Kalman filter per axis): so the velocity at the release, which the whole
-   flight depends on, rests on the contacts and not on the error a contact
-   began with. The
-   spin follows from the measured moment. The force over each period is
-   extrapolated linearly from the last two samples. Without contact the estimate is predicted: a
-   ballistic flight, and at the floor the known Hunt-Crossley law with a
-   rough (non-slipping) tangential contact. The estimate passes a PT3
-   (:func:`controllers.filters.pt3`) before it is fed back.
+4. During hand contact the prediction with the measured contact force F
+   (``dv/dt = g + F/m``) is corrected toward that position, by one of two
+   laws (``observer.method``):
+
+   * ``"kalman"`` (the default): a Kalman filter per axis. The injection
+     gains come from the prediction's covariance carried through the flights
+     and each sample's solidification noise (from the sensor's noise and the
+     force: small forces solidify badly); the innovation is limited to
+     ±e_max. So the velocity at the release, which the whole flight depends
+     on, rests on every contact so far and not on the error a contact began
+     with. The vertical velocity change the model predicts (F over the
+     assumed mass, the assumed floor) counts as uncertain by the share κ,
+     so that a plant unlike the model widens the gains instead of biasing
+     the estimate.
+   * ``"sliding_mode"``: the paper's sliding-mode observer (its ref. [20],
+     Slotine, Hedrick and Misawa 1987), ``dp/dt = v + α_1·e + k_1·sgn(e)``,
+     ``dv/dt = g + F/m + α_2·e + k_2·sgn(e)`` with fixed gains.
+
+   The contact threshold and the force's dead band in flight rise with the
+   sensor's noise (8 σ_F and 6 σ_F), so that noise is not taken for a
+   contact. The spin follows from the measured moment. The force over each
+   period is extrapolated linearly from the last two samples. Without
+   contact the estimate is predicted: a ballistic flight, and at the floor
+   the known Hunt-Crossley law with a rough (non-slipping) tangential
+   contact. The estimate passes a PT3 (:func:`controllers.filters.pt3`)
+   before it is fed back.
 
 The observer is a control law: it takes the measurements as data and knows
 the plant only through :class:`ObserverModel` (the values a user would
@@ -349,6 +360,8 @@ class BallObserver:
         rot = euler_rotation(hand_coordinates[3], hand_coordinates[4], hand_coordinates[5])
         hand_then = hand_coordinates[0:3] - tau * hand_rates[0:3]
         magnitude = ca.norm_2(force_h)
+        # Both bounds rise with the sensor's noise (σ_F per axis; the PT2
+        # passes most of it), so that noise is not taken for a contact.
         threshold = ca.fmax(s.contact_threshold, 8 * mdl.force_noise)
         in_contact = magnitude > threshold
         # The measured force moves the ball above a quarter of the threshold
@@ -363,10 +376,10 @@ class BallObserver:
         arm = ca.mtimes(rot, ca.vertcat(0, 0, mdl.radius))
         gvec = ca.vertcat(0, 0, -g)
         # Prediction with the measured hand force and the known floor, then the
-        # sliding-mode correction toward the solidified position in contact.
-        # Correction at the sample's time (t − τ), then the prediction to the
-        # next one. The injection gains are those of a recursive least-squares
-        # fit over the contact, each sample weighted by its solidification
+        # correction toward the solidified position in contact (Kalman or
+        # sliding mode). Correction at the sample's time (t − τ), then the
+        # prediction to the next one. The Kalman injection gains are those of
+        # a recursive least-squares fit over the contact, each sample weighted by its solidification
         # noise, σ² = (σ_M² + (|r_c|·σ_F)²)/|F|² (small forces solidify badly),
         # with the prediction's covariance carried through the flights (a
         # Kalman filter per axis with a velocity random walk σ_q for what the

@@ -10,7 +10,8 @@ data; they compute nothing themselves.
 * :mod:`reports.tables`, :mod:`reports.html` — the tables and the page;
 * :mod:`reports.figures`, :mod:`reports.region_plots`,
   :mod:`reports.bifurcation_plots`, :mod:`reports.stiffness_plots`,
-  :mod:`reports.optimal_plots`, :mod:`reports.simulation_plots` — drawing:
+  :mod:`reports.optimal_plots`, :mod:`reports.simulation_plots`,
+  :mod:`reports.closed_loop_plots` — drawing:
   results in, matplotlib figures out; :mod:`reports.optimal_figures` and
   :mod:`reports.simulation_figures` write a study's figures to files.
 """
@@ -20,6 +21,7 @@ import lazy_loader
 _EXPORTS = {
     "bifurcation_plots": ["plot_bifurcation", "BIFURCATION_SIZE"],
     "builder": ["build_report"],
+    "closed_loop_plots": ["STATUS_COLOURS", "noise_figure", "mismatch_figure", "tracking_figure"],
     "figures": ["plot_orbit_time_series", "plot_multipliers", "plot_message", "save_figure"],
     "html": ["render_index"],
     "optimal_figures": ["COMPARISON_FIGURES", "save_comparison_figures"],
@@ -28,16 +30,18 @@ _EXPORTS = {
         "plot_comparison_multipliers", "plot_basins", "plot_codesign"
     ],
     "region_plots": ["plot_region", "BOUNDARY_STYLE", "axis_label"],
-    "simulation_figures": ["TIMESERIES_FILE", "save_simulation", "SIMULATION_FIGURES"],
+    "simulation_figures": ["TIMESERIES_FILE", "save_simulation", "SIMULATION_FIGURES",
+                           "run_figures"],
     "simulation_plots": [
         "time_series_figure", "lateral_figure", "forces_figure", "observer_error_figure",
-        "bode_figure", "decay_figure", "animate"
+        "bode_figure", "decay_figure", "animate", "contact_window", "animation_figure"
     ],
     "stiffness_plots": ["plot_stiffness_regions", "plot_stiffness_trends", "format_stiffness"],
     "tables": [
         "METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
         "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
-        "validation_rows", "simulation_rows", "write_csv", "finite"
+        "validation_rows", "simulation_rows", "write_csv", "finite", "NOISE_HEADER",
+        "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows"
     ],
 }
 

@@ -20,6 +20,7 @@ from reports import figures, layout
 from reports import simulation_plots as sp
 from reports import tables
 from reports.bifurcation_plots import plot_bifurcation
+from reports.closed_loop_plots import mismatch_figure, noise_figure, tracking_figure
 from reports.html import render_index
 from reports.optimal_figures import CODESIGN_FIGURE, COMPARISON_FIGURES, save_comparison_figures
 from reports.region_plots import plot_region
@@ -149,6 +150,41 @@ def _simulation_figures(validation: studies.Validation, results, filters, out: P
     return figs
 
 
+def _closed_loop_figures(study: studies.ClosedLoopStudy, params: ParameterSet) -> list[tuple]:
+    v = params.verdict
+    noise = study.noise
+    levels = ", ".join(f"{n:g}" for n in noise["noise"].values)
+    kappa = params.observer.model_uncertainty
+    return [
+        ("closed_loop_noise.png",
+         noise_figure(noise, {"observer": v.observer_tolerance, "lateral": v.lateral_tolerance}),
+         "verdict against the sensor noise",
+         f"regulation (10 s) against the force noise σ_F = {levels} N per axis (torque noise "
+         f"in proportion), {noise.sizes['seed']} noise seed(s) a point, for the Kalman-weighted "
+         f"observer and the paper's sliding-mode observer. Top: the observer error after the "
+         f"first cycle; bottom: the lateral error over the last {v.judged_cycles} cycles (for "
+         f"a lost run, until it was lost). Markers: the worst verdict over the seeds, which "
+         f"never improves as the noise grows. Dotted: the verdict's tolerances."),
+        ("closed_loop_mismatch.png", mismatch_figure(study.mismatch, v.observer_tolerance),
+         "observer against an unknown plant",
+         f"The plant's ball mass and floor damping differ from the observer's model by the "
+         f"factor on the x-axis (the observer keeps the nominal values). The Kalman-weighted "
+         f"observer widens its gains by the model uncertainty κ = {kappa:g}; the sliding-mode "
+         f"observer's fixed gains trust the model. A floor that differs is unobservable "
+         f"between the floor bounce and the next hand contact (no force is measured there): "
+         f"the vertical estimate errs by centimetres, while the lateral control, which uses the "
+         f"horizontal estimate, keeps the ball within a millimetre (table below)."),
+        ("closed_loop_tracking.png", tracking_figure(study.tracking, v.tracking_tolerance),
+         "tracking with and without the feed-forward",
+         "The paper's tracking task (Fig. 15): the set-point turns by 45° and moves out by "
+         "7 cm at once along a 4 s and a 2 s smoothstep ramp. With the PID laws alone the ball "
+         "chases the set-point; the feed-forward tilts the hand for the set-point's own velocity "
+         f"(k_ff = {params.lateral.tilt_per_speed:g} rad·s/m). On the 2 s ramp the needed "
+         f"lateral speed asks for more tilt than θ_max = {params.lateral.max_tilt:g} rad, and "
+         f"the ball falls behind either way."),
+    ]
+
+
 # --- entry point ----------------------------------------------------------
 
 def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
@@ -211,6 +247,17 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
             figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))
 
+    closed = studies.closed_loop(params, quick)
+    for name, fig, alt, caption in _closed_loop_figures(closed, params):
+        figures.save_figure(fig, out / name, dpi=dpi)
+        captions.append((name, alt, caption))
+    closed_tables = ((tables.NOISE_HEADER, tables.noise_rows(closed.noise)),
+                     (tables.MISMATCH_HEADER, tables.mismatch_rows(closed.cases)),
+                     (tables.TRACKING_HEADER, tables.tracking_rows(closed.tracking)))
+    for path, (header, rows) in zip((layout.NOISE_TABLE, layout.MISMATCH_TABLE,
+                                     layout.TRACKING_TABLE), closed_tables):
+        tables.write_csv(out / path, header, rows)
+
     validation_rows = tables.validation_rows(validation)
     simulation_rows = tables.simulation_rows(results)
     tables.write_csv(out / layout.VALIDATION_TABLE, tables.VALIDATION_HEADER, validation_rows)
@@ -221,7 +268,10 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
         encoding="utf-8")
     data_files = [layout.ORBIT_DATA, layout.COMPARISON_DATA]
     for name, ds in ([(f"{m.name}.nc", m.dataset) for m in maps]
-                     + [("bifurcation.nc", diagram.dataset), ("stiffness_study.nc", stiffness)]):
+                     + [("bifurcation.nc", diagram.dataset), ("stiffness_study.nc", stiffness),
+                        (layout.NOISE_DATA, closed.noise)]
+                     + [(f"mismatch_{key.replace('.', '_')}.nc", ds)
+                        for key, ds in closed.mismatch.items()]):
         ds.to_netcdf(out / name, engine="scipy")
         data_files.append(name)
     tables.write_csv(out / layout.METRICS_TABLE, tables.METRIC_HEADER[:3],
@@ -234,13 +284,15 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
 
     manifest = {"figures": [c[0] for c in captions],
                 "tables": [layout.METRICS_TABLE, layout.PARAMETER_TABLE, layout.COMPARISON_TABLE,
-                           layout.VALIDATION_TABLE, layout.SIMULATION_TABLE],
+                           layout.VALIDATION_TABLE, layout.SIMULATION_TABLE, layout.NOISE_TABLE,
+                           layout.MISMATCH_TABLE, layout.TRACKING_TABLE],
                 "data": data_files, "index": layout.INDEX}
     (out / layout.MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     # The page last: its presence means that everything it links to exists.
     index = out / layout.INDEX
     index.write_text(render_index(nominal, captions, generated, quick, compare_table,
                                   ((tables.VALIDATION_HEADER, validation_rows),
-                                   (tables.SIMULATION_HEADER, simulation_rows))),
+                                   (tables.SIMULATION_HEADER, simulation_rows)),
+                                  closed_tables),
                      encoding="utf-8")
     return index

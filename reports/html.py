@@ -14,8 +14,9 @@ from importlib import metadata
 
 import numpy as np
 
-from reports.layout import (COMPARISON_DATA, COMPARISON_TABLE, METRICS_TABLE, ORBIT_DATA,
-                            PARAMETER_TABLE, SIMULATION_TABLE, TITLE, VALIDATION_TABLE)
+from reports.layout import (COMPARISON_DATA, COMPARISON_TABLE, METRICS_TABLE, MISMATCH_TABLE,
+                            NOISE_DATA, NOISE_TABLE, ORBIT_DATA, PARAMETER_TABLE,
+                            SIMULATION_TABLE, TITLE, TRACKING_TABLE, VALIDATION_TABLE)
 from reports.tables import METRIC_HEADER, PARAMETER_HEADER, metric_rows, parameter_rows
 
 __all__ = ["render_index"]
@@ -103,7 +104,7 @@ def _orbit_section(orbit) -> str:
 
 
 def render_index(nominal, figure_captions, generated: str, quick: bool, comparison=None,
-                 simulation=None) -> str:
+                 simulation=None, closed_loop=None) -> str:
     """The report page.
 
     Parameters
@@ -115,6 +116,8 @@ def render_index(nominal, figure_captions, generated: str, quick: bool, comparis
     comparison : (header, rows) of the comparison table, or None.
     simulation : ((header, rows) of the validation, (header, rows) of the
         scenarios), or None.
+    closed_loop : ((header, rows) of the noise sweep, of the mismatch cases and
+        of the tracking comparison), or None.
     """
     versions = ", ".join(f"{_esc(k)} {_esc(v)}" for k, v in _versions().items())
     figs = "\n".join(
@@ -150,7 +153,29 @@ reproduce that orbit (largest difference over the last cycles, file
 <a href="{SIMULATION_TABLE}">{SIMULATION_TABLE}</a>; metrics over the last five cycles,
 errors their maxima; time series in <code>simulations/NAME/timeseries.nc</code>, the tracking
 animation in <a href="simulations/tracking/tracking.gif">simulations/tracking/tracking.gif</a>):</p>
-{_html_table(simulation[1][0], simulation[1][1], numeric_columns=tuple(range(3, 10)))}
+{_html_table(simulation[1][0], simulation[1][1], numeric_columns=tuple(range(4, 11)))}
+"""
+    closed_loop_html = "" if closed_loop is None else f"""
+<h2>7. The closed loop: an honest verdict, unknown plants, noise and tracking</h2>
+<p>Every run is judged by checks against the <code>verdict.*</code> tolerances (the
+parameter table): <em>kept</em> only when the ball stays on the commanded cycle (the 1-DoF
+orbit's apex, one apex over the last cycles, the period, one hand and one floor contact a
+cycle) and under control (the observer's and the lateral errors); <em>degraded</em> when it is
+still dribbled but a check failed (the reason names it and its value); <em>lost</em> or
+<em>failed</em> when the run ended early. Sensor noise swept from 0.01 to 10 N on
+<code>regulation</code>, both observers: the Kalman-weighted one (the default) and the
+paper's sliding-mode observer (file <a href="{NOISE_TABLE}">{NOISE_TABLE}</a>, dataset
+<a href="{NOISE_DATA}">{NOISE_DATA}</a>):</p>
+{_html_table(closed_loop[0][0], closed_loop[0][1], numeric_columns=(1, 4, 5))}
+<p>The observer against a ball and a floor it does not know: the plant differs, the
+observer keeps the nominal model (file <a href="{MISMATCH_TABLE}">{MISMATCH_TABLE}</a>):</p>
+{_html_table(closed_loop[1][0], closed_loop[1][1], numeric_columns=(1, 5, 6, 7))}
+<p>The paper's tracking (Fig. 15), the 45° turn and the 7 cm move at once, with the paper's
+PID laws alone and with the set-point feed-forward (file
+<a href="{TRACKING_TABLE}">{TRACKING_TABLE}</a>; lag: from the set-point to the ball at
+50 % of the change, settle time at 98 %, the larger over distance and azimuth; peak error
+during the ramp):</p>
+{_html_table(closed_loop[2][0], closed_loop[2][1], numeric_columns=(2, 3, 4, 5))}
 """
     return f"""<!DOCTYPE html>
 <html lang="en">
@@ -185,6 +210,7 @@ provenance is the comment of the shipped defaults ("paper" = Haddadin et al., IR
 {parameter_table}
 {comparison_html}
 {simulation_html}
+{closed_loop_html}
 </body>
 </html>
 """

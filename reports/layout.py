@@ -10,9 +10,11 @@
     comparison.csv        the optima against the sinusoids
     validation.csv        the 6-DoF cycle against the 1-DoF orbit
     simulation.csv        the closed-loop scenarios
+    noise_sweep.csv, mismatch.csv, tracking.csv   the closed-loop studies
     orbit.json            ``Orbit.to_json(params)`` (the ``dribble fixed-point`` object)
     comparison.json       ``Comparison.to_json()`` (the ``dribble compare`` object)
-    region_*.nc, bifurcation.nc, stiffness_study.nc       datasets (NetCDF)
+    region_*.nc, bifurcation.nc, stiffness_study.nc,
+    noise_sweep.nc, mismatch_*.nc                          datasets (NetCDF)
     optima/               the optima's trajectory files
     simulations/NAME/     each scenario's time series and figures
     sweeps/               the region sweeps' row logs
@@ -22,7 +24,8 @@
 __all__ = ["TITLE", "ORBIT_FIGURE", "MULTIPLIER_FIGURE", "METRICS_TABLE", "PARAMETER_TABLE",
            "COMPARISON_TABLE", "VALIDATION_TABLE", "SIMULATION_TABLE", "ORBIT_DATA",
            "COMPARISON_DATA", "MANIFEST", "INDEX", "OPTIMA_DIR", "SIMULATIONS_DIR", "SWEEPS_DIR",
-           "VALIDATED_OPTIMUM", "DPI", "QUICK_DPI"]
+           "VALIDATED_OPTIMUM", "DPI", "QUICK_DPI", "NOISE_TABLE", "MISMATCH_TABLE",
+           "TRACKING_TABLE", "NOISE_DATA"]
 
 TITLE = "elastic-dribbling report"
 
@@ -33,6 +36,10 @@ PARAMETER_TABLE = "parameters.csv"
 COMPARISON_TABLE = "comparison.csv"
 VALIDATION_TABLE = "validation.csv"
 SIMULATION_TABLE = "simulation.csv"
+NOISE_TABLE = "noise_sweep.csv"
+MISMATCH_TABLE = "mismatch.csv"
+TRACKING_TABLE = "tracking.csv"
+NOISE_DATA = "noise_sweep.nc"
 ORBIT_DATA = "orbit.json"
 COMPARISON_DATA = "comparison.json"
 MANIFEST = "manifest.json"

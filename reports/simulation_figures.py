@@ -4,21 +4,50 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
-
 from reports import simulation_plots as plots
 
-__all__ = ["TIMESERIES_FILE", "save_simulation", "SIMULATION_FIGURES"]
+__all__ = ["TIMESERIES_FILE", "save_simulation", "SIMULATION_FIGURES", "run_figures"]
 
 TIMESERIES_FILE = "timeseries.nc"
 #: File name pattern and caption of every figure of a run.
 SIMULATION_FIGURES = {
-    "time_series.png": "Ball (solid), observer estimate (dashed), set-point (dotted) and finger "
-                       "plane over time, per axis.",
-    "lateral.png": "Ball distance and azimuth against their set-points, and the top view.",
-    "forces.png": "Finger force on the ball in the hand frame and the floor force.",
+    "time_series.png": "Distance d_B, azimuth φ_B and height z over time, of the ball (its "
+                       "bottom-to-top band in z), the hand (finger middle, finger plane), the "
+                       "observer's estimate (dashed) and the set-point (dotted): the first "
+                       "cycles in detail with the contacts shaded, and the whole run.",
+    "lateral.png": "Ball distance and azimuth against their set-points, the ball's distance "
+                   "from the set-point, and the top view of the paths.",
+    "forces.png": "Contact forces over the last two cycles: the fingers' force on the hand "
+                  "(hand frame, normal and tangential) and the floor's force on the ball "
+                  "(normal and tangential), with one finger and one floor contact zoomed.",
     "observer_error.png": "Distance between the observer's estimate and the ball.",
 }
+#: Caption of the GIF of a ``tracking`` run.
+_ANIMATION_CAPTION = ("Animation of the tracking run: top view and side view of the ball, the "
+                     "fingers and the moving set-point, in real time.")
+
+
+def run_figures(result) -> dict:
+    """The figures of a run, by the file name :func:`save_simulation` gives them.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run (:class:`sim.scenarios.SimulationResult`); ``lateral.png`` only
+        for a scenario with lateral control.
+
+    Returns
+    -------
+    dict
+        {file name: :class:`matplotlib.figure.Figure`}, the keys of
+        :data:`SIMULATION_FIGURES`.
+    """
+    figures = {"time_series.png": plots.time_series_figure(result),
+               "forces.png": plots.forces_figure(result),
+               "observer_error.png": plots.observer_error_figure([result])}
+    if result.scenario.lateral:
+        figures["lateral.png"] = plots.lateral_figure(result)
+    return figures
 
 
 def save_simulation(result, out_dir, dpi: int = 120, animation: bool = True) -> dict:
@@ -41,16 +70,10 @@ def save_simulation(result, out_dir, dpi: int = 120, animation: bool = True) -> 
     out.mkdir(parents=True, exist_ok=True)
     result.to_dataset().to_netcdf(out / TIMESERIES_FILE)
     files = {TIMESERIES_FILE: "The time series (xarray/NetCDF)."}
-    figures = {"time_series.png": plots.time_series_figure(result),
-               "forces.png": plots.forces_figure(result),
-               "observer_error.png": plots.observer_error_figure([result])}
-    if result.scenario.lateral:
-        figures["lateral.png"] = plots.lateral_figure(result)
-    for name, fig in figures.items():
+    for name, fig in run_figures(result).items():
         fig.savefig(out / name, dpi=dpi)
-        plt.close(fig)
         files[name] = SIMULATION_FIGURES[name]
     if animation and result.scenario.name == "tracking":
         plots.animate(result, out / "tracking.gif")
-        files["tracking.gif"] = "Animation of the tracking run (top and side view)."
+        files["tracking.gif"] = _ANIMATION_CAPTION
     return files

@@ -18,7 +18,8 @@ from sim.parameters import field_metadata, leaf_keys, provenance
 
 __all__ = ["METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
            "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
-           "validation_rows", "simulation_rows", "write_csv", "finite"]
+           "validation_rows", "simulation_rows", "write_csv", "finite", "NOISE_HEADER",
+           "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows"]
 
 #: Unit and short description of every orbit metric (``OrbitMetrics`` fields).
 METRIC_INFO: dict[str, tuple[str, str]] = {
@@ -38,7 +39,8 @@ METRIC_HEADER = ("metric", "value", "unit", "description")
 PARAMETER_HEADER = ("key", "symbol", "value", "unit", "provenance")
 VALIDATION_HEADER = ("trajectory", "metric", "1-DoF", "6-DoF", "difference", "tolerance",
                      "passed", "why")
-SIMULATION_HEADER = ("scenario", "status", "reason", "duration [s]", "x real time",
+SIMULATION_HEADER = ("scenario", "status", "reason", "checks passed", "duration [s]",
+                     "x real time",
                      "apex [m]", "period [s]", "peak finger force [N]", "lateral error [m]",
                      "observer error [m]")
 
@@ -145,10 +147,81 @@ def simulation_rows(results) -> list[tuple]:
     rows = []
     for result in results:
         m = result.metrics()
+        checks = result.checks or {}
+        passed = sum(c.passed for c in checks.values())
         rows.append((result.scenario.name, result.status, result.reason or "",
-                     f"{result.duration:g}", m.get("realtime_factor"), m["apex_height"],
+                     f"{passed}/{len(checks)}", f"{result.duration:g}", m.get("realtime_factor"),
+                     m["apex_height"],
                      m["period"], m["peak_hand_force"], m["lateral_error"], m["observer_error"]))
     return rows
+
+
+NOISE_HEADER = ("observer", "force noise [N]", "verdict (worst seed)", "statuses by seed",
+                "observer error [m]", "lateral error [m]", "why (worst seed)")
+MISMATCH_HEADER = ("case", "plant's floor restitution", "observer", "status", "reason",
+                   "observer error [m]", "lateral error [m]", "apex [m]")
+TRACKING_HEADER = ("run", "status", "tracking lag [s]", "settle time [s]",
+                   "peak tracking error [m]", "largest tilt [rad]", "reason")
+
+
+def noise_rows(ds) -> list[tuple]:
+    """Rows of the noise sweep: per observer method and noise level the worst
+    verdict over the seeds, every seed's status, the median errors over the
+    seeds and the worst seed's reason.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        :func:`analysis.closed_loop_robustness.noise_sweep`.
+    """
+    rows = []
+    for method in ds["observer"].values:
+        for noise in ds["noise"].values:
+            point = ds.sel(observer=method, noise=noise)
+            worst = int(point["severity"].argmax("seed"))
+            rows.append((str(method), float(noise), str(point["status"].values[worst]),
+                         " ".join(str(v) for v in point["status"].values),
+                         float(point["observer_error"].median("seed")),
+                         float(point["lateral_error"].median("seed")),
+                         str(point["reason"].values[worst])))
+    return rows
+
+
+def mismatch_rows(cases) -> list[tuple]:
+    """Rows of the named mismatch cases, one per case and observer method.
+
+    Parameters
+    ----------
+    cases : list of MismatchCase
+        :func:`analysis.closed_loop_robustness.mismatch_cases`.
+    """
+    rows = []
+    for case in cases:
+        for method, result in case.results.items():
+            if isinstance(result, str):
+                rows.append((case.label, case.restitution, method, "failed", result, None, None,
+                             None))
+                continue
+            checks = result.checks or {}
+            rows.append((case.label, case.restitution, method, result.status,
+                         result.reason or "", checks["observer_error"].value,
+                         checks["lateral_error"].value if "lateral_error" in checks else None,
+                         result.metrics()["apex_height"]))
+    return rows
+
+
+def tracking_rows(runs) -> list[tuple]:
+    """Rows of the tracking comparison.
+
+    Parameters
+    ----------
+    runs : list of TrackingRun
+        :func:`analysis.closed_loop_robustness.tracking_comparison`.
+    """
+    return [(run.label, run.result.status, run.metrics["tracking_lag"],
+             run.metrics["tracking_settle_time"], run.metrics["peak_tracking_error"],
+             float(abs(run.result.log["tilt"]).max()), run.result.reason or "")
+            for run in runs]
 
 
 def _csv_value(value) -> str:

@@ -293,12 +293,12 @@ class ObserverParams:
     """From the contact point to the ball centre along the plane normal
     (``"normal"``) or the measured force (``"force"``, as eq. 19 is written)."""
     model_mass_scale: float = _param("m̂_B/m_B", "-", _POSITIVE)
-    """The ball mass the observer assumes, relative to the plant's ``ball.mass`` [-]
-    (1: it knows the plant)."""
+    """m̂_B/m_B, the ball mass the observer assumes, relative to the plant's
+    ``ball.mass`` [-] (1: it knows the plant)."""
     model_floor_stiffness_scale: float = _param("K̂_F/K_F", "-", _POSITIVE)
-    """The floor stiffness it assumes, relative to ``floor.stiffness`` [-]."""
+    """K̂_F/K_F, the floor stiffness it assumes, relative to ``floor.stiffness`` [-]."""
     model_floor_damping_scale: float = _param("D̂_F/D_F", "-", _POSITIVE)
-    """The floor damping it assumes, relative to ``floor.damping`` [-]."""
+    """D̂_F/D_F, the floor damping it assumes, relative to ``floor.damping`` [-]."""
 
 
 @dataclass(frozen=True)
@@ -338,17 +338,17 @@ class VerdictParams:
     """N_j, the last cycles on which the apex, the period and the lateral error
     are judged [-]."""
     apex_tolerance: float = _param("Δz_apex", "m", _POSITIVE)
-    """Largest |apex − task apex| over the judged cycles [m]."""
+    """Δz_apex, largest |apex − task apex| over the judged cycles [m]."""
     period_tolerance: float = _param("ΔT", "s", _POSITIVE)
-    """Largest |touchdown interval − T| over the judged cycles [s]."""
+    """ΔT, largest |touchdown interval − T| over the judged cycles [s]."""
     lateral_tolerance: float = _param("Δd_lat", "m", _POSITIVE)
-    """Largest horizontal distance of the ball from the set-point at the apex
-    over the judged cycles [m]."""
+    """Δd_lat, largest horizontal distance of the ball from the set-point at
+    the apex over the judged cycles [m]."""
     observer_tolerance: float = _param("Δr_obs", "m", _POSITIVE)
-    """Largest observer error over every cycle after the first [m]."""
+    """Δr_obs, largest observer error over every cycle after the first [m]."""
     tracking_tolerance: float = _param("Δr_track", "m", _POSITIVE)
-    """Largest distance between the ball and the moving set-point during a
-    set-point change and the second after it [m]."""
+    """Δr_track, largest distance between the ball and the moving set-point
+    during a set-point change (the ramp) [m]."""
 
 
 @dataclass(frozen=True)

@@ -81,7 +81,8 @@ class SetpointSchedule:
         return np.column_stack([d, phi])
 
     def position(self, times: np.ndarray) -> np.ndarray:
-        """(n, 2) horizontal positions (x, y) of the set-points [m] (eq. 2)."""
+        """(n, 2) horizontal positions (x, y) of the set-points at the given
+        ``times`` [s], in m (eq. 2)."""
         sp = self.at(times)
         return np.column_stack([-sp[:, 0] * np.sin(sp[:, 1]), sp[:, 0] * np.cos(sp[:, 1])])
 

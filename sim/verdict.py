@@ -19,7 +19,7 @@ tolerance of the ``verdict.*`` parameters:
                    the last N_j cycles [m] (scenarios with lateral control)
 ``observer_error`` max |estimate − ball| over every cycle after the first [m]
 ``tracking_error`` max |ball − moving set-point| during each set-point
-                   change and the second after it [m] (scenarios with ramps)
+                   change, over each ramp [m] (scenarios with ramps)
 =================  ==========================================================
 
 All pass: ``kept``. Otherwise ``degraded``: the ball is still dribbled, and
@@ -38,8 +38,6 @@ __all__ = ["Check", "STATUS_ORDER", "judge", "tracking_metrics", "severity"]
 #: Statuses from best to worst: a verdict "monotonic in the noise" never
 #: moves left as the noise grows.
 STATUS_ORDER = ("kept", "degraded", "lost", "failed")
-#: The time after the end of a set-point ramp that still counts as the change [s].
-TRACKING_AFTER = 1.0
 
 
 @dataclass(frozen=True)
@@ -47,9 +45,10 @@ class Check:
     """One check of a run's verdict."""
 
     value: float
-    """The measured value (units of the check, see the module table)."""
+    """The measured value [m, s or -: the check's unit, see the module table]."""
     tolerance: float
-    """Its bound: ``passed`` is value ≤ tolerance (for ``judged_cycles``: ≥)."""
+    """Its bound, ``passed`` being value ≤ tolerance (for ``judged_cycles``: ≥)
+    [the check's unit]."""
     passed: bool
     """Whether the value is within the tolerance."""
 
@@ -147,8 +146,8 @@ def tracking_metrics(result) -> dict:
     after it; the lag is the time between the two reaching 50 % (``tracking_lag``)
     and 98 % (``tracking_settle_time``), the larger over the coordinates and the
     ramps. ``peak_tracking_error`` is the largest horizontal distance between
-    the ball and the moving set-point from each ramp's start to one second
-    after its end.
+    the ball and the moving set-point during each ramp (INTERFACE.md: "during
+    the change").
 
     Parameters
     ----------
@@ -172,7 +171,7 @@ def tracking_metrics(result) -> dict:
     ball_polar[:, 1] += 2 * math.pi * np.round((sp[0, 1] - ball_polar[0, 1]) / (2 * math.pi))
     lags, settles, peaks, by_coordinate = [], [], [], {}
     for t0, t1, dd, dphi in result.schedule.ramps:
-        window = (t >= t0) & (t <= t1 + TRACKING_AFTER)
+        window = (t >= t0) & (t <= t1)
         if not window.any():
             continue
         peaks.append(float(np.max(np.linalg.norm(ball[window] - target[window], axis=1))))

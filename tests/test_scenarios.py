@@ -145,7 +145,9 @@ def test_cli_simulate_writes_the_interface_time_series(tmp_path):
     assert set(payload) >= {"scenario", "robot", "duration", "wall_seconds", "status", "reason",
                             "metrics"}
     assert payload["scenario"] == "regulation" and payload["robot"] == "ideal"
-    assert payload["status"] == "kept" and payload["reason"] is None
+    # 1.2 s are three cycles: too few to show the cycle, so not kept.
+    assert payload["status"] == "degraded" and "judged_cycles" in payload["reason"]
+    assert payload["checks"]["judged_cycles"]["passed"] is False
     assert set(payload["metrics"]) >= {"apex_height", "period", "peak_hand_force",
                                        "lateral_error", "observer_error",
                                        "observer_error_after_first_cycle",

@@ -159,7 +159,7 @@ def test_tracking_metrics_of_a_ball_a_known_time_behind(params):
     assert m["tracking_lag"] == pytest.approx(0.5, abs=2e-3)
     assert m["tracking_settle_time"] == pytest.approx(0.5, abs=2e-3)
     now, then = schedule.position(t), schedule.position(t - 0.5)
-    window = (t >= 3.0) & (t <= 8.0)
+    window = (t >= 3.0) & (t <= 7.0)
     expected = np.max(np.linalg.norm(now - then, axis=1)[window])
     assert m["peak_tracking_error"] == pytest.approx(expected, rel=1e-9)
     for coordinate in ("distance", "azimuth"):
