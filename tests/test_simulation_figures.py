@@ -9,7 +9,6 @@ Short runs (2 s, tracking 4 s), each simulated once per module.
 
 from __future__ import annotations
 
-import re
 
 import numpy as np
 import pytest
@@ -20,8 +19,8 @@ from reports import simulation_plots as plots
 from reports.simulation_figures import SIMULATION_FIGURES, run_figures, save_simulation
 from sim import default_parameters
 from sim.scenarios import simulate
+from tests.figure_checks import check_readable, legends
 
-UNIT = re.compile(r"\[[^\]]+\]")
 DURATIONS = {"regulation": 2.0, "planar": 2.0, "tracking": 4.0}
 
 
@@ -44,73 +43,12 @@ def figures(runs):
     return out
 
 
-def _data_axes(fig: Figure) -> list:
-    """The axes that show data (not the legend holders with their axis off)."""
-    return [ax for ax in fig.axes if ax.axison and ax.has_data()]
-
-
-def _label(ax, which: str) -> str:
-    """The axis label a reader finds for the axes: its own, or that of an
-    axes it shares the axis with (the bottom panel of a shared column)."""
-    shared = ax.get_shared_x_axes() if which == "x" else ax.get_shared_y_axes()
-    for other in [ax, *shared.get_siblings(ax)]:
-        text = other.get_xlabel() if which == "x" else other.get_ylabel()
-        if text:
-            return text
-    return ""
-
-
-def _legends(fig: Figure) -> list:
-    return list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
-
-
-def _inside(inner, outer, tol: float = 1.0) -> bool:
-    return (inner.x0 >= outer.x0 - tol and inner.y0 >= outer.y0 - tol
-            and inner.x1 <= outer.x1 + tol and inner.y1 <= outer.y1 + tol)
-
-
-def _overlap(a, b, tol: float = 0.5) -> bool:
-    return (min(a.x1, b.x1) - max(a.x0, b.x0) > tol) and (min(a.y1, b.y1) - max(a.y0, b.y0) > tol)
-
-
-def _points_in(line, box) -> np.ndarray:
-    """Which of a line's points are drawn inside a display box."""
-    xy = line.get_transform().transform(np.asarray(line.get_xydata(), dtype=float))
-    return ((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1))
-
-
-def _check_readable(fig: Figure, what: str):
-    """Labels with units, legends inside the figure and over no line's
-    points, tick labels apart."""
-    renderer = fig.canvas.get_renderer()
-    axes = _data_axes(fig)
-    assert axes, what
-    for ax in axes:
-        for which in "xy":
-            label = _label(ax, which)
-            assert UNIT.search(label), f"{what}: axes {ax.get_title()!r} {which} label {label!r}"
-    for legend in _legends(fig):
-        box = legend.get_window_extent(renderer)
-        assert _inside(box, fig.bbox), f"{what}: a legend lies outside the figure: {box}"
-        for ax in axes:
-            if _overlap(box, ax.bbox):
-                hidden = [line.get_label() for line in ax.get_lines()
-                          if _points_in(line, box).any()]
-                assert not hidden, f"{what}: a legend covers {hidden} in {ax.get_title()!r}"
-    for ax in axes:
-        for axis in (ax.xaxis, ax.yaxis):
-            boxes = [t.get_window_extent(renderer) for t in axis.get_ticklabels()
-                     if t.get_visible() and t.get_text()]
-            for a, b in zip(boxes, boxes[1:]):
-                assert not _overlap(a, b), f"{what}: tick labels collide on {ax.get_title()!r}"
-
-
 @pytest.mark.parametrize("scenario", list(DURATIONS))
 def test_every_figure_is_labelled_with_units_and_hides_nothing(figures, scenario):
     names = [file for name, file in figures if name == scenario]
     assert set(names) == set(SIMULATION_FIGURES)
     for file in names:
-        _check_readable(figures[scenario, file], f"{scenario}/{file}")
+        check_readable(figures[scenario, file], f"{scenario}/{file}")
 
 
 @pytest.mark.parametrize("scenario", list(DURATIONS))
@@ -180,10 +118,10 @@ def test_the_animation_frames_are_explained(runs):
     for k in (0, result.log.time.size // 2, result.log.time.size - 1):
         moved = update(k)
         fig.canvas.draw()
-        _check_readable(fig, f"animation frame at row {k}")
+        check_readable(fig, f"animation frame at row {k}")
         (label,) = [a for a in moved if hasattr(a, "get_text")]
         assert f"t = {result.log.time[k]:5.2f} s" in label.get_text()
-    labels = " ".join(t.get_text() for legend in _legends(fig) for t in legend.get_texts())
+    labels = " ".join(t.get_text() for legend in legends(fig) for t in legend.get_texts())
     for thing in ("ball", "fingers", "set-point", "base axis", "floor"):
         assert thing in labels
     side = [ax for ax in fig.axes if ax.get_ylabel() == "z [m]"][0]

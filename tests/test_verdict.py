@@ -213,3 +213,20 @@ def test_ramp_time_is_bad_input_outside_tracking(tmp_path):
                    str(tmp_path / "r"))
     assert proc.returncode == 2
     assert "--ramp-time" in proc.stderr and "tracking" in proc.stderr
+
+
+def test_the_closed_loop_figures_are_labelled_with_units_and_hide_nothing(params):
+    """The report's figures of this study, read as the simulation figures are."""
+    from analysis.closed_loop_robustness import mismatch_sweep
+    from reports.closed_loop_plots import mismatch_figure, noise_figure, tracking_figure
+    from tests.figure_checks import check_readable
+
+    noise = noise_sweep(params, (0.01, 0.3, 10.0), seeds=(1, 2))
+    mismatch = {key: mismatch_sweep(params, key, (0.8, 1.0, 1.2))
+                for key in ("ball.mass", "floor.damping")}
+    runs = tracking_comparison(params, (4.0,))
+    for name, fig in (("noise", noise_figure(noise, {"observer": 0.01, "lateral": 0.01})),
+                      ("mismatch", mismatch_figure(mismatch, 0.01)),
+                      ("tracking", tracking_figure(runs, 0.03))):
+        fig.canvas.draw()
+        check_readable(fig, name)
