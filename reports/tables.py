@@ -157,7 +157,7 @@ def simulation_rows(results) -> list[tuple]:
 
 
 NOISE_HEADER = ("observer", "force noise [N]", "verdict (worst seed)", "statuses by seed",
-                "observer error [m]", "lateral error [m]", "why (worst seed)")
+                "median observer error [m]", "median lateral error [m]", "why (worst seed)")
 MISMATCH_HEADER = ("case", "plant's floor restitution", "observer", "status", "reason",
                    "observer error [m]", "lateral error [m]", "apex [m]")
 TRACKING_HEADER = ("run", "status", "tracking lag [s]", "settle time [s]",
