@@ -45,7 +45,8 @@ _EXPORTS = {
     ],
     "metrics": ["OrbitMetrics", "orbit_metrics", "polynomial_maximum", "period_apexes"],
     "optimal.comparison": [
-        "BasinSettings", "RobustnessSettings", "Basin", "ComparisonRow", "Comparison",
+        "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
+        "Comparison",
         "compare", "basin_of_attraction", "robustness", "sine_for_task", "row_for",
         "cycle_series"
     ],

@@ -108,8 +108,11 @@ _COMPARISON_COLUMNS = (
     ("multipliers", lambda r, m: ", ".join(f"{z.real:.3f}{z.imag:+.3f}j"
                                            for z in r.orbit.multipliers), "{}"),
     ("basin", lambda r, m: None if r.basin is None else 100 * r.basin.share, "{:.0f} %"),
-    ("robust", lambda r, m: None if r.robustness is None else 100 * r.robustness, "{:.0f} %"),
-    ("verified", lambda r, m: "yes" if r.verified else "no", "{}"),
+    ("robust", lambda r, m: None if r.robustness is None else 100 * r.robustness.share,
+     "{:.0f} %"),
+    ("worst ρ", lambda r, m: None if r.robustness is None
+     else r.robustness.worst_spectral_radius, "{:.3f}"),
+    ("1-DoF playback", lambda r, m: "yes" if r.verified else "no", "{}"),
 )
 
 

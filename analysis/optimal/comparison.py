@@ -28,14 +28,15 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from analysis.fixed_points import FixedPointSolver, Orbit
-from analysis.orbit_search import best_orbit
+from analysis.orbit_search import best_orbit, search_orbits
 from analysis.return_maps import TouchdownMap
 from analysis.optimal.problem import OBJECTIVES, DribblingTask, HandLimits, OptimalControlProblem
 from analysis.optimal.transcription import OptimalResult
 from analysis.optimal.workflow import Verification, optimize, playback_parameters, verify, write_optimum
 from sim import ParameterError, ParameterSet
 
-__all__ = ["BasinSettings", "RobustnessSettings", "Basin", "ComparisonRow", "Comparison",
+__all__ = ["BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
+           "Comparison",
            "compare", "basin_of_attraction", "robustness", "sine_for_task", "row_for",
            "cycle_series"]
 
@@ -55,10 +56,18 @@ class BasinSettings:
     """Half width of the grid in touchdown time [s] (a tenth of the period)."""
     speed_span: float = 1.0
     """Half width of the grid in touchdown speed [m/s]."""
-    max_periods: int = 200
-    """Periods a start may take to converge."""
+    max_periods: int = 400
+    """Periods a start may take to converge (the horizon)."""
     tolerance: float = 1e-5
     """Converged within this distance of the cycle's strobe state [m, m/s]."""
+    linear_radius: float = 1e-3
+    """At the horizon, a start this close to the cycle [m, m/s] whose distance
+    still shrinks counts as converging (the linearisation holds there)."""
+    curve_scales: tuple[float, ...] = (0.025, 0.05, 0.125, 0.25, 0.5, 1.0)
+    """Sizes of the boxes of the basin curve, relative to this box (±1 ms and
+    ±0.025 m/s up to ±40 ms and ±1 m/s by default) [-]; empty: no curve."""
+    curve_points: int = 11
+    """Points per axis of each box of the curve."""
 
 
 @dataclass(frozen=True)
@@ -71,6 +80,9 @@ class RobustnessSettings:
 
     samples: int = 200
     """Number of sampled parameter points."""
+    apex_tolerance: float = 0.01
+    """A sample's orbit is on the task cycle with its apex this close to the
+    task's [m]."""
     ball_mass: float = 0.2
     """Relative half width of the ball mass m [-]."""
     floor_stiffness: float = 0.3
@@ -100,6 +112,28 @@ class Basin:
     the cycle."""
     share: float
     """Share of the grid that converges, in [0, 1] [-]."""
+    undecided: int = 0
+    """Starts neither converged nor provably gone at the horizon (counted as
+    not converging)."""
+    curve: list[tuple[float, float]] | None = None
+    """The basin curve: (box scale [-], share [-]) per box of
+    :attr:`BasinSettings.curve_scales`, 1 = this box (INTERFACE.md
+    ``basin_curve``); None when not computed."""
+
+
+@dataclass
+class Robustness:
+    """The cycle under parameter perturbations (:func:`robustness`)."""
+
+    share: float
+    """Share of the samples with a stable orbit on the task cycle [-]."""
+    worst_spectral_radius: float | None
+    """The largest, over the samples that have an orbit on the task cycle, of
+    the smallest ρ among those orbits [-]; None when no sample has one."""
+    missing: int
+    """Samples without any dribbling orbit on the task cycle, stable or not."""
+    samples: int
+    """Number of samples."""
 
 
 @dataclass
@@ -120,9 +154,9 @@ class ComparisonRow:
     """max |dz_H/dt| over a period [m/s] (NaN for a failed solve)."""
     basin: Basin | None
     """The basin of attraction; None without an orbit or when not computed."""
-    robustness: float | None
-    """Share of the parameter perturbations under which the cycle stays stable
-    [-] (:func:`robustness`); None without an orbit or when not computed."""
+    robustness: Robustness | None
+    """The cycle under parameter perturbations (:func:`robustness`); None
+    without an orbit or when not computed."""
     verified: bool
     """For an optimum: its playback agrees with the prediction
     (:attr:`Verification.verified`); for a sinusoid: it has an orbit."""
@@ -156,7 +190,11 @@ class ComparisonRow:
             "peak_hand_acceleration": self.peak_hand_acceleration,
             "peak_hand_speed": self.peak_hand_speed,
             "basin_share": None if self.basin is None else self.basin.share,
-            "robust_share": self.robustness,
+            "basin_curve": None if self.basin is None or self.basin.curve is None
+            else [[float(a), float(b)] for a, b in self.basin.curve],
+            "robust_share": None if self.robustness is None else self.robustness.share,
+            "robust_worst_spectral_radius": None if self.robustness is None
+            else self.robustness.worst_spectral_radius,
             "codesign": self.codesign,
         }
         if self.result is not None:
@@ -239,14 +277,25 @@ def _hand_extremes(solver: FixedPointSolver) -> tuple[float, float]:
 
 def basin_of_attraction(solver: FixedPointSolver, orbit: Orbit,
                         settings: BasinSettings = BasinSettings()) -> Basin:
-    """Share of a grid of perturbed touchdowns that converge to the cycle (all
-    starts integrated at once, then the stroboscopic map iterated ten periods
-    per batch until each start converges or loses the hand).
+    """Share of a grid of perturbed touchdowns that converge to the cycle, and
+    the basin curve: the share against the size of the box.
 
-    A start counts as lost when its energy no longer reaches the lowest hand
-    height, when its integration fails, or when it repeats itself after ten
-    periods away from this cycle (another cycle); the iteration stops after
-    ``settings.max_periods`` periods.
+    Every start is iterated (the stroboscopic map, twelve periods a batch,
+    all starts at once) until it has converged or provably left:
+
+    * converged: within ``settings.tolerance`` of the cycle's strobe state;
+    * left: its energy no longer reaches the lowest hand height, its
+      integration fails, or it repeats itself after twelve periods farther
+      than ``settings.linear_radius`` from this cycle (another attractor of
+      period 1, 2, 3, 4, 6 or 12);
+    * at the horizon ``settings.max_periods``: a start within
+      ``settings.linear_radius`` whose distance still shrinks converges (it is
+      in the linear region of the stable cycle, only slow); a start farther
+      away has left (after hundreds of periods it wanders elsewhere); one
+      within the radius that does not shrink is undecided and does not count.
+
+    A start that repeats itself close to the cycle is not taken for another
+    cycle: with ρ¹² ≈ 0.6 a slowly converging start moves little in a batch.
 
     Parameters
     ----------
@@ -256,75 +305,114 @@ def basin_of_attraction(solver: FixedPointSolver, orbit: Orbit,
     orbit : Orbit
         The cycle, a fixed point of ``solver``'s map (``strobe_state`` used).
     settings : BasinSettings
-        The grid of touchdown time and speed offsets and the convergence test.
+        The grid of touchdown time and speed offsets, the convergence test and
+        the boxes of the curve.
 
     Returns
     -------
     Basin
-        The grid and which of its starts converge.
+        The grid, which of its starts converge, and the curve.
     """
+    times = np.linspace(-settings.time_span, settings.time_span, settings.points)
+    speeds = np.linspace(-settings.speed_span, settings.speed_span, settings.points)
+    grids = [(times, speeds)]
+    for scale in settings.curve_scales:
+        grids.append((scale * np.linspace(-settings.time_span, settings.time_span,
+                                          settings.curve_points),
+                      scale * np.linspace(-settings.speed_span, settings.speed_span,
+                                          settings.curve_points)))
+    # One batch for the default grid and every box of the curve.
+    starts = [np.meshgrid(t, v, indexing="ij") for t, v in grids]
+    all_t = np.concatenate([g[0].ravel() for g in starts])
+    all_v = np.concatenate([g[1].ravel() for g in starts])
+    converged, undecided = _iterate_starts(solver, orbit, all_t, all_v, settings)
+    sizes = np.cumsum([0] + [g[0].size for g in starts])
+    grid = converged[:sizes[1]].reshape(starts[0][0].shape)
+    curve = [(float(scale), float(np.mean(converged[sizes[i + 1]:sizes[i + 2]])))
+             for i, scale in enumerate(settings.curve_scales)] or None
+    return Basin(times, speeds, grid, float(np.mean(grid)), int(undecided[:sizes[1]].sum()),
+                 curve)
+
+
+def _iterate_starts(solver: FixedPointSolver, orbit: Orbit, offsets: np.ndarray,
+                    changes: np.ndarray, settings: BasinSettings):
+    """(converged, undecided) of touchdowns offset in time and speed from the
+    cycle's (the rules of :func:`basin_of_attraction`)."""
     model, p, period = solver.model, solver.p, solver.period
     r, g = solver.params.ball.radius, solver.params.gravity
     phase, v_td = TouchdownMap(model, p).from_strobe(orbit.strobe_state)
-    times = np.linspace(-settings.time_span, settings.time_span, settings.points)
-    speeds = np.linspace(-settings.speed_span, settings.speed_span, settings.points)
-    grid_t, grid_v = np.meshgrid(times, speeds, indexing="ij")
-    t0 = phase + period + grid_t.ravel()  # a period later, so that t0 > 0
-    v0 = np.minimum(v_td + grid_v.ravel(), -1e-3)
+    t0 = phase + period + offsets  # a period later, so that t0 > 0
+    v0 = np.minimum(v_td + changes, -1e-3)
     x0 = np.column_stack([np.full(t0.size, r), v0])
-    first = model.integrate_batch(x0, t0, p, periods=np.ceil(t0.max() / period) + 10,
+    batch_periods = 12
+    first = model.integrate_batch(x0, t0, p, periods=np.ceil(t0.max() / period) + batch_periods,
                                   jacobian=None)
     x = first.x_end
+    target = np.asarray(orbit.strobe_state)
     converged = np.zeros(x.shape[0], dtype=bool)
     dead = g * (solver.params.trajectory.lowest_height - 2 * r)
     active = first.ok.copy()
-    periods = 10
+    periods = batch_periods
     previous = np.full_like(x, np.inf)
+    previous_distance = np.full(x.shape[0], np.inf)
     while True:
-        distance = np.max(np.abs(x - orbit.strobe_state), axis=1)
+        distance = np.max(np.abs(x - target), axis=1)
         energy = 0.5 * x[:, 1] ** 2 + g * (x[:, 0] - r)
         done = active & (distance < settings.tolerance)
         converged |= done
-        # Lost: too little energy left to reach the hand ever again, or settled
-        # on another cycle (of a period that divides 10) away from this one.
-        elsewhere = np.max(np.abs(x - previous), axis=1) < settings.tolerance
+        # Another attractor: a start that repeats itself after a batch (a
+        # cycle whose period divides 12) away from this one.
+        elsewhere = (np.max(np.abs(x - previous), axis=1) < settings.tolerance) & \
+            (distance > settings.linear_radius)
         active &= ~done & (energy >= dead) & ~elsewhere
         if not active.any() or periods >= settings.max_periods:
             break
         idx = np.flatnonzero(active)
         previous = x.copy()
-        batch = model.integrate_batch(x[idx], np.zeros(idx.size), p, periods=10, jacobian=None)
+        previous_distance = distance
+        batch = model.integrate_batch(x[idx], np.zeros(idx.size), p, periods=batch_periods,
+                                      jacobian=None)
         x[idx] = batch.x_end
         active[idx[~batch.ok]] = False
-        periods += 10
-    grid = converged.reshape(grid_t.shape)
-    return Basin(times, speeds, grid, float(np.mean(grid)))
+        periods += batch_periods
+    near = active & (distance < settings.linear_radius)
+    slow = near & (distance < previous_distance)
+    converged |= slow
+    return converged, near & ~slow
 
 
 def robustness(params: ParameterSet, orbit: Orbit,
-               settings: RobustnessSettings = RobustnessSettings()) -> float:
-    """Share of sampled parameter perturbations under which the cycle, continued
-    from its nominal touchdown by Newton's method on the touchdown section, is a
-    stable dribbling orbit.
+               settings: RobustnessSettings = RobustnessSettings(),
+               task_apex: float | None = None) -> Robustness:
+    """The cycle under sampled parameter perturbations: the share of the
+    samples under which a stable orbit on the task cycle exists, found by the
+    complete orbit search (:func:`analysis.orbit_search.search_orbits`, with
+    Newton's method from the nominal cycle as well, should it lie outside the
+    search box), and the worst spectral radius over the samples.
+
+    An orbit is on the task cycle when it is a period-1 dribbling orbit whose
+    apex lies within ``settings.apex_tolerance`` of the task's.
 
     Parameters
     ----------
     params : ParameterSet
         The nominal parameter point (its trajectory included).
     orbit : Orbit
-        The nominal cycle at ``params`` (``strobe_state`` used).
+        The nominal cycle at ``params`` (its strobe state seeds Newton's method).
     settings : RobustnessSettings
-        Number of samples, relative half widths of m, K_F, D_F and K_H, seed.
+        Number of samples, relative half widths of m, K_F, D_F and K_H, seed,
+        apex tolerance.
+    task_apex : float, optional
+        The task's apex height [m]; the nominal cycle's by default.
 
     Returns
     -------
-    float
-        Stable samples over all samples, in [0, 1] [-].
+    Robustness
+        Share, worst ρ, samples without any orbit on the task cycle.
     """
-    nominal = FixedPointSolver(params, "floor")
-    touchdown = nominal.map.from_strobe(orbit.strobe_state)
+    apex = orbit.metrics.apex_height if task_apex is None else task_apex
     rng = np.random.default_rng(settings.seed)
-    stable = 0
+    stable, missing, worst = 0, 0, None
     for _ in range(settings.samples):
         f = 1 + np.array([settings.ball_mass, settings.floor_stiffness, settings.floor_damping,
                           settings.hand_stiffness]) * rng.uniform(-1, 1, 4)
@@ -334,9 +422,16 @@ def robustness(params: ParameterSet, orbit: Orbit,
             "floor.damping": params.floor.damping * f[2],
             # K_H is proportional to Young's modulus (eq. 12-14).
             "hand.youngs_modulus": params.hand.youngs_modulus * f[3]})
-        found = FixedPointSolver(perturbed, "floor").refine(touchdown, max_iterations=10)
-        stable += found.status == "stable"
-    return stable / settings.samples
+        found = search_orbits(FixedPointSolver(perturbed), guess=orbit.strobe_state).orbits
+        on_task = [o for o in found if o.metrics is not None
+                   and abs(o.metrics.apex_height - apex) <= settings.apex_tolerance]
+        if not on_task:
+            missing += 1
+            continue
+        best = min(o.spectral_radius for o in on_task)
+        worst = best if worst is None else max(worst, best)
+        stable += any(o.status == "stable" for o in on_task)
+    return Robustness(stable / settings.samples, worst, missing, settings.samples)
 
 
 def sine_for_task(params: ParameterSet, apex_height: float,
@@ -429,7 +524,8 @@ def sine_for_task(params: ParameterSet, apex_height: float,
 
 
 def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = BasinSettings(),
-            robust: RobustnessSettings | None = RobustnessSettings(), guess=None, **extra) -> ComparisonRow:
+            robust: RobustnessSettings | None = RobustnessSettings(), guess=None,
+            task_apex: float | None = None, **extra) -> ComparisonRow:
     """A comparison row for a trajectory given by its parameters.
 
     Parameters
@@ -446,6 +542,9 @@ def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = Basin
         A strobe state (z [m], v [m/s]) to refine the orbit from by Newton's
         method (the optimiser's prediction); without it, or when the
         refinement finds no orbit, the complete orbit search.
+    task_apex : float, optional
+        The task's apex height [m] for the robustness (the row's own orbit's
+        by default).
     **extra
         Further fields of :class:`ComparisonRow` (``verified`` defaults to
         whether there is an orbit).
@@ -459,7 +558,7 @@ def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = Basin
     return ComparisonRow(
         name, params, orbit, accel, speed,
         basin_of_attraction(solver, orbit, basin) if ok and basin is not None else None,
-        robustness(params, orbit, robust) if ok and robust is not None else None,
+        robustness(params, orbit, robust, task_apex) if ok and robust is not None else None,
         verified=extra.pop("verified", ok), cycle=cycle_series(params, orbit), **extra)
 
 
@@ -477,13 +576,14 @@ def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, code
     path = write_optimum(result, Path(out_dir) / f"{label}.json")
     check = verify(result, path)
     return row_for(objective, playback_parameters(result, path), basin, robust,
-                   guess=result.state, verified=check.verified, verification=check,
+                   guess=result.state, task_apex=task.apex_height,
+                   verified=check.verified, verification=check,
                    file=str(path), result=result, codesign=codesign)
 
 
 def _sine_row(params: ParameterSet, apex: float, basin, robust) -> ComparisonRow | None:
     sine = sine_for_task(params, apex)
-    return None if sine is None else row_for("sine", sine, basin, robust)
+    return None if sine is None else row_for("sine", sine, basin, robust, task_apex=apex)
 
 
 def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
