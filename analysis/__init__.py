@@ -48,6 +48,7 @@ _EXPORTS = {
         "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
         "Comparison",
         "compare", "basin_of_attraction", "robustness", "sine_for_task", "row_for",
+        "Recovery", "RECOVERY_STARTS", "recovery_6dof",
         "cycle_series"
     ],
     "optimal.initial_guess": ["baseline_guess"],

@@ -113,6 +113,9 @@ _COMPARISON_COLUMNS = (
     ("worst ρ", lambda r, m: None if r.robustness is None
      else r.robustness.worst_spectral_radius, "{:.3f}"),
     ("1-DoF playback", lambda r, m: "yes" if r.verified else "no", "{}"),
+    ("6-DoF on task", lambda r, m: None if r.recovery is None else
+     f"{r.recovery.on_task}/{r.recovery.starts}"
+     + ("" if r.recovery.nominal_on_task else " (nominal off)"), "{}"),
 )
 
 

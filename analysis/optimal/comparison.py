@@ -38,6 +38,7 @@ from sim import ParameterError, ParameterSet
 __all__ = ["BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
            "Comparison",
            "compare", "basin_of_attraction", "robustness", "sine_for_task", "row_for",
+           "Recovery", "RECOVERY_STARTS", "recovery_6dof",
            "cycle_series"]
 
 
@@ -170,6 +171,8 @@ class ComparisonRow:
     """The fingers (thickness h, contact distance l) were optimised too."""
     cycle: dict | None = None
     """One cycle of the orbit from its floor touchdown (:func:`cycle_series`)."""
+    recovery: Recovery | None = None
+    """The 6-DoF replay (:func:`recovery_6dof`); None when not run."""
 
     @property
     def label(self) -> str:
@@ -195,6 +198,10 @@ class ComparisonRow:
             "robust_share": None if self.robustness is None else self.robustness.share,
             "robust_worst_spectral_radius": None if self.robustness is None
             else self.robustness.worst_spectral_radius,
+            "recovery_6dof": None if self.recovery is None else
+            {"starts": self.recovery.starts, "on_task": self.recovery.on_task,
+             "nominal_on_task": self.recovery.nominal_on_task,
+             "outcomes": self.recovery.outcomes},
             "codesign": self.codesign,
         }
         if self.result is not None:
@@ -434,6 +441,65 @@ def robustness(params: ParameterSet, orbit: Orbit,
     return Robustness(stable / settings.samples, worst, missing, settings.samples)
 
 
+#: Perturbed starts of the 6-DoF recovery: (Δz [m], Δv [m/s]) from the
+#: cycle's state at hand phase 0, 5-20 mm and 0.05-0.2 m/s off.
+RECOVERY_STARTS = ((0.005, 0.0), (0.01, 0.0), (0.02, 0.0), (-0.01, 0.0),
+                   (0.0, 0.05), (0.0, 0.1), (0.0, 0.2))
+#: The verdict's checks that say the ball is on the task cycle.
+_CYCLE_CHECKS = ("apex_error", "apex_spread", "period_error", "contact_misses")
+
+
+@dataclass
+class Recovery:
+    """A trajectory in the 6-DoF ``regulation`` scenario (with the observer in
+    the loop and sensor noise), from its cycle and from perturbed starts."""
+
+    starts: int
+    """Number of perturbed starts (:data:`RECOVERY_STARTS`)."""
+    on_task: int
+    """Perturbed starts whose ball is on the task cycle at the end: not lost,
+    its last cycles' apex within the verdict's tolerance (1 cm) of the task's,
+    one apex, the period, one hand and one floor contact a cycle."""
+    nominal_on_task: bool
+    """The start on the cycle itself ends on the task cycle."""
+    outcomes: list[str]
+    """Per start (the nominal one first): the verdict's status, and for a ball
+    not on the task cycle the reason."""
+
+
+def recovery_6dof(params: ParameterSet, orbit: Orbit, task_apex: float,
+                  starts=RECOVERY_STARTS) -> Recovery:
+    """Replay a trajectory in the 6-DoF ``regulation`` scenario
+    (:func:`sim.scenarios.simulate`, the observer in the loop, the parameters'
+    sensor noise) from its cycle's state at phase 0 and from perturbed starts,
+    and count the balls that return to the task cycle.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter point as played back (trajectory file and fingers).
+    orbit : Orbit
+        Its period-1 strobe orbit (the start).
+    task_apex : float
+        The task's apex height [m], which the verdict's ``apex_error`` judges.
+    starts : sequence of (Δz [m], Δv [m/s])
+        The perturbations of the start.
+    """
+    from sim.scenarios import simulate
+
+    x = np.asarray(orbit.strobe_state, dtype=float)
+    outcomes, flags = [], []
+    for dz, dv in ((0.0, 0.0), *starts):
+        result = simulate(params, "regulation", (float(x[0] + dz), float(x[1] + dv)),
+                          progress=False, task_apex=task_apex)
+        checks = result.checks or {}
+        on = result.status in ("kept", "degraded") and all(
+            checks[name].passed for name in _CYCLE_CHECKS if name in checks)
+        flags.append(on)
+        outcomes.append(result.status if on else f"{result.status}: {result.reason}")
+    return Recovery(len(starts), int(sum(flags[1:])), bool(flags[0]), outcomes)
+
+
 def sine_for_task(params: ParameterSet, apex_height: float,
                   offsets=np.linspace(0.40, 0.80, 9), amplitudes: int = 10) -> ParameterSet | None:
     """The plain sinusoid with the task's period whose orbit reaches the task's
@@ -525,7 +591,7 @@ def sine_for_task(params: ParameterSet, apex_height: float,
 
 def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = BasinSettings(),
             robust: RobustnessSettings | None = RobustnessSettings(), guess=None,
-            task_apex: float | None = None, **extra) -> ComparisonRow:
+            task_apex: float | None = None, recovery: bool = True, **extra) -> ComparisonRow:
     """A comparison row for a trajectory given by its parameters.
 
     Parameters
@@ -543,8 +609,10 @@ def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = Basin
         method (the optimiser's prediction); without it, or when the
         refinement finds no orbit, the complete orbit search.
     task_apex : float, optional
-        The task's apex height [m] for the robustness (the row's own orbit's
-        by default).
+        The task's apex height [m] for the robustness and the 6-DoF recovery
+        (the row's own orbit's by default).
+    recovery : bool
+        Replay the row in the 6-DoF ``regulation`` scenario (:func:`recovery_6dof`).
     **extra
         Further fields of :class:`ComparisonRow` (``verified`` defaults to
         whether there is an orbit).
@@ -555,6 +623,9 @@ def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = Basin
         orbit = best_orbit(solver)
     speed, accel = _hand_extremes(solver)
     ok = orbit.is_orbit
+    apex = task_apex if task_apex is not None else (orbit.metrics.apex_height if ok else None)
+    if ok and recovery:
+        extra["recovery"] = recovery_6dof(params, orbit, apex)
     return ComparisonRow(
         name, params, orbit, accel, speed,
         basin_of_attraction(solver, orbit, basin) if ok and basin is not None else None,

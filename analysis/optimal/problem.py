@@ -154,7 +154,8 @@ class CodesignBounds:
     from 0.1 mm to 3 mm thick; below 0.3 mm a 30 mm wide, 150 mm long finger
     buckles and twists out of plane under the ball, above 2 mm it no longer
     bends like a spring at the forces of dribbling. The contact must lie on
-    the finger and clear its clamp by more than the ball's radius.
+    the finger, clear its clamp by more than the ball's radius and stay
+    :attr:`tip_margin` from its tip.
     """
 
     thickness: tuple[float, float] = (0.3e-3, 2.0e-3)
@@ -167,6 +168,12 @@ class CodesignBounds:
     deflection_ratio: float = 0.15
     """Largest finger deflection at the contact over l, for small-deflection
     beam theory (eq. 12-14) to hold [-]."""
+    tip_margin: float = 0.03
+    """The contact stays this far from the fingertip [m]: the lateral control
+    holds the ball within 1 cm of its set-point (``verdict.lateral_tolerance``),
+    and a finger loaded at its very tip would lose the ball over its edge; the
+    6-DoF scenarios hold the ball under the finger middle, which co-design puts
+    at the contact distance."""
 
 
 @dataclass(frozen=True)

@@ -511,9 +511,10 @@ class Transcription:
 
     def _codesign_box(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) bounds of (thickness, contact distance) [m]; the contact
-        stays on the finger."""
+        stays on the finger, :attr:`CodesignBounds.tip_margin` from its tip."""
         b = self.problem.bounds
-        reach = min(b.contact_distance[1], self.problem.params.hand.finger_length)
+        reach = min(b.contact_distance[1],
+                    self.problem.params.hand.finger_length - b.tip_margin)
         return (np.array([b.thickness[0], b.contact_distance[0]]),
                 np.array([b.thickness[1], reach]))
 
@@ -573,7 +574,11 @@ class Transcription:
         hand = None
         if prob.codesign:
             cd = self._codesign_reference * np.exp(values["codesign"].ravel())
-            hand = {"finger_thickness": float(cd[0]), "contact_distance": float(cd[1])}
+            # The 6-DoF scenarios hold the ball under the finger middle Δ: it
+            # follows the co-designed contact distance, so that a robot plays
+            # the fingers it was designed for.
+            hand = {"finger_thickness": float(cd[0]), "contact_distance": float(cd[1]),
+                    "finger_middle_offset": float(cd[1])}
         d = values["d"].ravel()
         predicted = {
             "hand_work": float(work.ravel()[0]),
