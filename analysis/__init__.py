@@ -47,14 +47,14 @@ _EXPORTS = {
     "optimal.comparison": [
         "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
         "Comparison",
-        "compare", "basin_of_attraction", "robustness", "sine_for_task", "row_for",
+        "compare", "basin_of_attraction", "robustness", "row_for",
         "Recovery", "RECOVERY_STARTS", "recovery_6dof",
         "cycle_series"
     ],
-    "optimal.initial_guess": ["baseline_guess"],
+    "optimal.initial_guess": ["baseline_guess", "sine_for_task"],
     "optimal.problem": [
         "OBJECTIVES", "PHASES", "DribblingTask", "HandLimits", "CodesignBounds",
-        "OptimalControlProblem", "ObjectiveError"
+        "OptimalControlProblem", "ObjectiveError", "RobustSettings", "ROBUST_CORNERS"
     ],
     "optimal.transcription": ["Discretisation", "OptimalResult", "solve", "Transcription"],
     "optimal.workflow": [

@@ -9,7 +9,8 @@ import pytest
 
 from analysis import FixedPointSolver, best_orbit
 from analysis.optimal.comparison import (BasinSettings, RobustnessSettings, basin_of_attraction,
-                                         robustness, sine_for_task)
+                                         robustness)
+from analysis.optimal.initial_guess import sine_for_task
 from analysis.return_maps import TouchdownMap
 
 

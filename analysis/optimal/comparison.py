@@ -25,11 +25,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.orbit_search import best_orbit, search_orbits
 from analysis.return_maps import TouchdownMap
+from analysis.optimal.initial_guess import sine_for_task
 from analysis.optimal.problem import OBJECTIVES, DribblingTask, HandLimits, OptimalControlProblem
 from analysis.optimal.transcription import OptimalResult
 from analysis.optimal.workflow import Verification, optimize, playback_parameters, verify, write_optimum
@@ -37,7 +37,7 @@ from sim import ParameterError, ParameterSet
 
 __all__ = ["BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
            "Comparison",
-           "compare", "basin_of_attraction", "robustness", "sine_for_task", "row_for",
+           "compare", "basin_of_attraction", "robustness", "row_for",
            "Recovery", "RECOVERY_STARTS", "recovery_6dof",
            "cycle_series"]
 
@@ -498,95 +498,6 @@ def recovery_6dof(params: ParameterSet, orbit: Orbit, task_apex: float,
         flags.append(on)
         outcomes.append(result.status if on else f"{result.status}: {result.reason}")
     return Recovery(len(starts), int(sum(flags[1:])), bool(flags[0]), outcomes)
-
-
-def sine_for_task(params: ParameterSet, apex_height: float,
-                  offsets=np.linspace(0.40, 0.80, 9), amplitudes: int = 10) -> ParameterSet | None:
-    """The plain sinusoid with the task's period whose orbit reaches the task's
-    apex height, with the smallest spectral radius over the offset z0.
-
-    At each offset the amplitude is continued over a grid (Newton's method from
-    the previous amplitude's orbit, the complete search at the first), the
-    crossing of the task apex is located by the secant method, and the offset
-    is then refined by Brent's bounded minimisation of ρ.
-
-    Parameters
-    ----------
-    params : ParameterSet
-        The parameter point; its period T is kept, its shape set to ``"sine"``.
-    apex_height : float
-        The task's apex height of the ball centre [m].
-    offsets : array of float
-        The grid of offsets z0 scanned before the refinement [m], increasing.
-    amplitudes : int
-        Number of amplitudes A of the grid at each offset, from 0.02 m to
-        min(0.3 m, z0 − 2r − c_H − 1 mm).
-
-    Returns
-    -------
-    ParameterSet or None
-        ``params`` with the sine's amplitude and offset; None when no offset
-        of the grid reaches the task apex.
-    """
-    base = params.replace(**{"trajectory.shape": "sine", "trajectory.file": ""})
-    r = params.ball.radius
-
-    def solve(a: float, z0: float, guess=None) -> Orbit | None:
-        try:
-            solver = FixedPointSolver(base.replace(**{"trajectory.amplitude": a,
-                                                     "trajectory.offset": z0}))
-        except ParameterError:
-            return None
-        orbit = solver.refine(guess) if guess is not None else None
-        if orbit is None or not orbit.is_orbit:
-            orbit = best_orbit(solver)
-        return orbit if orbit.is_orbit else None
-
-    def at(z0: float):
-        """(spectral radius, amplitude) of the sine at z0 with the task's apex."""
-        a_max = min(0.3, z0 - 2 * r - params.robot.hand_clearance - 1e-3)
-        if a_max <= 0.02:
-            return np.inf, None
-        previous = None
-        for a in np.linspace(0.02, a_max, amplitudes):
-            orbit = solve(a, z0, None if previous is None else previous[1].state)
-            if orbit is None:
-                previous = None
-                continue
-            gap = orbit.metrics.apex_height - apex_height
-            if previous is not None and previous[2] * gap <= 0:
-                (a0, _, g0), (a1, o1, g1) = previous, (a, orbit, gap)
-                for _ in range(30):  # secant, kept inside the bracket
-                    am = a1 - g1 * (a1 - a0) / (g1 - g0) if g1 != g0 else 0.5 * (a0 + a1)
-                    if not min(a0, a1) < am < max(a0, a1):
-                        am = 0.5 * (a0 + a1)
-                    om = solve(am, z0, o1.state)
-                    if om is None:
-                        break
-                    gm = om.metrics.apex_height - apex_height
-                    if abs(gm) < 1e-10:
-                        return om.spectral_radius, am
-                    if g0 * gm < 0:
-                        a1, o1, g1 = am, om, gm
-                    else:
-                        a0, g0 = am, gm
-                break
-            previous = (a, orbit, gap)
-        return np.inf, None
-
-    scan = [(z0, *at(z0)) for z0 in offsets]
-    best = min(scan, key=lambda entry: entry[1])
-    if best[2] is None:
-        return None
-    i = [entry[0] for entry in scan].index(best[0])
-    lo, hi = offsets[max(i - 1, 0)], offsets[min(i + 1, len(offsets) - 1)]
-    refined = minimize_scalar(lambda z0: at(z0)[0], bounds=(lo, hi), method="bounded",
-                              options={"xatol": 1e-4})
-    rho, amplitude = at(float(refined.x))
-    z0 = float(refined.x)
-    if amplitude is None or rho > best[1]:
-        z0, amplitude = best[0], best[2]
-    return base.replace(**{"trajectory.amplitude": amplitude, "trajectory.offset": z0})
 
 
 def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = BasinSettings(),

@@ -1,27 +1,31 @@
-"""The initial guess of a cold solve: the nominal orbit of the ``paper`` trajectory.
+"""The initial guess of a cold solve: the nominal orbit of a baseline
+sinusoid, the ``paper`` trajectory (or, for the robust problem, the plain
+sine with the task's apex, :func:`sine_for_task`).
 
-The paper's hand motion is fitted by the Fourier series of the problem (least
-squares on a fine grid) with its time origin moved to the orbit's hand exit,
-the phase durations are the orbit's, and every node of the transcription
-takes the orbit's state at its time (from the engine's dense output).
+The baseline's hand motion is fitted by the Fourier series of the problem
+(least squares on a fine grid) with its time origin moved to the orbit's
+hand exit, the phase durations are the orbit's, and every node of the
+transcription takes the orbit's state at its time (from the engine's dense
+output).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
-from analysis.fixed_points import FixedPointSolver
+from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.orbit_search import best_orbit
 from analysis.optimal.problem import OptimalControlProblem
 from controllers.trajectories import FourierTrajectory
-from sim import ParameterError
+from sim import ParameterError, ParameterSet
 from sim.vertical import FLOOR, HAND
 
-__all__ = ["baseline_guess"]
+__all__ = ["baseline_guess", "sine_for_task"]
 
 
-def baseline_guess(problem: OptimalControlProblem, disc) -> dict:
-    """Values of the transcription's decisions along the paper's nominal orbit.
+def baseline_guess(problem: OptimalControlProblem, disc, start: ParameterSet | None = None) -> dict:
+    """Values of the transcription's decisions along a baseline's nominal orbit.
 
     Parameters
     ----------
@@ -30,6 +34,9 @@ def baseline_guess(problem: OptimalControlProblem, disc) -> dict:
         ``"paper"``), its harmonics K, objective and co-design.
     disc : Discretisation
         The step counts of the contacts, which fix the number of nodes.
+    start : ParameterSet, optional
+        The baseline with its own trajectory (e.g. :func:`sine_for_task`'s);
+        the ``paper`` trajectory at the problem's point by default.
 
     Returns
     -------
@@ -45,7 +52,8 @@ def baseline_guess(problem: OptimalControlProblem, disc) -> dict:
     sim.ParameterError
         Naming ``trajectory`` when the paper trajectory has no orbit.
     """
-    params = problem.params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
+    params = start if start is not None else \
+        problem.params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
     solver = FixedPointSolver(params)
     orbit = best_orbit(solver)
     if not orbit.is_orbit:
@@ -100,3 +108,92 @@ def _apex_time(traj, t_entry: float, t_exit: float) -> float:
         else:
             hi = mid
     return 0.5 * (lo + hi)
+
+
+def sine_for_task(params: ParameterSet, apex_height: float,
+                  offsets=np.linspace(0.40, 0.80, 9), amplitudes: int = 10) -> ParameterSet | None:
+    """The plain sinusoid with the task's period whose orbit reaches the task's
+    apex height, with the smallest spectral radius over the offset z0.
+
+    At each offset the amplitude is continued over a grid (Newton's method from
+    the previous amplitude's orbit, the complete search at the first), the
+    crossing of the task apex is located by the secant method, and the offset
+    is then refined by Brent's bounded minimisation of ρ.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter point; its period T is kept, its shape set to ``"sine"``.
+    apex_height : float
+        The task's apex height of the ball centre [m].
+    offsets : array of float
+        The grid of offsets z0 scanned before the refinement [m], increasing.
+    amplitudes : int
+        Number of amplitudes A of the grid at each offset, from 0.02 m to
+        min(0.3 m, z0 − 2r − c_H − 1 mm).
+
+    Returns
+    -------
+    ParameterSet or None
+        ``params`` with the sine's amplitude and offset; None when no offset
+        of the grid reaches the task apex.
+    """
+    base = params.replace(**{"trajectory.shape": "sine", "trajectory.file": ""})
+    r = params.ball.radius
+
+    def solve(a: float, z0: float, guess=None) -> Orbit | None:
+        try:
+            solver = FixedPointSolver(base.replace(**{"trajectory.amplitude": a,
+                                                     "trajectory.offset": z0}))
+        except ParameterError:
+            return None
+        orbit = solver.refine(guess) if guess is not None else None
+        if orbit is None or not orbit.is_orbit:
+            orbit = best_orbit(solver)
+        return orbit if orbit.is_orbit else None
+
+    def at(z0: float):
+        """(spectral radius, amplitude) of the sine at z0 with the task's apex."""
+        a_max = min(0.3, z0 - 2 * r - params.robot.hand_clearance - 1e-3)
+        if a_max <= 0.02:
+            return np.inf, None
+        previous = None
+        for a in np.linspace(0.02, a_max, amplitudes):
+            orbit = solve(a, z0, None if previous is None else previous[1].state)
+            if orbit is None:
+                previous = None
+                continue
+            gap = orbit.metrics.apex_height - apex_height
+            if previous is not None and previous[2] * gap <= 0:
+                (a0, _, g0), (a1, o1, g1) = previous, (a, orbit, gap)
+                for _ in range(30):  # secant, kept inside the bracket
+                    am = a1 - g1 * (a1 - a0) / (g1 - g0) if g1 != g0 else 0.5 * (a0 + a1)
+                    if not min(a0, a1) < am < max(a0, a1):
+                        am = 0.5 * (a0 + a1)
+                    om = solve(am, z0, o1.state)
+                    if om is None:
+                        break
+                    gm = om.metrics.apex_height - apex_height
+                    if abs(gm) < 1e-10:
+                        return om.spectral_radius, am
+                    if g0 * gm < 0:
+                        a1, o1, g1 = am, om, gm
+                    else:
+                        a0, g0 = am, gm
+                break
+            previous = (a, orbit, gap)
+        return np.inf, None
+
+    scan = [(z0, *at(z0)) for z0 in offsets]
+    best = min(scan, key=lambda entry: entry[1])
+    if best[2] is None:
+        return None
+    i = [entry[0] for entry in scan].index(best[0])
+    lo, hi = offsets[max(i - 1, 0)], offsets[min(i + 1, len(offsets) - 1)]
+    refined = minimize_scalar(lambda z0: at(z0)[0], bounds=(lo, hi), method="bounded",
+                              options={"xatol": 1e-4})
+    rho, amplitude = at(float(refined.x))
+    z0 = float(refined.x)
+    if amplitude is None or rho > best[1]:
+        z0, amplitude = best[0], best[2]
+    return base.replace(**{"trajectory.amplitude": amplitude, "trajectory.offset": z0})

@@ -62,7 +62,7 @@ from analysis.orbit_search import best_orbit
 from sim import ParameterError, ParameterSet
 
 __all__ = ["OBJECTIVES", "PHASES", "DribblingTask", "HandLimits", "CodesignBounds",
-           "OptimalControlProblem", "ObjectiveError"]
+           "OptimalControlProblem", "ObjectiveError", "RobustSettings", "ROBUST_CORNERS"]
 
 #: Objective names (INTERFACE.md, ``dribble optimize --objective``).
 OBJECTIVES = ("energy", "peak-power", "peak-force", "stability")
@@ -176,6 +176,42 @@ class CodesignBounds:
     at the contact distance."""
 
 
+#: The parameter corners of the robust problem: each a model of its own,
+#: one parameter changed by ±10 % (K_H through Young's modulus).
+ROBUST_CORNERS = tuple(((key, factor),) for key in ("floor.stiffness", "floor.damping",
+                                                   "ball.mass", "hand.youngs_modulus")
+                       for factor in (0.9, 1.1))
+
+
+@dataclass(frozen=True)
+class RobustSettings:
+    """What makes an optimum one a robot can use (``--robust``).
+
+    The measurements behind them (issue 14): optima whose ten harmonics ride
+    the acceleration limit, whose hand decelerates around the contact for
+    19-28 ms instead of the sinusoids' 200-300 ms, and whose orbit a 2 %
+    change of the floor makes unstable.
+    """
+
+    corners: tuple = ROBUST_CORNERS
+    """Parameter corners, each ``((key, factor), ...)``: every corner model has
+    its own periodic orbit under the shared hand trajectory."""
+    corner_spectral_radius: float = 0.85
+    """ρ̄_c, every corner orbit's multipliers inside this radius (the Jury
+    conditions): away from folds (+1) and period doublings (−1) [-]."""
+    corner_apex_tolerance: float | None = 0.02
+    """Each corner's apex within this distance of the task's [m] (None: free)."""
+    harmonics: int = 4
+    """K of the robust problem's series: a bandwidth limit (4Ω = 63 rad/s)
+    instead of chattering harmonics."""
+    contact_window: float = 0.05
+    """The hand decelerates, d²z_H/dt² ≤ 0, from this long before the hand
+    entry to this long after the hand exit [s]: a 0.05 m/s error of the
+    touchdown speed moves the ball's arrival by some 4 ms."""
+    window_samples: int = 24
+    """Samples of that window at which the deceleration is imposed."""
+
+
 @dataclass(frozen=True)
 class OptimalControlProblem:
     """One periodic optimal-control problem of the hand motion.
@@ -191,6 +227,7 @@ class OptimalControlProblem:
     bounds : the manufacturable fingers (co-design).
     harmonics : K of the Fourier series.
     stability_margin : every optimum keeps ρ(M) ≤ 1 − margin [-], in [0, 1).
+    robust : the robust variant's settings (:class:`RobustSettings`), or None.
     """
 
     params: ParameterSet
@@ -201,6 +238,7 @@ class OptimalControlProblem:
     bounds: CodesignBounds = field(default_factory=CodesignBounds)
     harmonics: int = 10
     stability_margin: float = 0.05
+    robust: RobustSettings | None = None
 
     def __post_init__(self):
         if self.objective not in OBJECTIVES:
@@ -212,6 +250,7 @@ class OptimalControlProblem:
 
     @classmethod
     def for_baseline(cls, params: ParameterSet, objective: str, codesign: bool = False,
+                     robust: "bool | RobustSettings" = False,
                      **changes) -> "OptimalControlProblem":
         """The problem of the paper's task at a parameter point.
 
@@ -225,8 +264,12 @@ class OptimalControlProblem:
             One of :data:`OBJECTIVES`.
         codesign : bool
             Optimise the finger thickness h and contact distance l too.
+        robust : bool or RobustSettings
+            The robust variant: True for the :class:`RobustSettings` defaults,
+            or the settings (the problem takes their harmonics).
         **changes
-            Further fields (``bounds``, ``harmonics``, ``stability_margin``).
+            Further fields (``bounds``, ``harmonics``, ``stability_margin``,
+            ``robust`` settings).
 
         Raises
         ------
@@ -237,6 +280,12 @@ class OptimalControlProblem:
         """
         if objective not in OBJECTIVES:
             raise ObjectiveError(objective)
+        if isinstance(robust, RobustSettings):
+            changes["robust"] = robust
+        elif robust and "robust" not in changes:
+            changes["robust"] = RobustSettings()
+        if changes.get("robust") is not None:
+            changes.setdefault("harmonics", changes["robust"].harmonics)
         return cls(params, objective, DribblingTask.of_baseline(params), HandLimits.of(params),
                    codesign, **changes)
 
@@ -247,7 +296,8 @@ class OptimalControlProblem:
 
     def describe(self) -> str:
         """One line for messages: objective, task, hand limits, ρ bound and K."""
-        extra = " with finger co-design" if self.codesign else ""
+        extra = (" with finger co-design" if self.codesign else "") + \
+            (f", robust over {len(self.robust.corners)} corners" if self.robust else "")
         return (f"{self.objective}{extra}: T = {self.task.period:g} s, apex "
                 f"{self.task.apex_height:.4g} m, |dz_H/dt| <= {self.limits.speed:g} m/s, "
                 f"|d2z_H/dt2| <= {self.limits.acceleration:g} m/s^2, z_H in "

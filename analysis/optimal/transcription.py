@@ -243,7 +243,6 @@ class Transcription:
         opti = ca.Opti()
         self.opti = opti
         K = self.K
-        g, r = params.gravity, params.ball.radius
         period = prob.task.period
         self.p_values = np.array([float(params.get(k)) if k != "trajectory.period" else period
                                   for k in MODEL_KEYS])
@@ -280,103 +279,16 @@ class Transcription:
         hand_step = self.contact_step_function(HAND_MODE)
         hand = self._hand_function()
         c, d = self.c, self.d
-        n = disc.samples
-
-        def hand_at(t):
-            return hand(t, c, period)
-
-        def flight(x, duration):
-            return ca.vertcat(x[0] + x[1] * duration - g * duration ** 2 / 2, x[1] - g * duration)
-
-        def flight_path(x, t0, duration):
-            """(z − r, δ_H) at interior samples of a flight."""
-            heights, pens = [], []
-            for j in range(n):
-                s = duration * (j + 1) / (n + 1)
-                zs = x[0] + x[1] * s - g * s ** 2 / 2
-                heights.append(zs - r)
-                pens.append(zs + r - hand_at(t0 + s)[0])
-            return ca.vertcat(*heights), ca.vertcat(*pens)
-
-        monodromy = ca.MX.eye(2)
-        # 1. Flight down from the hand exit (t = 0) to the touchdown.
-        t = 0
-        x = self.x_exit
-        opti.subject_to(x[0] + r - hand_at(0)[0] == 0)          # on the hand surface
-        opti.subject_to(x[1] - hand_at(0)[1] <= 0)              # leaving it
-        landing = flight(x, d[0])
-        opti.subject_to(landing[0] == r)
-        opti.subject_to(landing[1] <= 0)
-        heights, pens = flight_path(x, 0, d[0])
-        opti.subject_to(heights >= 0)
-        opti.subject_to(pens <= 0)
-        opti.subject_to(self.x_floor[:, 0] == landing)
-        monodromy = ca.mtimes(ca.vertcat(ca.horzcat(1, d[0]), ca.horzcat(0, 1)), monodromy)
-        t = d[0]
-        # 2. Floor contact.
-        h_floor = d[1] / disc.floor_steps
-        peaks_floor = []
-        dissipation = 0
-        for j in range(disc.floor_steps):
-            out = floor_step(self.x_floor[0, j], self.x_floor[1, j], t + j * h_floor, h_floor, c, p)
-            end, phi, pen, vel, force = out[0], out[1], out[2], out[3], out[4]
-            dissipation = dissipation + out[6]
-            opti.subject_to(self.x_floor[:, j + 1] == end)
-            opti.subject_to(pen >= 0)
-            if j == 0:
-                opti.subject_to(h_floor <= out[7])  # within the engine's step limit
-            monodromy = ca.mtimes(ca.reshape(phi, 2, 2), monodromy)
-            peaks_floor.append(force)
-        lift = self.x_floor[:, -1]
-        opti.subject_to(lift[0] == r)
-        opti.subject_to(lift[1] >= 0)
-        t = d[0] + d[1]
-        # 3. Flight up to the hand entry.
-        entry = flight(lift, d[2])
-        heights, pens = flight_path(lift, t, d[2])
-        opti.subject_to(heights >= 0)
-        opti.subject_to(pens <= 0)
-        hand_entry = hand_at(t + d[2])
-        opti.subject_to(entry[0] + r - hand_entry[0] == 0)
-        opti.subject_to(entry[1] - hand_entry[1] >= 0)          # approaching the hand
-        opti.subject_to(self.x_rise[:, 0] == entry)
-        # The middle of this flight, far from every contact switch, is the phase
-        # origin of the trajectory file (a smooth section for the playback).
-        self.origin_time = t + d[2] / 2
-        self.origin_state = flight(lift, d[2] / 2)
-        self.to_origin = ca.mtimes(ca.vertcat(ca.horzcat(1, d[2] / 2), ca.horzcat(0, 1)),
-                                   monodromy)
-        monodromy = ca.mtimes(ca.vertcat(ca.horzcat(1, d[2]), ca.horzcat(0, 1)), monodromy)
-        t = t + d[2]
-        # 4, 5. Hand contact, rising to the apex, then falling to the exit.
-        forces, powers, work = [], [], 0
-        k_hand = hand_stiffness(parameter_symbols(p))
-        for nodes, steps, duration, sign in ((self.x_rise, disc.rise_steps, d[3], 1),
-                                             (None, disc.fall_steps, d[4], -1)):
-            h = duration / steps
-            for j in range(steps):
-                if nodes is not None:
-                    x0, x1 = nodes[:, j], nodes[:, j + 1]
-                else:
-                    x0 = self.x_rise[:, -1] if j == 0 else self.x_fall[:, j - 1]
-                    x1 = self.x_fall[:, j] if j < steps - 1 else self.x_exit
-                out = hand_step(x0[0], x0[1], t + j * h, h, c, p)
-                end, phi, pen, vel, force, power, w_step, limit = out
-                opti.subject_to(x1 == end)
-                opti.subject_to(pen >= 0)
-                opti.subject_to(sign * vel >= 0)
-                if j == 0:
-                    opti.subject_to(h <= limit)
-                monodromy = ca.mtimes(ca.reshape(phi, 2, 2), monodromy)
-                forces.append(force)
-                powers.append(power)
-                work = work + w_step
-                if nodes is not None and j == steps - 1:
-                    opti.subject_to(x1[1] == 0)                           # the apex
-                    opti.subject_to(x1[0] == self.apex)
-            t = t + duration
-        opti.subject_to(ca.sum1(d) == period)
-        opti.subject_to(d >= 1e-4)
+        steps = (floor_step, hand_step, hand)
+        nominal = self._orbit_block(p, d, self.x_exit, self.x_floor, self.x_rise, self.x_fall,
+                                    self.apex, steps)
+        self.origin_time = nominal["origin_time"]
+        self.origin_state = nominal["origin_state"]
+        self.to_origin = nominal["to_origin"]
+        monodromy, dissipation, work = nominal["monodromy"], nominal["dissipation"], nominal["work"]
+        forces, powers = nominal["forces"], nominal["powers"]
+        peaks_floor = nominal["floor_forces"]
+        k_hand = nominal["k_hand"]
         # The hand's workspace, speed and acceleration.
         lim = prob.limits
         phases = period * np.arange(disc.limit_samples) / disc.limit_samples
@@ -400,8 +312,9 @@ class Transcription:
         opti.subject_to(opti.bounded(-rho ** 2, det, rho ** 2))
         opti.subject_to(rho * tr <= rho ** 2 + det)
         opti.subject_to(-rho * tr <= rho ** 2 + det)
-        forces = ca.vertcat(*forces)
-        powers = ca.vertcat(*powers)
+        self.corners = []
+        if prob.robust is not None:
+            self._robust_constraints(p, steps, nominal)
         if objective == "energy":
             cost = work
         elif objective == "peak-power":
@@ -444,8 +357,187 @@ class Transcription:
         self.work = work
         self.forces = forces
         self.powers = powers
-        self.floor_forces = ca.vertcat(*peaks_floor)
+        self.floor_forces = peaks_floor
         self._prepare_solvers()
+
+    def _orbit_block(self, p, d, x_exit, x_floor, x_rise, x_fall, apex, steps,
+                     offset=None) -> dict:
+        """One periodic orbit of the five phases under the shared hand series:
+        its decisions' constraints (events, paths, periodicity) and its pieces.
+
+        Parameters
+        ----------
+        p : the model parameters (symbols or values, :data:`MODEL_KEYS`).
+        d, x_exit, x_floor, x_rise, x_fall : the orbit's decisions.
+        apex : the task apex the end of phase 4 must reach, or None: then
+            only the apex state's velocity is fixed (a corner model's orbit).
+        steps : (floor_step, hand_step, hand) functions of the transcription.
+        offset : the hand's time at the orbit's hand exit, a decision of a
+            corner model's orbit (its ball leaves the hand at its own phase);
+            None: 0, the nominal orbit's, the transcription's time origin.
+
+        Returns
+        -------
+        dict
+            ``monodromy``, ``dissipation``, ``work``, ``forces``, ``powers``,
+            ``floor_forces``, ``origin_time``, ``origin_state``, ``to_origin``,
+            ``k_hand``, ``apex_state``.
+        """
+        prob, disc, opti = self.problem, self.disc, self.opti
+        params = prob.params
+        g, r = params.gravity, params.ball.radius
+        period = prob.task.period
+        floor_step, hand_step, hand = steps
+        c = self.c
+        n = disc.samples
+
+        def shift(t):
+            return t if offset is None else t + offset
+
+        def hand_at(t):
+            return hand(shift(t), c, period)
+
+        def flight(x, duration):
+            return ca.vertcat(x[0] + x[1] * duration - g * duration ** 2 / 2, x[1] - g * duration)
+
+        def flight_path(x, t0, duration):
+            """(z − r, δ_H) at interior samples of a flight."""
+            heights, pens = [], []
+            for j in range(n):
+                s = duration * (j + 1) / (n + 1)
+                zs = x[0] + x[1] * s - g * s ** 2 / 2
+                heights.append(zs - r)
+                pens.append(zs + r - hand_at(t0 + s)[0])
+            return ca.vertcat(*heights), ca.vertcat(*pens)
+
+        monodromy = ca.MX.eye(2)
+        # 1. Flight down from the hand exit (t = 0) to the touchdown.
+        t = 0
+        x = x_exit
+        opti.subject_to(x[0] + r - hand_at(0)[0] == 0)          # on the hand surface
+        opti.subject_to(x[1] - hand_at(0)[1] <= 0)              # leaving it
+        landing = flight(x, d[0])
+        opti.subject_to(landing[0] == r)
+        opti.subject_to(landing[1] <= 0)
+        heights, pens = flight_path(x, 0, d[0])
+        opti.subject_to(heights >= 0)
+        opti.subject_to(pens <= 0)
+        opti.subject_to(x_floor[:, 0] == landing)
+        monodromy = ca.mtimes(ca.vertcat(ca.horzcat(1, d[0]), ca.horzcat(0, 1)), monodromy)
+        t = d[0]
+        # 2. Floor contact.
+        h_floor = d[1] / disc.floor_steps
+        peaks_floor = []
+        dissipation = 0
+        for j in range(disc.floor_steps):
+            out = floor_step(x_floor[0, j], x_floor[1, j], shift(t + j * h_floor), h_floor, c, p)
+            end, phi, pen, vel, force = out[0], out[1], out[2], out[3], out[4]
+            dissipation = dissipation + out[6]
+            opti.subject_to(x_floor[:, j + 1] == end)
+            opti.subject_to(pen >= 0)
+            if j == 0:
+                opti.subject_to(h_floor <= out[7])  # within the engine's step limit
+            monodromy = ca.mtimes(ca.reshape(phi, 2, 2), monodromy)
+            peaks_floor.append(force)
+        lift = x_floor[:, -1]
+        opti.subject_to(lift[0] == r)
+        opti.subject_to(lift[1] >= 0)
+        t = d[0] + d[1]
+        # 3. Flight up to the hand entry.
+        entry = flight(lift, d[2])
+        heights, pens = flight_path(lift, t, d[2])
+        opti.subject_to(heights >= 0)
+        opti.subject_to(pens <= 0)
+        hand_entry = hand_at(t + d[2])
+        opti.subject_to(entry[0] + r - hand_entry[0] == 0)
+        opti.subject_to(entry[1] - hand_entry[1] >= 0)          # approaching the hand
+        opti.subject_to(x_rise[:, 0] == entry)
+        # The middle of this flight, far from every contact switch, is the phase
+        # origin of the trajectory file (a smooth section for the playback).
+        origin_time = t + d[2] / 2
+        origin_state = flight(lift, d[2] / 2)
+        to_origin = ca.mtimes(ca.vertcat(ca.horzcat(1, d[2] / 2), ca.horzcat(0, 1)),
+                                   monodromy)
+        monodromy = ca.mtimes(ca.vertcat(ca.horzcat(1, d[2]), ca.horzcat(0, 1)), monodromy)
+        t = t + d[2]
+        # 4, 5. Hand contact, rising to the apex, then falling to the exit.
+        forces, powers, work = [], [], 0
+        k_hand = hand_stiffness(parameter_symbols(p))
+        for nodes, steps, duration, sign in ((x_rise, disc.rise_steps, d[3], 1),
+                                             (None, disc.fall_steps, d[4], -1)):
+            h = duration / steps
+            for j in range(steps):
+                if nodes is not None:
+                    x0, x1 = nodes[:, j], nodes[:, j + 1]
+                else:
+                    x0 = x_rise[:, -1] if j == 0 else x_fall[:, j - 1]
+                    x1 = x_fall[:, j] if j < steps - 1 else x_exit
+                out = hand_step(x0[0], x0[1], shift(t + j * h), h, c, p)
+                end, phi, pen, vel, force, power, w_step, limit = out
+                opti.subject_to(x1 == end)
+                opti.subject_to(pen >= 0)
+                opti.subject_to(sign * vel >= 0)
+                if j == 0:
+                    opti.subject_to(h <= limit)
+                monodromy = ca.mtimes(ca.reshape(phi, 2, 2), monodromy)
+                forces.append(force)
+                powers.append(power)
+                work = work + w_step
+                if nodes is not None and j == steps - 1:
+                    opti.subject_to(x1[1] == 0)                           # the apex
+                    if apex is not None:
+                        opti.subject_to(x1[0] == apex)
+            t = t + duration
+        opti.subject_to(ca.sum1(d) == period)
+        opti.subject_to(d >= 1e-4)
+        return {"monodromy": monodromy, "dissipation": dissipation, "work": work,
+                "forces": ca.vertcat(*forces), "powers": ca.vertcat(*powers),
+                "floor_forces": ca.vertcat(*peaks_floor), "origin_time": origin_time,
+                "origin_state": origin_state, "to_origin": to_origin, "k_hand": k_hand,
+                "apex_state": x_rise[:, -1]}
+
+    def _robust_constraints(self, p, steps, nominal) -> None:
+        """The robust variant (:class:`~analysis.optimal.problem.RobustSettings`):
+        an orbit per parameter corner under the same hand, each stable within
+        ρ̄_c and near the task apex, and the hand decelerating around the
+        contact."""
+        prob, disc, opti = self.problem, self.disc, self.opti
+        settings = prob.robust
+        period = prob.task.period
+        for changes in settings.corners:
+            factors = np.ones(len(MODEL_KEYS))
+            for key, factor in changes:
+                factors[_INDEX[key]] = factor
+            corner = {"offset": opti.variable(), "d": opti.variable(5), "x_exit": opti.variable(2),
+                      "x_floor": opti.variable(2, disc.floor_steps + 1),
+                      "x_rise": opti.variable(2, disc.rise_steps + 1),
+                      "x_fall": opti.variable(2, disc.fall_steps - 1)}
+            block = self._orbit_block(p * ca.DM(factors), corner["d"], corner["x_exit"],
+                                      corner["x_floor"], corner["x_rise"], corner["x_fall"],
+                                      None, steps, corner["offset"])
+            opti.subject_to(opti.bounded(-period / 4, corner["offset"], period / 4))
+            m = block["monodromy"]
+            det = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
+            tr = m[0, 0] + m[1, 1]
+            rho = settings.corner_spectral_radius * (1 - 1e-6)
+            opti.subject_to(opti.bounded(-rho ** 2, det, rho ** 2))
+            opti.subject_to(rho * tr <= rho ** 2 + det)
+            opti.subject_to(-rho * tr <= rho ** 2 + det)
+            if settings.corner_apex_tolerance is not None:
+                opti.subject_to(opti.bounded(self.apex - settings.corner_apex_tolerance,
+                                             block["apex_state"][0],
+                                             self.apex + settings.corner_apex_tolerance))
+            self.corners.append((changes, corner, block))
+        # The hand decelerates over the window around the nominal contact,
+        # which runs from the hand entry (d0 + d1 + d2) to the exit (T).
+        d = self.d
+        hand = steps[2]
+        entry = d[0] + d[1] + d[2]
+        w = settings.contact_window
+        span = period - entry + 2 * w
+        for j in range(settings.window_samples):
+            t = entry - w + span * j / (settings.window_samples - 1)
+            opti.subject_to(hand(t, self.c, period)[2] <= 0)
 
     #: IPOPT's options. Limited-memory quasi-Newton steps: the exact Hessian of
     #: the Taylor steps and their sensitivities takes longer to build (4.4 s)
@@ -474,7 +566,12 @@ class Transcription:
                                  [self.variables()[n] for n in names] +
                                  [self.cost, self.work, self.forces, self.powers,
                                   self.floor_forces, self.monodromy, self.dissipation,
-                                  self.origin_time, self.origin_state, self.to_origin])
+                                  self.origin_time, self.origin_state, self.to_origin,
+                                  ca.horzcat(ca.DM.zeros(2, 0),
+                                             *[block["monodromy"] for _, _, block in self.corners]),
+                                  ca.vertcat(ca.DM.zeros(0, 1),
+                                             *[block["apex_state"][0]
+                                               for _, _, block in self.corners])])
         self._names = names
         options = dict(self.IPOPT_OPTIONS)
         if self.problem.codesign:
@@ -525,13 +622,17 @@ class Transcription:
         [m]), ``d`` (phase durations [s]), the node states ``x_exit``,
         ``x_floor``, ``x_rise``, ``x_fall`` [m, m/s], and ``codesign``
         (logarithms of h and l relative to the given fingers) and ``epigraph``
-        where the problem has them; the keys of an initial guess."""
+        where the problem has them, and ``corner<j>_<name>`` for the orbits
+        of the robust problem's corners; the keys of an initial guess (a
+        corner missing from it starts from the nominal orbit's values)."""
         out = {"c": self.c, "d": self.d, "x_exit": self.x_exit, "x_floor": self.x_floor,
                "x_rise": self.x_rise, "x_fall": self.x_fall}
         if self.codesign_vars is not None:
             out["codesign"] = self.codesign_vars
         if self.epigraph is not None:
             out["epigraph"] = self.epigraph
+        for j, (_, corner, _) in enumerate(self.corners):
+            out.update({f"corner{j}_{name}": var for name, var in corner.items()})
         return out
 
     def solve(self, initial: dict) -> OptimalResult:
@@ -541,6 +642,10 @@ class Transcription:
         for name, var in self.variables().items():
             if name in initial:
                 opti.set_initial(var, initial[name])
+            elif name.startswith("corner") and name.split("_", 1)[1] in initial:
+                opti.set_initial(var, initial[name.split("_", 1)[1]])
+            elif name.startswith("corner") and name.endswith("_offset"):
+                opti.set_initial(var, 0.0)
         x0 = np.array(opti.debug.value(opti.x, opti.initial())).ravel()
         p0 = self.parameter_values()
         lbg, ubg = (np.array(b).ravel() for b in self._bounds(p0))
@@ -554,7 +659,8 @@ class Transcription:
         read = self._read(x, p0)
         values = {n: np.array(v) for n, v in zip(self._names, read[:len(self._names)])}
         (cost, work, forces, powers, floor_forces, monodromy, dissipation, origin_time,
-         origin_state, to_origin) = (np.array(v) for v in read[len(self._names):])
+         origin_state, to_origin, corner_monodromies, corner_apexes) = \
+            (np.array(v) for v in read[len(self._names):])
         iterations = int(stats.get("iter_count", 0))
         if not stats.get("success", False):
             infeasible = ipopt_status in ("Infeasible_Problem_Detected",
@@ -592,6 +698,12 @@ class Transcription:
             "hand_contacts": 1,
             "floor_contacts": 1,
         }
+        if self.corners:
+            radii = [float(np.max(np.abs(np.linalg.eigvals(corner_monodromies[:, 2 * j:2 * j + 2]))))
+                     for j in range(len(self.corners))]
+            predicted["corners"] = [
+                {"changes": dict(changes), "spectral_radius": radius, "apex_height": float(a)}
+                for (changes, _, _), radius, a in zip(self.corners, radii, corner_apexes.ravel())]
         return OptimalResult(
             "optimal", None, prob, float(cost.ravel()[0]), trajectory, hand, d, state,
             monodromy, predicted, _limit_violation(trajectory, prob), seconds, iterations,

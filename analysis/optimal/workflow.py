@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.fixed_points import FixedPointSolver, Orbit
-from analysis.optimal.initial_guess import baseline_guess
+from analysis.optimal.initial_guess import baseline_guess, sine_for_task
 from analysis.optimal.problem import OptimalControlProblem
 from analysis.optimal.transcription import Discretisation, OptimalResult, Transcription
 from controllers.trajectory_file import write_trajectory_file
@@ -44,7 +44,7 @@ def _structure(problem: OptimalControlProblem, disc: Discretisation) -> tuple:
     """What an NLP fixes; everything else (parameters, apex) is an NLP parameter."""
     return (problem.objective, problem.codesign, problem.harmonics, problem.stability_margin,
             problem.limits, problem.bounds, problem.task.period, disc,
-            problem.params.hand.fingers, problem.params.hand.finger_width)
+            problem.params.hand.fingers, problem.params.hand.finger_width, problem.robust)
 
 
 def transcription_for(problem: OptimalControlProblem,
@@ -93,7 +93,11 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
         result.solve_seconds += fixed.solve_seconds
         return result
     if initial is None:
-        initial = baseline_guess(problem, transcription.disc)
+        # The robust problem starts from the plain sine with the task's apex:
+        # inside the acceleration limit, decelerating around the contact.
+        start = sine_for_task(problem.params, problem.task.apex_height) \
+            if problem.robust is not None else None
+        initial = baseline_guess(problem, transcription.disc, start)
     return transcription.solve(initial)
 
 
