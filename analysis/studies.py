@@ -258,7 +258,7 @@ def stiffness(params: ParameterSet, quick: bool = False, workers: int = 2) -> xr
 
 def basin_settings(quick: bool = False) -> BasinSettings:
     """The basin grid of the comparison (9 × 9 in quick mode, else 21 × 21)."""
-    return BasinSettings(points=9, max_periods=200) if quick else BasinSettings()
+    return BasinSettings(points=9, max_periods=200, curve_points=5) if quick else BasinSettings()
 
 
 def robustness_settings(quick: bool = False) -> RobustnessSettings:

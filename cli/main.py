@@ -76,9 +76,13 @@ def _parser() -> argparse.ArgumentParser:
                    help="energy, peak-power, peak-force or stability")
     p.add_argument("--codesign", action="store_true",
                    help="optimise the finger thickness and contact distance too")
+    p.add_argument("--robust", action="store_true",
+                   help="the robust variant: one hand for eight parameter corners, each orbit "
+                        "stable, the hand decelerating around the contact, 4 harmonics")
     p.add_argument("--out", metavar="DIR", default="optimum")
-    p.add_argument("--harmonics", type=_positive(int, "--harmonics"), default=10, metavar="K",
-                   help="harmonics of the Fourier series of the hand motion")
+    p.add_argument("--harmonics", type=_positive(int, "--harmonics"), metavar="K",
+                   help="harmonics of the Fourier series of the hand motion (default 10, "
+                        "robust 4)")
 
     p = sub.add_parser("compare", help="every optimum against the sinusoidal feed-forward")
     _common(p)
@@ -235,16 +239,18 @@ def _cmd_optimize(args) -> int:
     if args.objective not in OBJECTIVES:
         raise UsageError(str(ObjectiveError(args.objective)))
     params = _resolve_params(args)
+    extra = {} if args.harmonics is None else {"harmonics": args.harmonics}
     problem = OptimalControlProblem.for_baseline(params, args.objective, args.codesign,
-                                                 harmonics=args.harmonics)
+                                                 robust=args.robust, **extra)
     result = optimize(problem)
     payload = {"status": result.status, "reason": result.reason, "objective": args.objective,
-               "codesign": args.codesign, "problem": problem.describe(),
+               "codesign": args.codesign, "robust": args.robust, "problem": problem.describe(),
                "task": {"period": problem.task.period, "apex_height": problem.task.apex_height},
                "solve_seconds": result.solve_seconds, "iterations": result.iterations,
                "ipopt_status": result.ipopt_status, "file": None,
                "verified_in_simulation": False}
-    lines = [f"{args.objective}{' with co-design' if args.codesign else ''}: {result.status}"
+    lines = [f"{args.objective}{' with co-design' if args.codesign else ''}"
+             f"{' (robust)' if args.robust else ''}: {result.status}"
              + (f" ({result.reason})" if result.reason else ""),
              f"  {problem.describe()}",
              f"  IPOPT: {result.ipopt_status}, {result.iterations} iterations, "
@@ -272,6 +278,10 @@ def _cmd_optimize(args) -> int:
         if result.hand:
             lines.append("  fingers: " + ", ".join(f"{k} = {1e3 * v:.4g} mm"
                                                    for k, v in result.hand.items()))
+        for corner in result.predicted.get("corners", []):
+            change = ", ".join(f"{k} x{v:g}" for k, v in corner["changes"].items())
+            lines.append(f"  corner {change}: rho {corner['spectral_radius']:.4f}, apex "
+                         f"{corner['apex_height']:.4f} m")
     _emit(args, payload, "\n".join(lines))
     return 0
 

@@ -34,7 +34,7 @@ MIN_SAMPLES = 1000
 #: Exact representations a file may carry.
 REPRESENTATIONS = ("fourier",)
 #: Finger parameters a co-designed file may carry (keys of the ``hand`` group).
-HAND_KEYS = ("finger_thickness", "contact_distance")
+HAND_KEYS = ("finger_thickness", "contact_distance", "finger_middle_offset")
 #: The samples must reproduce the representation to this height [m].
 _SAMPLE_TOLERANCE = 1e-9
 

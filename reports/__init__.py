@@ -27,7 +27,7 @@ _EXPORTS = {
     "optimal_figures": ["COMPARISON_FIGURES", "save_comparison_figures"],
     "optimal_plots": [
         "plot_hand_trajectories", "plot_contact_forces", "plot_hand_power",
-        "plot_comparison_multipliers", "plot_basins", "plot_codesign"
+        "plot_comparison_multipliers", "plot_basins", "plot_basin_curves", "plot_codesign"
     ],
     "region_plots": ["plot_region", "BOUNDARY_STYLE", "axis_label"],
     "simulation_figures": ["TIMESERIES_FILE", "save_simulation", "SIMULATION_FIGURES",

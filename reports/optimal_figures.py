@@ -17,6 +17,9 @@ COMPARISON_FIGURES = {
     "compare_power.png": "Hand power |F_H dz_H/dt| over one cycle.",
     "compare_multipliers.png": "Multipliers of every cycle in the unit circle.",
     "compare_basins.png": "Basins of attraction on a grid of perturbed touchdowns (time and speed).",
+    "compare_basin_curves.png": "Basin curves: the share of perturbed touchdowns that converge "
+                                "against the size of the perturbation box (each start iterated "
+                                "until it converged or provably left).",
 }
 CODESIGN_FIGURE = "compare_codesign.png"
 
@@ -51,6 +54,7 @@ def save_comparison_figures(comparison, out_dir, params, study=None, dpi: int = 
         "compare_power.png": plots.plot_hand_power(rows, series),
         "compare_multipliers.png": plots.plot_comparison_multipliers(rows),
         "compare_basins.png": plots.plot_basins(rows),
+        "compare_basin_curves.png": plots.plot_basin_curves(rows),
     }
     if study is not None:
         figures[CODESIGN_FIGURE] = plots.plot_codesign(study, [r for r in rows if r.name == "paper"]

@@ -15,7 +15,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 
 __all__ = ["plot_hand_trajectories", "plot_contact_forces", "plot_hand_power",
-           "plot_comparison_multipliers", "plot_basins", "plot_codesign"]
+           "plot_comparison_multipliers", "plot_basins", "plot_basin_curves", "plot_codesign"]
 
 # Okabe-Ito, colour-blind safe; the sinusoids in grey and black.
 _COLOURS = {"paper": "#000000", "sine": "#7F7F7F", "energy": "#0072B2", "peak-power": "#E69F00",
@@ -180,6 +180,42 @@ def plot_basins(rows) -> Figure:
     for ax in axes[len(shown):]:
         ax.set_visible(False)
     fig.suptitle("basins of attraction (blue: converges to the cycle)", fontsize=9)
+    return fig
+
+
+def plot_basin_curves(rows) -> Figure:
+    """How far each cycle forgives: the share of perturbed touchdowns that
+    converge against the size of the perturbation box.
+
+    One line per row over the box scale (log; 1 = the default box of ±40 ms
+    in touchdown time and ±1 m/s in touchdown speed, the top axis in ms), the
+    robust optima solid, the sinusoids black and grey, the plain optima
+    dashed.
+
+    Parameters
+    ----------
+    rows : sequence of ComparisonRow
+        The trajectories; rows without a basin curve are left out.
+    """
+    shown = [r for r in rows if r.basin is not None and r.basin.curve]
+    fig = _figure(7.5, 4.6)
+    ax = fig.subplots()
+    for i, row in enumerate(shown):
+        scales = [s for s, _ in row.basin.curve]
+        shares = [100 * v for _, v in row.basin.curve]
+        style = {"paper": ("k", "-", 2.0), "sine": ("0.5", "-", 2.0)}.get(row.name)
+        if style is None:
+            style = (f"C{i % 10}", "-" if row.name.endswith("-robust") else "--", 1.3)
+        ax.plot(scales, shares, marker="o", ms=3.5, color=style[0], ls=style[1], lw=style[2],
+                label=row.label)
+    ax.set_xscale("log")
+    ax.set_xlabel("size of the perturbation box [-] (1: ±40 ms, ±1 m/s)")
+    ax.set_ylabel("starts that converge to the cycle [%]")
+    ax.set_ylim(-3, 103)
+    ax.grid(alpha=0.3, which="both")
+    top = ax.secondary_xaxis("top", functions=(lambda x: 40 * x, lambda x: x / 40))
+    top.set_xlabel("half width in touchdown time [ms]")
+    fig.legend(loc="outside right upper", fontsize=7.5)
     return fig
 
 

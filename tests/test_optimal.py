@@ -134,7 +134,7 @@ def test_codesigned_fingers_within_their_bounds_and_strength(params, objective, 
     h, l = result.hand["finger_thickness"], result.hand["contact_distance"]
     assert bounds.thickness[0] <= h <= bounds.thickness[1]
     assert bounds.contact_distance[0] <= l <= min(bounds.contact_distance[1],
-                                                  params.hand.finger_length)
+                                                  params.hand.finger_length - bounds.tip_margin)
     path = write_optimum(result, tmp_path / "codesign.json")
     check = verify(result, path)
     assert check.verified, check.reason

@@ -30,7 +30,8 @@ from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.orbit_search import best_orbit, search_orbits
 from analysis.return_maps import TouchdownMap
 from analysis.optimal.initial_guess import sine_for_task
-from analysis.optimal.problem import OBJECTIVES, DribblingTask, HandLimits, OptimalControlProblem
+from analysis.optimal.problem import (OBJECTIVES, DribblingTask, HandLimits, OptimalControlProblem,
+                                      RobustSettings)
 from analysis.optimal.transcription import OptimalResult
 from analysis.optimal.workflow import Verification, optimize, playback_parameters, verify, write_optimum
 from sim import ParameterError, ParameterSet
@@ -224,8 +225,9 @@ class Comparison:
     """Every row, and the task they share."""
 
     rows: list[ComparisonRow]
-    """The ``paper`` sinusoid, the ``sine`` for the task (when one is found) and
-    the fixed-hand optima in the order of the objectives."""
+    """The ``paper`` sinusoid, the ``sine`` for the task (when one is found),
+    the fixed-hand optima in the order of the objectives, then their robust
+    variants (``"<objective>-robust"``)."""
     codesign_rows: list[ComparisonRow] = field(default_factory=list)
     """The optima with co-designed fingers."""
     task: DribblingTask | None = None
@@ -546,18 +548,23 @@ def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = Basin
 
 def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, codesign: bool,
                  out_dir: str, basin: BasinSettings | None,
-                 robust: RobustnessSettings | None) -> ComparisonRow:
+                 robust: RobustnessSettings | None,
+                 robust_variant: bool = False) -> ComparisonRow:
     """Solve, write, verify and evaluate one optimum (an independent task)."""
-    problem = OptimalControlProblem(params, objective, task, HandLimits.of(params), codesign)
+    settings = RobustSettings() if robust_variant else None
+    problem = OptimalControlProblem(params, objective, task, HandLimits.of(params), codesign,
+                                    harmonics=settings.harmonics if settings else 10,
+                                    robust=settings)
     result = optimize(problem)
+    name = f"{objective}-robust" if robust_variant else objective
     if not result.ok:
         orbit = Orbit(result.status, result.reason, "strobe", 1)
-        return ComparisonRow(objective, params, orbit, float("nan"), float("nan"), None, None,
+        return ComparisonRow(name, params, orbit, float("nan"), float("nan"), None, None,
                              False, result=result, codesign=codesign)
-    label = f"{objective}{'-codesign' if codesign else ''}"
+    label = f"{name}{'-codesign' if codesign else ''}"
     path = write_optimum(result, Path(out_dir) / f"{label}.json")
     check = verify(result, path)
-    return row_for(objective, playback_parameters(result, path), basin, robust,
+    return row_for(name, playback_parameters(result, path), basin, robust,
                    guess=result.state, task_apex=task.apex_height,
                    verified=check.verified, verification=check,
                    file=str(path), result=result, codesign=codesign)
@@ -569,7 +576,7 @@ def _sine_row(params: ParameterSet, apex: float, basin, robust) -> ComparisonRow
 
 
 def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
-            codesign_objectives=("energy", "stability"),
+            codesign_objectives=("energy", "stability"), robust_objectives=OBJECTIVES,
             basin: BasinSettings | None = BasinSettings(),
             robust: RobustnessSettings | None = RobustnessSettings(), workers: int = 1,
             progress=None) -> Comparison:
@@ -589,6 +596,10 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
         The fixed-hand objectives to solve (:data:`OBJECTIVES`).
     codesign_objectives : sequence of str
         The objectives solved again with co-designed fingers.
+    robust_objectives : sequence of str
+        The objectives solved again in their robust variant
+        (:class:`~analysis.optimal.problem.RobustSettings`), rows
+        ``"<objective>-robust"`` after the fixed-hand optima.
     basin : BasinSettings or None
         The basin grid of every row; None skips the basins.
     robust : RobustnessSettings or None
@@ -619,11 +630,13 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
     # The paper orbit's period and apex (DribblingTask.of_baseline, solved once).
     task = DribblingTask(paper.trajectory.period, apex)
     tasks = [(_sine_row, (params, apex, basin, robust), "sine sinusoid for the same task")]
-    for codesign, names in ((False, objectives), (True, codesign_objectives)):
+    for codesign, variant, names in ((False, False, objectives), (False, True, robust_objectives),
+                                     (True, False, codesign_objectives)):
         for objective in names:
             tasks.append((_optimum_row, (params, task, objective, codesign, str(out_dir), basin,
-                                         robust),
-                          f"optimum: {objective}{' with co-design' if codesign else ''}"))
+                                         robust, variant),
+                          f"optimum: {objective}{' (robust)' if variant else ''}"
+                          f"{' with co-design' if codesign else ''}"))
     if workers > 1:
         with cf.ProcessPoolExecutor(max_workers=workers) as pool:
             futures = [pool.submit(fn, *args) for fn, args, _ in tasks]

@@ -64,7 +64,9 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
              discretisation: Discretisation | None = None) -> OptimalResult:
     """Solve a problem: warm from ``initial`` (``result.values`` of a neighbouring
     solution), or cold from the paper's orbit (a co-design problem from the
-    fixed-hand optimum of the same objective).
+    fixed-hand optimum of the same objective; a robust problem from the
+    task-tuned sine, its ``stability`` objective from the robust ``peak-power``
+    optimum).
 
     Parameters
     ----------
@@ -91,6 +93,20 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
         initial = dict(fixed.values, codesign=np.zeros(2))
         result = transcription.solve(initial)
         result.solve_seconds += fixed.solve_seconds
+        return result
+    if initial is None and problem.robust is not None and problem.objective == "stability":
+        # From the sine, the robust ρ-epigraph exceeds IPOPT's iteration limit
+        # (1500 iterations, 54 s, measured); from the robust peak-power
+        # optimum it converges in some 40.
+        start = optimize(dataclasses.replace(problem, objective="peak-power"), None, discretisation)
+        if not start.ok:
+            return dataclasses.replace(start, problem=problem,
+                                       reason=f"the robust peak-power problem it starts from: "
+                                              f"{start.reason}")
+        initial = {k: v for k, v in start.values.items() if k != "epigraph"}
+        initial["epigraph"] = np.array([[start.spectral_radius]])
+        result = transcription.solve(initial)
+        result.solve_seconds += start.solve_seconds
         return result
     if initial is None:
         # The robust problem starts from the plain sine with the task's apex:
