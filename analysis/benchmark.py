@@ -362,10 +362,11 @@ def format_map_benchmark(r: dict) -> str:
 
 
 def run_optimize_benchmark(params: ParameterSet, warm_apex_step: float = 0.005) -> dict:
-    """Solve times of every objective (and the co-design ones), cold and warm.
+    """Solve times of every objective (and the co-design and robust ones), cold
+    and warm.
 
     Cold: a fresh transcription (building the NLP and its solver), the paper's
-    orbit as initial guess, the solve. Warm: the task's apex moved by
+    orbit (the robust problem: the task-tuned sine's) as initial guess, the solve. Warm: the task's apex moved by
     ``warm_apex_step`` and the problem re-solved from the optimum on the same
     transcription. IPOPT runs on one core.
 
@@ -379,10 +380,13 @@ def run_optimize_benchmark(params: ParameterSet, warm_apex_step: float = 0.005) 
     """
 
     rows = []
-    for codesign, objectives in ((False, OBJECTIVES), (True, ("energy", "stability"))):
+    for codesign, robust, objectives in ((False, False, OBJECTIVES),
+                                         (True, False, ("energy", "stability")),
+                                         (False, True, OBJECTIVES)):
         for objective in objectives:
             workflow._TRANSCRIPTIONS.clear()
-            problem = OptimalControlProblem.for_baseline(params, objective, codesign)
+            problem = OptimalControlProblem.for_baseline(params, objective, codesign,
+                                                         robust=robust)
             t0 = time.perf_counter()
             cold = workflow.optimize(problem)
             t_cold = time.perf_counter() - t0
@@ -390,7 +394,8 @@ def run_optimize_benchmark(params: ParameterSet, warm_apex_step: float = 0.005) 
             t0 = time.perf_counter()
             warm = workflow.optimize(nearby, initial=cold.values) if cold.ok else cold
             t_warm = time.perf_counter() - t0
-            rows.append({"objective": objective, "codesign": codesign, "status": cold.status,
+            rows.append({"objective": objective, "codesign": codesign, "robust": robust,
+                         "status": cold.status,
                          "cold_s": t_cold, "cold_iterations": cold.iterations,
                          "cold_ipopt_s": cold.solve_seconds, "warm_s": t_warm,
                          "warm_iterations": warm.iterations, "warm_status": warm.status,
@@ -405,7 +410,8 @@ def format_optimize_benchmark(r: dict) -> str:
              "from the optimum)",
              "  objective              cold [s] (iterations, IPOPT s)   warm [s] (iterations)"]
     for row in r["rows"]:
-        name = row["objective"] + (" + co-design" if row["codesign"] else "")
+        name = row["objective"] + (" + co-design" if row["codesign"] else "") + \
+            (" (robust)" if row.get("robust") else "")
         lines.append(f"  {name:22s} {row['cold_s']:7.2f} ({row['cold_iterations']:4d}, "
                      f"{row['cold_ipopt_s']:5.2f})          {row['warm_s']:6.2f} "
                      f"({row['warm_iterations']:3d})   {row['status']}")

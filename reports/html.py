@@ -130,15 +130,28 @@ def render_index(nominal, figure_captions, generated: str, quick: bool, comparis
     k = nominal.orbit.period_multiple
     comparison_html = "" if comparison is None else f"""
 <h2>5. Optimal hand trajectories against the sinusoids</h2>
-<p>The paper's sinusoid, the plain sinusoid with the same task (period and apex height) and
-the optimal trajectories of each objective, with and without co-design of the fingers, all
-computed by the event-located engine from their trajectory files (file
+<p>The paper's sinusoid, the plain sinusoid with the same task (period and apex height; the
+fair baseline: within the arm's 40 m/s² and as stable), the optimal trajectories of each
+objective, their robust variants and the co-designed hands, all computed by the
+event-located engine from their trajectory files (file
 <a href="{COMPARISON_TABLE}">{COMPARISON_TABLE}</a>, details in
 <a href="{COMPARISON_DATA}">{COMPARISON_DATA}</a>, trajectory files in <code>optima/</code>).
-W_H: energy injected per cycle; basin: share of perturbed touchdowns (±10 % of T in time,
-±1 m/s in speed) that converge; robust: share of parameter perturbations (ball mass ±20 %,
-floor stiffness and damping ±30 %, hand stiffness ±30 %) under which the cycle stays stable;
-verified: the playback reproduces the optimiser's orbit and monodromy matrix.</p>
+W_H: energy injected per cycle. <em>basin</em>: share of perturbed touchdowns (±40 ms in
+time, ±1 m/s in speed) that converge to the row's own cycle, each start iterated until it has
+converged or provably left (another attractor, no energy left, or far away after 400
+periods); the basin curves figure shows the share against the size of the box.
+<em>robust</em>: share of parameter samples (ball mass ±20 %, floor stiffness and damping
+±30 %, hand stiffness ±30 %) under which the complete orbit search finds a stable orbit on
+the task cycle (apex within 1 cm of the task's); <em>worst ρ</em>: over the samples with an
+orbit on the task cycle, the largest of their smallest spectral radii. <em>1-DoF
+playback</em>: the engine's playback reproduces the optimiser's orbit and monodromy matrix.
+<em>6-DoF on task</em>: of seven perturbed starts (5–20 mm, 0.05–0.2 m/s) of the 6-DoF
+<code>regulation</code> scenario with the observer in the loop and sensor noise, how many
+end on the task cycle (the verdict's apex, apex-spread, period and contact checks). The
+robust variant (<code>-robust</code>) shares one hand trajectory of 4 harmonics between the
+nominal model and eight parameter corners (K_F, D_F, m, K_H at ±10 %), each with its own
+periodic orbit stable within ρ = 0.85 and its apex within 2 cm of the task's, and keeps the
+hand decelerating from 50 ms before the hand contact to 50 ms after it.</p>
 {_html_table(comparison[0], comparison[1], numeric_columns=tuple(range(1, 9)))}
 """
     simulation_html = "" if simulation is None else f"""
