@@ -188,9 +188,9 @@ def plot_basin_curves(rows) -> Figure:
     converge against the size of the perturbation box.
 
     One line per row over the box scale (log; 1 = the default box of ±40 ms
-    in touchdown time and ±1 m/s in touchdown speed, the top axis in ms), the
-    robust optima solid, the sinusoids black and grey, the plain optima
-    dashed.
+    in touchdown time and ±1 m/s in touchdown speed, the top axis in ms): the
+    robust optima solid with squares, the sinusoids black and grey, the
+    other optima dashed.
 
     Parameters
     ----------
@@ -200,14 +200,20 @@ def plot_basin_curves(rows) -> Figure:
     shown = [r for r in rows if r.basin is not None and r.basin.curve]
     fig = _figure(7.5, 4.6)
     ax = fig.subplots()
-    for i, row in enumerate(shown):
+    # Grey (C7) is the sine's: the other rows take the rest of the cycle.
+    palette = [f"C{k}" for k in (0, 1, 2, 3, 4, 5, 6, 8, 9)]
+    others = 0
+    for row in shown:
         scales = [s for s, _ in row.basin.curve]
         shares = [100 * v for _, v in row.basin.curve]
-        style = {"paper": ("k", "-", 2.0), "sine": ("0.5", "-", 2.0)}.get(row.name)
+        style = {"paper": ("k", "-", 2.0, "o"), "sine": ("0.55", "-", 2.0, "o")}.get(row.name)
         if style is None:
-            style = (f"C{i % 10}", "-" if row.name.endswith("-robust") else "--", 1.3)
-        ax.plot(scales, shares, marker="o", ms=3.5, color=style[0], ls=style[1], lw=style[2],
-                label=row.label)
+            robust = row.name.endswith("-robust")
+            style = (palette[others % len(palette)], "-" if robust else "--", 1.3,
+                     "s" if robust else "o")
+            others += 1
+        ax.plot(scales, shares, marker=style[3], ms=3.5, color=style[0], ls=style[1],
+                lw=style[2], label=row.label)
     ax.set_xscale("log")
     ax.set_xlabel("size of the perturbation box [-] (1: ±40 ms, ±1 m/s)")
     ax.set_ylabel("starts that converge to the cycle [%]")
