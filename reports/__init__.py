@@ -41,7 +41,8 @@ _EXPORTS = {
         "METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
         "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
         "validation_rows", "simulation_rows", "write_csv", "finite", "NOISE_HEADER",
-        "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows"
+        "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows",
+        "RECOVERY_HEADER", "recovery_rows"
     ],
 }
 

@@ -235,6 +235,9 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     captions += [(name, alt, caption) for name, _, alt, caption
                  in _comparison_figures(comparison, params, out, stiffness, dpi)]
     compare_table = tables.comparison_table(comparison.rows + comparison.codesign_rows)
+    recovery_table = (tables.RECOVERY_HEADER,
+                      tables.recovery_rows(comparison.rows + comparison.codesign_rows))
+    tables.write_csv(out / layout.RECOVERY_TABLE, *recovery_table)
 
     optimum = out / layout.OPTIMA_DIR / layout.VALIDATED_OPTIMUM
     validation = studies.validation(params, optimum if optimum.exists() else None,
@@ -285,6 +288,7 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     manifest = {"figures": [c[0] for c in captions],
                 "tables": [layout.METRICS_TABLE, layout.PARAMETER_TABLE, layout.COMPARISON_TABLE,
                            layout.VALIDATION_TABLE, layout.SIMULATION_TABLE, layout.NOISE_TABLE,
+                           layout.RECOVERY_TABLE,
                            layout.MISMATCH_TABLE, layout.TRACKING_TABLE],
                 "data": data_files, "index": layout.INDEX}
     (out / layout.MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
@@ -293,6 +297,6 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     index.write_text(render_index(nominal, captions, generated, quick, compare_table,
                                   ((tables.VALIDATION_HEADER, validation_rows),
                                    (tables.SIMULATION_HEADER, simulation_rows)),
-                                  closed_tables),
+                                  closed_tables, recovery_table),
                      encoding="utf-8")
     return index

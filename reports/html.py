@@ -15,7 +15,7 @@ from importlib import metadata
 import numpy as np
 
 from reports.layout import (COMPARISON_DATA, COMPARISON_TABLE, METRICS_TABLE, MISMATCH_TABLE,
-                            NOISE_DATA, NOISE_TABLE, ORBIT_DATA, PARAMETER_TABLE,
+                            NOISE_DATA, NOISE_TABLE, ORBIT_DATA, PARAMETER_TABLE, RECOVERY_TABLE,
                             SIMULATION_TABLE, TITLE, TRACKING_TABLE, VALIDATION_TABLE)
 from reports.tables import METRIC_HEADER, PARAMETER_HEADER, metric_rows, parameter_rows
 
@@ -104,7 +104,7 @@ def _orbit_section(orbit) -> str:
 
 
 def render_index(nominal, figure_captions, generated: str, quick: bool, comparison=None,
-                 simulation=None, closed_loop=None) -> str:
+                 simulation=None, closed_loop=None, recovery=None) -> str:
     """The report page.
 
     Parameters
@@ -118,6 +118,7 @@ def render_index(nominal, figure_captions, generated: str, quick: bool, comparis
         scenarios), or None.
     closed_loop : ((header, rows) of the noise sweep, of the mismatch cases and
         of the tracking comparison), or None.
+    recovery : (header, rows) of the comparison's 6-DoF replays, or None.
     """
     versions = ", ".join(f"{_esc(k)} {_esc(v)}" for k, v in _versions().items())
     figs = "\n".join(
@@ -128,6 +129,10 @@ def render_index(nominal, figure_captions, generated: str, quick: bool, comparis
     parameter_table = _html_table(PARAMETER_HEADER, parameter_rows(nominal.params),
                                   numeric_columns=(2,))
     k = nominal.orbit.period_multiple
+    recovery_html = "" if recovery is None else f"""<p>The 6-DoF replays start by start (file
+<a href="{RECOVERY_TABLE}">{RECOVERY_TABLE}</a>): <em>on task</em>, or the verdict and why
+the ball is elsewhere.</p>
+{_html_table(recovery[0], recovery[1])}"""
     comparison_html = "" if comparison is None else f"""
 <h2>5. Optimal hand trajectories against the sinusoids</h2>
 <p>The paper's sinusoid, the plain sinusoid with the same task (period and apex height; the
@@ -153,6 +158,7 @@ nominal model and eight parameter corners (K_F, D_F, m, K_H at ±10 %), each wit
 periodic orbit stable within ρ = 0.85 and its apex within 2 cm of the task's, and keeps the
 hand decelerating from 50 ms before the hand contact to 50 ms after it.</p>
 {_html_table(comparison[0], comparison[1], numeric_columns=tuple(range(1, 9)))}
+{recovery_html}
 """
     simulation_html = "" if simulation is None else f"""
 <h2>6. The 6-DoF simulation and the validation of the analysis</h2>

@@ -11,6 +11,7 @@
     validation.csv        the 6-DoF cycle against the 1-DoF orbit
     simulation.csv        the closed-loop scenarios
     noise_sweep.csv, mismatch.csv, tracking.csv   the closed-loop studies
+    recovery.csv          each comparison row's 6-DoF replay, start by start
     orbit.json            ``Orbit.to_json(params)`` (the ``dribble fixed-point`` object)
     comparison.json       ``Comparison.to_json()`` (the ``dribble compare`` object)
     region_*.nc, bifurcation.nc, stiffness_study.nc,
@@ -25,7 +26,7 @@ __all__ = ["TITLE", "ORBIT_FIGURE", "MULTIPLIER_FIGURE", "METRICS_TABLE", "PARAM
            "COMPARISON_TABLE", "VALIDATION_TABLE", "SIMULATION_TABLE", "ORBIT_DATA",
            "COMPARISON_DATA", "MANIFEST", "INDEX", "OPTIMA_DIR", "SIMULATIONS_DIR", "SWEEPS_DIR",
            "VALIDATED_OPTIMUM", "DPI", "QUICK_DPI", "NOISE_TABLE", "MISMATCH_TABLE",
-           "TRACKING_TABLE", "NOISE_DATA"]
+           "TRACKING_TABLE", "NOISE_DATA", "RECOVERY_TABLE"]
 
 TITLE = "elastic-dribbling report"
 
@@ -40,6 +41,7 @@ NOISE_TABLE = "noise_sweep.csv"
 MISMATCH_TABLE = "mismatch.csv"
 TRACKING_TABLE = "tracking.csv"
 NOISE_DATA = "noise_sweep.nc"
+RECOVERY_TABLE = "recovery.csv"
 ORBIT_DATA = "orbit.json"
 COMPARISON_DATA = "comparison.json"
 MANIFEST = "manifest.json"

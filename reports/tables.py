@@ -19,7 +19,8 @@ from sim.parameters import field_metadata, leaf_keys, provenance
 __all__ = ["METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
            "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
            "validation_rows", "simulation_rows", "write_csv", "finite", "NOISE_HEADER",
-           "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows"]
+           "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows",
+           "RECOVERY_HEADER", "recovery_rows"]
 
 #: Unit and short description of every orbit metric (``OrbitMetrics`` fields).
 METRIC_INFO: dict[str, tuple[str, str]] = {
@@ -228,6 +229,29 @@ def tracking_rows(runs) -> list[tuple]:
              run.metrics["tracking_settle_time"], run.metrics["peak_tracking_error"],
              float(abs(run.result.log["tilt"]).max()), run.result.reason or "")
             for run in runs]
+
+
+RECOVERY_HEADER = ("trajectory", "on the cycle", "+5 mm", "+10 mm", "+20 mm", "−10 mm",
+                   "+0.05 m/s", "+0.1 m/s", "+0.2 m/s")
+
+
+def recovery_rows(rows) -> list[tuple]:
+    """Per comparison row, the outcome of each start of its 6-DoF replay
+    (:class:`analysis.optimal.comparison.Recovery`): ``on task`` or the
+    verdict's status and why the ball is not on the task cycle.
+
+    Parameters
+    ----------
+    rows : sequence of ComparisonRow
+        The comparison's rows; those without a replay are left out.
+    """
+    out = []
+    for row in rows:
+        if row.recovery is None:
+            continue
+        cells = ["on task" if o in ("kept", "degraded") else o for o in row.recovery.outcomes]
+        out.append((row.label, *cells))
+    return out
 
 
 def _csv_value(value) -> str:
