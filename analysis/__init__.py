@@ -48,7 +48,7 @@ _EXPORTS = {
         "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
         "Comparison",
         "compare", "basin_of_attraction", "robustness", "row_for",
-        "Recovery", "RECOVERY_STARTS", "recovery_6dof",
+        "Recovery", "RECOVERY_STARTS", "recovery_6dof", "other_attractors",
         "cycle_series"
     ],
     "optimal.initial_guess": ["baseline_guess", "sine_for_task"],

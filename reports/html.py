@@ -148,7 +148,9 @@ periods); the basin curves figure shows the share against the size of the box.
 <em>robust</em>: share of parameter samples (ball mass ±20 %, floor stiffness and damping
 ±30 %, hand stiffness ±30 %) under which the complete orbit search finds a stable orbit on
 the task cycle (apex within 1 cm of the task's); <em>worst ρ</em>: over the samples with an
-orbit on the task cycle, the largest of their smallest spectral radii. <em>1-DoF
+orbit on the task cycle, the largest of their smallest spectral radii. <em>other
+attractors</em>: the other stable orbits of period 1, 2 and 4 the complete search finds at
+the point. <em>1-DoF
 playback</em>: the engine's playback reproduces the optimiser's orbit and monodromy matrix.
 <em>6-DoF on task</em>: of seven perturbed starts (5–20 mm, 0.05–0.2 m/s) of the 6-DoF
 <code>regulation</code> scenario with the observer in the loop and sensor noise, how many

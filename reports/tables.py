@@ -113,6 +113,9 @@ _COMPARISON_COLUMNS = (
      "{:.0f} %"),
     ("worst ρ", lambda r, m: None if r.robustness is None
      else r.robustness.worst_spectral_radius, "{:.3f}"),
+    ("other attractors", lambda r, m: None if r.attractors is None else
+     (", ".join(f"period {a['period_multiple']} (apex {a['apex_height']:.3f} m)"
+                for a in r.attractors) or "none"), "{}"),
     ("1-DoF playback", lambda r, m: "yes" if r.verified else "no", "{}"),
     ("6-DoF on task", lambda r, m: None if r.recovery is None else
      f"{r.recovery.on_task}/{r.recovery.starts}"

@@ -103,6 +103,9 @@ def test_a_robust_optimum_clears_the_bar_of_the_task_tuned_sine(params, robust_o
     assert row.basin.share >= sine.basin.share
     assert row.robustness.share >= sine.robustness.share
     assert row.recovery.on_task == row.recovery.starts == 7 and row.recovery.nominal_on_task
+    # No other stable orbit of period 1, 2 or 4 next to it (the plain optimum
+    # has a second period-1 orbit and two period-4 bounces).
+    assert row.attractors == []
 
 
 def test_the_plain_optimum_without_the_robust_constraints_is_fragile(params, robust_optima):

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.fixed_points import FixedPointSolver, Orbit
+from analysis.fixed_points import FixedPointSolver, Orbit, same_orbit
 from analysis.orbit_search import best_orbit, search_orbits
 from analysis.return_maps import TouchdownMap
 from analysis.optimal.initial_guess import sine_for_task
@@ -39,7 +39,7 @@ from sim import ParameterError, ParameterSet
 __all__ = ["BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
            "Comparison",
            "compare", "basin_of_attraction", "robustness", "row_for",
-           "Recovery", "RECOVERY_STARTS", "recovery_6dof",
+           "Recovery", "RECOVERY_STARTS", "recovery_6dof", "other_attractors",
            "cycle_series"]
 
 
@@ -174,6 +174,9 @@ class ComparisonRow:
     """One cycle of the orbit from its floor touchdown (:func:`cycle_series`)."""
     recovery: Recovery | None = None
     """The 6-DoF replay (:func:`recovery_6dof`); None when not run."""
+    attractors: list | None = None
+    """Other stable orbits of period 1, 2 and 4 at the point
+    (:func:`other_attractors`); None without an orbit."""
 
     @property
     def label(self) -> str:
@@ -199,6 +202,7 @@ class ComparisonRow:
             "robust_share": None if self.robustness is None else self.robustness.share,
             "robust_worst_spectral_radius": None if self.robustness is None
             else self.robustness.worst_spectral_radius,
+            "other_attractors": self.attractors,
             "recovery_6dof": None if self.recovery is None else
             {"starts": self.recovery.starts, "on_task": self.recovery.on_task,
              "nominal_on_task": self.recovery.nominal_on_task,
@@ -502,6 +506,40 @@ def recovery_6dof(params: ParameterSet, orbit: Orbit, task_apex: float,
     return Recovery(len(starts), int(sum(flags[1:])), bool(flags[0]), outcomes)
 
 
+def other_attractors(params: ParameterSet, orbit: Orbit, period_multiples=(1, 2, 4)) -> list[dict]:
+    """The other stable orbits at the parameter point, from the complete orbit
+    search of period 1, 2 and 4 (a ball perturbed off the cycle may settle
+    there: the plain optima have a period-4 bounce next to them).
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter point as played back.
+    orbit : Orbit
+        The row's own period-1 cycle, left out.
+    period_multiples : sequence of int
+        The periods k searched, in hand periods.
+
+    Returns
+    -------
+    list of dict
+        Per other stable orbit: ``period_multiple``, ``apex_height`` [m] (the
+        highest of its k apexes), ``spectral_radius`` [-].
+    """
+    out = []
+    for k in period_multiples:
+        solver = FixedPointSolver(params, period_multiple=k)
+        for found in search_orbits(solver).orbits:
+            if found.status != "stable" or found.metrics is None:
+                continue
+            # The row's own cycle, found again as a k-fold orbit.
+            if orbit.is_orbit and same_orbit(found, orbit.strobe_state, solver):
+                continue
+            out.append({"period_multiple": k, "apex_height": float(found.metrics.apex_height),
+                        "spectral_radius": float(found.spectral_radius)})
+    return out
+
+
 def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = BasinSettings(),
             robust: RobustnessSettings | None = RobustnessSettings(), guess=None,
             task_apex: float | None = None, recovery: bool = True, **extra) -> ComparisonRow:
@@ -539,6 +577,8 @@ def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = Basin
     apex = task_apex if task_apex is not None else (orbit.metrics.apex_height if ok else None)
     if ok and recovery:
         extra["recovery"] = recovery_6dof(params, orbit, apex)
+    if ok:
+        extra["attractors"] = other_attractors(params, orbit)
     return ComparisonRow(
         name, params, orbit, accel, speed,
         basin_of_attraction(solver, orbit, basin) if ok and basin is not None else None,
