@@ -33,7 +33,7 @@ def report_dir(tmp_path_factory) -> Path:
     env = dict(os.environ, MPLBACKEND="Agg")
     result = subprocess.run(
         [sys.executable, "-m", "cli.main", "report", "--quick", "--out", str(out)],
-        cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=300)
+        cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=900)
     assert result.returncode == 0, f"stdout:\n{result.stdout}\nstderr:\n{result.stderr}"
     return out
 
@@ -114,3 +114,26 @@ def test_simulation_section_validates_the_analysis_and_animates_tracking(report_
     page = (report_dir / "index.html").read_text(encoding="utf-8")
     assert "simulations/tracking/tracking.gif" in page
     assert "observer_filters.png" in manifest["figures"]
+
+
+def test_the_comparison_carries_robust_rows_basin_curves_and_6dof_replays(report_dir, manifest):
+    """INTERFACE.md's compare keys, in the report's comparison.json: every row
+    with a basin curve and a 6-DoF recovery, the robust variant of every
+    objective; and the closed-loop studies' tables."""
+    data = json.loads((report_dir / "comparison.json").read_text(encoding="utf-8"))
+    names = [row["trajectory"] for row in data["rows"]]
+    assert {"paper", "sine", "peak-power-robust", "stability-robust"} <= set(names)
+    for row in data["rows"]:
+        if row["spectral_radius"] is None:  # a failed solve has no orbit to measure
+            continue
+        scales = [s for s, _ in row["basin_curve"]]
+        assert scales[-1] == 1.0 and scales == sorted(scales)
+        assert all(0.0 <= share <= 1.0 for _, share in row["basin_curve"])
+        assert set(row["recovery_6dof"]) >= {"starts", "on_task"}
+        assert 0 <= row["recovery_6dof"]["on_task"] <= row["recovery_6dof"]["starts"] == 7
+        assert row["robust_share"] is not None and isinstance(row["other_attractors"], list)
+    for name in ("recovery.csv", "noise_sweep.csv", "mismatch.csv", "tracking.csv"):
+        assert name in manifest["tables"]
+    assert "compare_basin_curves.png" in manifest["figures"]
+    for name in ("closed_loop_noise.png", "closed_loop_mismatch.png", "closed_loop_tracking.png"):
+        assert name in manifest["figures"]
