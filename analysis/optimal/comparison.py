@@ -4,18 +4,26 @@ Every row is computed by the event-located engine (:mod:`sim.vertical`) on
 the trajectory as it would be played back: the ``paper`` sinusoid at the
 parameter point; the ``sine`` sinusoid with the paper's task (the period,
 and the amplitude and offset that give the paper's apex height with the
-smallest spectral radius, :func:`sine_for_task`); each optimum from its
+smallest spectral radius, :func:`analysis.optimal.initial_guess.sine_for_task`);
+each optimum, and each robust optimum (``"<objective>-robust"``), from its
 trajectory file. Per row:
 
 * the orbit metrics (MODEL.md Section 3), the peak hand acceleration, the
   spectral radius and multipliers;
 * the **basin of attraction**: the share of a grid of perturbed touchdowns
-  (:class:`BasinSettings`) that converge to the cycle;
+  (:class:`BasinSettings`) that converge to the cycle, every start iterated
+  until it has converged or provably left, and the **basin curve**: the share
+  against the size of the box (:func:`basin_of_attraction`);
 * **robustness**: the share of sampled parameter perturbations (ball mass
   ±20 %, floor stiffness and damping ±30 %, hand stiffness ±30 %, uniform,
-  :class:`RobustnessSettings`) under which the cycle, continued from its
-  nominal state, stays stable;
-* for an optimum, whether its playback agrees with the optimiser's
+  :class:`RobustnessSettings`) under which the complete orbit search finds a
+  stable orbit on the task cycle, and the worst spectral radius
+  (:func:`robustness`);
+* the **other attractors**: stable orbits of period 1, 2 and 4 beside the
+  cycle (:func:`other_attractors`);
+* the **6-DoF recovery**: the row in the ``regulation`` scenario from its
+  cycle and seven perturbed starts (:func:`recovery_6dof`);
+* for an optimum, whether its 1-DoF playback agrees with the optimiser's
   prediction (:func:`analysis.optimal.workflow.verify`).
 """
 
