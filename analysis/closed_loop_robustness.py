@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from analysis.fixed_points import FixedPointSolver
+from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.orbit_search import best_orbit, floor_restitution
 from analysis.validation import orbit_start, task_apex
 from controllers.observer import OBSERVER_METHODS
@@ -50,7 +50,7 @@ MODEL_SCALE_KEYS = {"ball.mass": "observer.model_mass_scale",
 _TORQUE_PER_FORCE = 0.04
 
 
-def touchdown_restitution(params: ParameterSet) -> float:
+def touchdown_restitution(params: ParameterSet, orbit: Orbit | None = None) -> float:
     """The floor's coefficient of restitution at the touchdown speed of a ball
     falling from the apex of the 1-DoF orbit, √(2g(z_apex − r)), from the
     engine's floor contact (:func:`analysis.orbit_search.floor_restitution`).
@@ -60,18 +60,22 @@ def touchdown_restitution(params: ParameterSet) -> float:
     params : ParameterSet
         The floor's K_F and D_F, g and r; the apex of its 1-DoF orbit (the
         offset z_0 + A if there is none).
+    orbit : Orbit, optional
+        That orbit, if already solved.
     """
     solver = FixedPointSolver(params)
-    orbit = best_orbit(solver)
+    orbit = orbit if orbit is not None else best_orbit(solver)
     apex = orbit.metrics.apex_height if orbit.is_orbit and orbit.metrics is not None else \
         params.trajectory.offset + params.trajectory.amplitude
     speed = math.sqrt(2 * params.gravity * max(apex - params.ball.radius, 1e-6))
     return float(floor_restitution(solver, [speed])[0])
 
 
-def _run(params: ParameterSet, scenario: str, **kwargs) -> SimulationResult | str:
-    """A judged run from the plant's own orbit, or the reason there is none."""
-    orbit = best_orbit(FixedPointSolver(params))
+def _run(params: ParameterSet, scenario: str, orbit: Orbit | None = None,
+         **kwargs) -> SimulationResult | str:
+    """A judged run from the plant's own orbit (solved unless given; the
+    observer's settings do not change it), or the reason there is none."""
+    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
     if not orbit.is_orbit:
         return f"no 1-DoF orbit: {orbit.reason}"
     return simulate(params, scenario, orbit_start(params, orbit), progress=False,
@@ -205,9 +209,11 @@ def mismatch_sweep(params: ParameterSet, key: str, factors, methods=OBSERVER_MET
     restitution = []
     for j, factor in enumerate(factors):
         plant = _mismatched(params, key, factor)
-        restitution.append(touchdown_restitution(plant))
+        orbit = best_orbit(FixedPointSolver(plant))
+        restitution.append(touchdown_restitution(plant, orbit))
         for i, method in enumerate(methods):
-            records[i, j] = _errors(_run(plant.replace(**{"observer.method": method}), scenario))
+            records[i, j] = _errors(_run(plant.replace(**{"observer.method": method}), scenario,
+                                         orbit))
     ds = _dataset({"observer": list(methods), "factor": factors}, records,
                   {"scenario": scenario, "quantity": key,
                    "meaning": f"the plant's {key} over the observer's model"})
@@ -250,8 +256,11 @@ def mismatch_cases(params: ParameterSet, cases, methods=OBSERVER_METHODS,
         plant = params
         for key, factor in changes.items():
             plant = _mismatched(plant, key, factor)
-        results = {m: _run(plant.replace(**{"observer.method": m}), scenario) for m in methods}
-        out.append(MismatchCase(label, dict(changes), touchdown_restitution(plant), results))
+        orbit = best_orbit(FixedPointSolver(plant))
+        results = {m: _run(plant.replace(**{"observer.method": m}), scenario, orbit)
+                   for m in methods}
+        out.append(MismatchCase(label, dict(changes), touchdown_restitution(plant, orbit),
+                                results))
     return out
 
 

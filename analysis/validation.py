@@ -119,11 +119,7 @@ def orbit_start(params: ParameterSet, orbit: Orbit | None = None) -> tuple[float
     sim.ParameterError
         Naming ``trajectory`` when there is no orbit to start from.
     """
-    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
-    if not orbit.is_orbit:
-        raise ParameterError("trajectory", f"no 1-DoF dribbling orbit to start from: "
-                                           f"{orbit.reason}")
-    return tuple(float(c) for c in orbit.strobe_state)
+    return tuple(float(c) for c in _dribbling_orbit(params, orbit).strobe_state)
 
 
 def task_apex(params: ParameterSet, orbit: Orbit | None = None) -> float:
@@ -142,10 +138,19 @@ def task_apex(params: ParameterSet, orbit: Orbit | None = None) -> float:
     sim.ParameterError
         Naming ``trajectory`` when there is no orbit.
     """
-    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
-    if not orbit.is_orbit or orbit.metrics is None:
-        raise ParameterError("trajectory", f"no 1-DoF dribbling orbit: {orbit.reason}")
+    orbit = _dribbling_orbit(params, orbit)
+    if orbit.metrics is None:
+        raise ParameterError("trajectory", "the 1-DoF orbit has no metrics")
     return float(orbit.metrics.apex_height)
+
+
+def _dribbling_orbit(params: ParameterSet, orbit: Orbit | None) -> Orbit:
+    """The given orbit or the best one of ``params``; ParameterError without one."""
+    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
+    if not orbit.is_orbit:
+        raise ParameterError("trajectory", f"no 1-DoF dribbling orbit to start from: "
+                                           f"{orbit.reason}")
+    return orbit
 
 
 def _nominal(params: ParameterSet, orbit: Orbit | None) -> tuple[FixedPointSolver, Orbit]:

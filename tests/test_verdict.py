@@ -18,6 +18,7 @@ from analysis.closed_loop_robustness import mismatch_cases, noise_sweep, trackin
 from analysis.orbit_search import floor_restitution
 from analysis.studies import MISMATCH_CASES
 from analysis.validation import orbit_start, task_apex
+from sim.closed_loop import LOG_SIZE, LoopLog, log_slices
 from sim.contact import hunt_crossley_restitution
 from sim.scenarios import SetpointSchedule, simulate
 from sim.verdict import STATUS_ORDER, severity, tracking_metrics
@@ -151,10 +152,9 @@ def test_tracking_metrics_of_a_ball_a_known_time_behind(params):
     t = np.arange(0.0, 12.0, 1e-3)
     sp = schedule.at(t)
     behind = schedule.position(t - 0.5)
-    log = {"ball_state": np.column_stack([behind, np.zeros((t.size, 15))])}
-    fake = SimpleNamespace(log=SimpleNamespace(time=t, __getitem__=None), setpoints=sp,
-                           schedule=schedule)
-    fake.log = type("Log", (), {"time": t, "__getitem__": lambda self, k: log[k]})()
+    log = LoopLog(t, np.zeros((t.size, LOG_SIZE)))
+    log.rows[:, log_slices()["ball_state"]][:, 0:2] = behind
+    fake = SimpleNamespace(log=log, setpoints=sp, schedule=schedule)
     m = tracking_metrics(fake)
     assert m["tracking_lag"] == pytest.approx(0.5, abs=2e-3)
     assert m["tracking_settle_time"] == pytest.approx(0.5, abs=2e-3)
