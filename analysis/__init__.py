@@ -44,6 +44,7 @@ _EXPORTS = {
         "same_orbit"
     ],
     "metrics": ["OrbitMetrics", "orbit_metrics", "polynomial_maximum", "period_apexes"],
+    "optimal.ablation": ["ABLATIONS", "robust_ablation"],
     "optimal.comparison": [
         "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
         "Comparison",
