@@ -189,8 +189,8 @@ def plot_basin_curves(rows) -> Figure:
 
     One line per row over the box scale (log; 1 = the default box of ±40 ms
     in touchdown time and ±1 m/s in touchdown speed, the top axis in ms): the
-    robust optima solid with squares, the sinusoids black and grey, the
-    other optima dashed.
+    robust optima solid with open markers, the sinusoids black and grey, the
+    plain optima dashed, the co-designed hands dash-dotted.
 
     Parameters
     ----------
@@ -200,20 +200,28 @@ def plot_basin_curves(rows) -> Figure:
     shown = [r for r in rows if r.basin is not None and r.basin.curve]
     fig = _figure(7.5, 4.6)
     ax = fig.subplots()
-    # Grey (C7) is the sine's: the other rows take the rest of the cycle.
-    palette = [f"C{k}" for k in (0, 1, 2, 3, 4, 5, 6, 8, 9)]
-    others = 0
+    # Grey (C7) is the sine's: the other rows take the rest of the cycle and a
+    # dark red; robust rows solid with their own markers (their curves can
+    # coincide), co-designed hands dash-dotted, the plain optima dashed.
+    palette = [f"C{k}" for k in (0, 1, 2, 3, 4, 5, 6, 8, 9)] + ["#7f0000"]
+    robust_markers = "sD^vP"
+    others = robust_rows = 0
     for row in shown:
         scales = [s for s, _ in row.basin.curve]
         shares = [100 * v for _, v in row.basin.curve]
         style = {"paper": ("k", "-", 2.0, "o"), "sine": ("0.55", "-", 2.0, "o")}.get(row.name)
         if style is None:
-            robust = row.name.endswith("-robust")
-            style = (palette[others % len(palette)], "-" if robust else "--", 1.3,
-                     "s" if robust else "o")
+            if row.name.endswith("-robust"):
+                style = (palette[others % len(palette)], "-", 1.3,
+                         robust_markers[robust_rows % len(robust_markers)])
+                robust_rows += 1
+            else:
+                style = (palette[others % len(palette)], "-." if row.codesign else "--", 1.3,
+                         "o")
             others += 1
-        ax.plot(scales, shares, marker=style[3], ms=3.5, color=style[0], ls=style[1],
-                lw=style[2], label=row.label)
+        ax.plot(scales, shares, marker=style[3], ms=4, color=style[0], ls=style[1],
+                lw=style[2], label=row.label, markerfacecolor="none" if style[3] != "o"
+                else style[0])
     ax.set_xscale("log")
     ax.set_xlabel("size of the perturbation box [-] (1: ±40 ms, ±1 m/s)")
     ax.set_ylabel("starts that converge to the cycle [%]")
