@@ -96,7 +96,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", required=True, metavar="NAME",
                    help="vertical, planar, regulation or tracking")
     p.add_argument("--robot", default="ideal", metavar="KIND",
-                   help="ideal (the hand follows the command exactly); lwr is not built yet")
+                   help="ideal (the hand follows the command exactly, the default) or lwr "
+                        "(the KUKA LWR 4 with elastic joints under Cartesian impedance control)")
     p.add_argument("--duration", type=_positive(float, "--duration"), metavar="S",
                    help="simulated time [s] (default: the scenario's)")
     p.add_argument("--out", metavar="DIR", default="simulation")
