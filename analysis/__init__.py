@@ -14,7 +14,9 @@
 * :mod:`analysis.optimal` — optimal hand trajectories, co-design and the comparison;
 * :mod:`analysis.validation` — the 1-DoF orbit and its decay on the 6-DoF simulation;
 * :mod:`analysis.robot_control` — the full robot's impedance loop linearised
-  (python-control): its poles and the step it predicts;
+  (python-control): its poles and the step it predicts; the stroke it follows;
+* :mod:`analysis.full_robot` — the analysis on the arm: 1-DoF, ideal robot and
+  arm side by side, the trajectories commanded to it, its disturbances;
 * :mod:`analysis.studies` — every study of the report, one function each
   (kept as a namespace: ``studies.region_maps(params)``);
 * :mod:`analysis.scipy_baseline`, :mod:`analysis.benchmark` — the plain scipy
@@ -33,10 +35,14 @@ _EXPORTS = {
         "BOUNDARY_TYPES", "BoundaryPoint", "EdgeResult", "trace_boundaries",
         "boundary_segments", "hand_penetration_maxima"
     ],
-    "robot_control": ["LinearisedArm", "linearised_arm", "closed_loop_poles", "joint_modes"],
+    "robot_control": ["LinearisedArm", "regulation_hand", "linearised_arm", "closed_loop_poles",
+                      "joint_modes", "stroke_tracking"],
+    "full_robot": ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
+                   "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun", "trajectories_on_arm",
+                   "ArmCase", "arm_robustness"],
     "closed_loop_robustness": [
         "MODEL_SCALE_KEYS", "MismatchCase", "TrackingRun", "noise_sweep", "mismatch_sweep",
-        "mismatch_cases", "tracking_comparison", "touchdown_restitution"
+        "mismatched_plant", "mismatch_cases", "tracking_comparison", "touchdown_restitution"
     ],
     "continuation": [
         "COLD_SEARCH_SPACING", "PREDICTOR_JUMP", "Start", "ContinuationStep",

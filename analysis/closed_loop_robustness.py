@@ -38,6 +38,7 @@ from sim.scenarios import SimulationResult, simulate
 from sim.verdict import STATUS_ORDER, severity, tracking_metrics
 
 __all__ = ["MODEL_SCALE_KEYS", "MismatchCase", "TrackingRun", "noise_sweep", "mismatch_sweep",
+           "mismatched_plant",
            "mismatch_cases", "tracking_comparison", "touchdown_restitution"]
 
 #: Plant key → the observer's key that keeps the observer on the nominal
@@ -169,8 +170,20 @@ def noise_sweep(params: ParameterSet, noises, methods=OBSERVER_METHODS, seeds=(1
                               "default_force_noise": params.sensor.force_noise})
 
 
-def _mismatched(params: ParameterSet, key: str, factor: float) -> ParameterSet:
-    """The plant's ``key`` times ``factor``, the observer's model kept nominal."""
+def mismatched_plant(params: ParameterSet, key: str, factor: float) -> ParameterSet:
+    """The plant's ``key`` times ``factor``, the observer's model kept nominal.
+
+    Parameters
+    ----------
+    params : the nominal parameter set.
+    key : a plant key of :data:`MODEL_SCALE_KEYS`.
+    factor : the plant's value over the nominal one [-], > 0.
+
+    Raises
+    ------
+    sim.ParameterError
+        Naming ``quantity`` for another key, or ``key`` for a factor ≤ 0.
+    """
     if key not in MODEL_SCALE_KEYS:
         raise ParameterError("quantity", f"got {key!r}; allowed: {', '.join(MODEL_SCALE_KEYS)}")
     if not (factor > 0 and math.isfinite(factor)):
@@ -208,7 +221,7 @@ def mismatch_sweep(params: ParameterSet, key: str, factors, methods=OBSERVER_MET
     records = np.empty((len(methods), len(factors)), dtype=object)
     restitution = []
     for j, factor in enumerate(factors):
-        plant = _mismatched(params, key, factor)
+        plant = mismatched_plant(params, key, factor)
         orbit = best_orbit(FixedPointSolver(plant))
         restitution.append(touchdown_restitution(plant, orbit))
         for i, method in enumerate(methods):
@@ -255,7 +268,7 @@ def mismatch_cases(params: ParameterSet, cases, methods=OBSERVER_METHODS,
     for label, changes in cases:
         plant = params
         for key, factor in changes.items():
-            plant = _mismatched(plant, key, factor)
+            plant = mismatched_plant(plant, key, factor)
         orbit = best_orbit(FixedPointSolver(plant))
         results = {m: _run(plant.replace(**{"observer.method": m}), scenario, orbit)
                    for m in methods}

@@ -21,7 +21,8 @@ import numpy as np
 from sim.parameters import ParameterSet
 from sim.robot.lwr import arm_start, controlled_arm_function
 
-__all__ = ["LinearisedArm", "linearised_arm", "closed_loop_poles", "joint_modes"]
+__all__ = ["LinearisedArm", "regulation_hand", "linearised_arm", "closed_loop_poles",
+           "joint_modes", "stroke_tracking"]
 
 
 @dataclass
@@ -36,8 +37,15 @@ class LinearisedArm:
     """(3,) the hand's position there [m]."""
 
 
-def _regulation_hand(params: ParameterSet) -> np.ndarray:
-    """The hand above the set-point at the trajectory's offset, at rest."""
+def regulation_hand(params: ParameterSet) -> np.ndarray:
+    """The hand above the set-point at the trajectory's offset, at rest: (12,)
+    hand coordinates and rates, as ``regulation`` starts it (level, ψ = φ_B,des).
+
+    Parameters
+    ----------
+    params : the parameter set (``lateral.distance``, ``lateral.azimuth``,
+        ``trajectory.offset``, the hand's offsets).
+    """
     hand = np.zeros(12)
     d = params.lateral.distance - params.hand.finger_middle_offset
     hand[0:3] = [-d * np.sin(params.lateral.azimuth), d * np.cos(params.lateral.azimuth),
@@ -58,7 +66,7 @@ def linearised_arm(params: ParameterSet, hand: np.ndarray | None = None) -> Line
     import control
 
     params = params.replace(**{"robot.motor_coulomb_friction": 0.0})
-    hand = _regulation_hand(params) if hand is None else hand
+    hand = regulation_hand(params) if hand is None else hand
     start = arm_start(params, hand)
     step = controlled_arm_function(params, start.posture)
     x = ca.SX.sym("x", start.state.size)
@@ -115,9 +123,75 @@ def joint_modes(params: ParameterSet, hand: np.ndarray | None = None) -> np.ndar
     from sim.robot.arm import arm_model
     from sim.robot.lwr import joint_parameters
 
-    hand = _regulation_hand(params) if hand is None else hand
+    hand = regulation_hand(params) if hand is None else hand
     q = arm_start(params, hand).posture
     mass, _ = arm_model().functions["dynamics"](q, np.zeros(q.size), params.robot.base_height,
                                                 params.gravity)
     stiffness = np.diag(joint_parameters(params).stiffness)
     return np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(np.array(mass), stiffness)).real))
+
+
+def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
+                    hand: np.ndarray | None = None) -> list[dict]:
+    """What the arm can follow: a vertical sine stroke z_d = z_0 + A·sin(ωt)
+    of the hand, without the ball, at the trajectory's period T (ω = 2π/T)
+    and peak accelerations a = A·ω², through the closed loop's impedance
+    controller (:func:`sim.robot.lwr.controlled_arm_function`).
+
+    Parameters
+    ----------
+    params : the parameter set (``trajectory.period``, the arm and its controller).
+    accelerations : peak hand accelerations a [m/s²] to try.
+    cycles : periods simulated per acceleration [-]; the errors are taken
+        over the last one, the torques over all.
+    hand : (12,) hand coordinates at the stroke's middle (default: as
+        :func:`linearised_arm`); the arm starts moving with the stroke.
+
+    Returns
+    -------
+    list of dict per acceleration: ``acceleration`` [m/s²], ``amplitude`` A [m],
+    ``tracking_error`` max |p_E − p_d| [m], ``height_error`` max |z_E − z_d| [m],
+    ``tilt`` the largest orientation error [rad], ``peak_torque_share``
+    (n,) max |τ_m|/τ_max per joint [-], ``limited_share`` the share of ticks
+    with some joint at its torque limit [-].
+    """
+    from sim.robot.arm import arm_model
+
+    period = params.trajectory.period
+    omega = 2 * np.pi / period
+    dt = 1.0 / params.sensor.rate
+    hand = regulation_hand(params) if hand is None else np.asarray(hand, dtype=float)
+    limits = arm_model().limits.torque
+    ticks = int(round(cycles * period / dt))
+    last = int(round(period / dt))
+    out = []
+    posture = arm_start(params, hand).posture
+    step = controlled_arm_function(params, posture)
+    zeros7 = np.zeros(7)
+    for a in accelerations:
+        amplitude = float(a) / omega ** 2
+        moving = hand.copy()
+        moving[8] = amplitude * omega
+        x = arm_start(params, moving).state
+        errors, heights, tilts, shares, limited = [], [], [], [], 0
+        for k in range(ticks):
+            t = (k + 1) * dt
+            p_d = hand[0:3] + [0.0, 0.0, amplitude * np.sin(omega * t)]
+            v_d = np.array([0, 0, amplitude * omega * np.cos(omega * t), 0, 0, 0])
+            a_d = np.array([0, 0, -amplitude * omega ** 2 * np.sin(omega * t), 0, 0, 0])
+            x_next, torque, pose_error, _ = step(x, p_d, v_d, a_d, zeros7)
+            torque = np.abs(np.array(torque).ravel())
+            shares.append(torque / limits)
+            limited += bool(np.any(torque >= limits * (1 - 1e-9)))
+            x = np.array(x_next).ravel()
+            if k >= ticks - last:
+                e = np.array(pose_error).ravel()
+                errors.append(np.linalg.norm(e[0:3]))
+                heights.append(abs(e[2]))
+                tilts.append(np.linalg.norm(e[3:6]))
+        out.append({"acceleration": float(a), "amplitude": amplitude,
+                    "tracking_error": float(max(errors)), "height_error": float(max(heights)),
+                    "tilt": float(max(tilts)),
+                    "peak_torque_share": np.max(shares, axis=0),
+                    "limited_share": limited / ticks})
+    return out

@@ -21,6 +21,8 @@ what they return; a user gets the same objects from Python in one call::
 :func:`closed_loop`         the verdict against the sensor noise and the model
                             error, and the tracking with and without feed-forward
 :func:`observer_filters`    the frequency responses of the observer's filters
+:func:`full_robot`          the analysis on the LWR 4: three columns, the poles,
+                            the stroke it follows, the trajectories, disturbances
 ==========================  ===================================================
 
 ``quick=True`` selects the coarse grids of the quick report (CI); the grids
@@ -59,7 +61,8 @@ __all__ = ["REGION_MAPS", "REGION_GRID", "QUICK_REGION_GRID", "BIFURCATION", "ST
            "nominal_orbit", "region_maps", "bifurcation", "stiffness", "comparison",
            "basin_settings", "robustness_settings", "validation", "scenarios", "observer_filters",
            "NOISE_LEVELS", "QUICK_NOISE_LEVELS", "MISMATCH_FACTORS", "QUICK_MISMATCH_FACTORS",
-           "MISMATCH_CASES", "ClosedLoopStudy", "closed_loop"]
+           "MISMATCH_CASES", "ClosedLoopStudy", "closed_loop", "STROKE_ACCELERATIONS",
+           "QUICK_STROKE_ACCELERATIONS", "FullRobotStudy", "full_robot"]
 
 
 # --- the nominal orbit -----------------------------------------------------------
@@ -435,3 +438,68 @@ def closed_loop(params: ParameterSet, quick: bool = False) -> ClosedLoopStudy:
     mismatch = {key: mismatch_sweep(params, key, factors) for key in ("ball.mass", "floor.damping")}
     return ClosedLoopStudy(noise, mismatch, mismatch_cases(params, MISMATCH_CASES),
                            tracking_comparison(params))
+
+
+# --- the full robot ------------------------------------------------------------------
+
+#: Peak accelerations of the sine strokes commanded to the arm without the ball [m/s²].
+STROKE_ACCELERATIONS = (10.0, 20.0, 26.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0, 77.0)
+QUICK_STROKE_ACCELERATIONS = (10.0, 26.0, 40.0, 77.0)
+
+
+@dataclass
+class FullRobotStudy:
+    """The analysis on the LWR 4 (:mod:`analysis.full_robot`,
+    :mod:`analysis.robot_control`)."""
+
+    params: ParameterSet
+    """The arm's task: the report's parameters with :data:`sim.robot.lwr.TASK_FILE` over them."""
+    columns: dict
+    """:func:`analysis.full_robot.three_columns` of ``params``."""
+    poles: list[dict]
+    """:func:`analysis.robot_control.closed_loop_poles` at the ``regulation`` pose."""
+    joint_modes: np.ndarray
+    """:func:`analysis.robot_control.joint_modes` there [rad/s]."""
+    stroke: list[dict]
+    """:func:`analysis.robot_control.stroke_tracking` at :data:`STROKE_ACCELERATIONS`."""
+    trajectories: list
+    """:func:`analysis.full_robot.trajectories_on_arm` of the comparison's rows."""
+    robustness: list
+    """:func:`analysis.full_robot.arm_robustness` of ``params``."""
+    scenarios: list[SimulationResult]
+    """``regulation`` (the arm's column) and ``tracking`` on the arm, for their figures."""
+    cartesian_mass: float
+    """Λ_zz, the hand's effective mass along z at the ``regulation`` pose [kg]."""
+
+
+def full_robot(params: ParameterSet, comparison_rows=(), quick: bool = False) -> FullRobotStudy:
+    """The full robot's study of the report.
+
+    Parameters
+    ----------
+    params : the report's parameter set (the arm's task file goes over it).
+    comparison_rows : the rows of :func:`comparison` (their trajectories are
+        commanded to the arm).
+    quick : the coarse stroke sweep (:data:`QUICK_STROKE_ACCELERATIONS`).
+    """
+    from analysis.full_robot import arm_robustness, three_columns, trajectories_on_arm
+    from analysis.robot_control import (regulation_hand, closed_loop_poles, joint_modes,
+                                        linearised_arm, stroke_tracking)
+    from sim.robot.arm import arm_model
+    from sim.robot.lwr import arm_start, cartesian_inertia, task_parameters
+
+    task = task_parameters(params)
+    columns = three_columns(task)
+    orbit = columns["orbit"]
+    tracking = simulate(task, "tracking", orbit_start(task, orbit), robot="lwr", progress=False,
+                        task_apex=task_apex(task, orbit))
+    posture = arm_start(task, regulation_hand(task)).posture
+    mass = cartesian_inertia(arm_model(), posture, task.robot.base_height, task.gravity)
+    # Λ's z-z entry alone would leave out the coupling: the mass a vertical
+    # force meets is 1/(Λ⁻¹)_zz.
+    effective = 1.0 / np.linalg.inv(mass)[2, 2]
+    return FullRobotStudy(
+        task, columns, closed_loop_poles(linearised_arm(task)), joint_modes(task),
+        stroke_tracking(task, QUICK_STROKE_ACCELERATIONS if quick else STROKE_ACCELERATIONS),
+        trajectories_on_arm(list(comparison_rows)), arm_robustness(task, orbit=orbit),
+        [columns["runs"]["lwr"], tracking], float(effective))

@@ -24,6 +24,7 @@ from reports.closed_loop_plots import mismatch_figure, noise_figure, tracking_fi
 from reports.html import render_index
 from reports.optimal_figures import CODESIGN_FIGURE, COMPARISON_FIGURES, save_comparison_figures
 from reports.region_plots import plot_region
+from reports.robot_plots import poles_figure, stroke_figure
 from reports.simulation_figures import save_simulation
 from reports.stiffness_plots import plot_stiffness_regions, plot_stiffness_trends
 from sim import ParameterSet
@@ -185,6 +186,40 @@ def _closed_loop_figures(study: studies.ClosedLoopStudy, params: ParameterSet) -
     ]
 
 
+def _robot_figures(study: studies.FullRobotStudy, out: Path, dpi: int) -> list[tuple]:
+    """The full robot's figures: its runs (Fig. 13-15 with the arm), the
+    poles of its impedance loop and the stroke it follows."""
+    figs = []
+    for result in study.scenarios:
+        name = f"arm_{result.scenario.name}"
+        files = save_simulation(result, out / layout.SIMULATIONS_DIR / name, dpi=dpi,
+                                animation=False)
+        for fname, caption in files.items():
+            if fname.endswith(".png") and fname != "observer_error.png":
+                figs.append((f"{layout.SIMULATIONS_DIR}/{name}/{fname}", None,
+                             f"LWR 4 {result.scenario.name} {fname[:-4]}",
+                             f"{result.scenario.name} on the LWR 4 (arm's task, "
+                             f"{result.status}): {caption}"))
+    worst = max(p["magnitude"] for p in study.poles)
+    figs.append(("robot_poles.png", poles_figure(study.poles), "poles of the impedance loop",
+                 f"The arm under its impedance controller, linearised at the regulation pose "
+                 f"at rest (python-control, discrete at the control rate): damping ratio "
+                 f"against natural frequency of every pole (pairs once), coloured by |z|; "
+                 f"every |z| < 1 (largest {worst:.4f}). The elastic joints' modes (link side, "
+                 f"motors held) span {study.joint_modes.min():.0f}–"
+                 f"{study.joint_modes.max():.0f} rad/s."))
+    limit = study.params.robot.hand_acceleration_limit
+    figs.append(("robot_stroke.png", stroke_figure(study.stroke, limit),
+                 "the stroke the arm follows",
+                 f"The LWR 4 without the ball on a vertical sine stroke of period "
+                 f"{study.params.trajectory.period:g} s, against its peak acceleration A·ω²: "
+                 f"top, the hand's largest position and height errors over the last of three "
+                 f"cycles; bottom, the largest motor torques over their limits (the three "
+                 f"most loaded joints) and the share of ticks with a joint at its limit. "
+                 f"Dashed: the {limit:g} m/s² the optimiser assumes."))
+    return figs
+
+
 # --- entry point ----------------------------------------------------------
 
 def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
@@ -250,6 +285,21 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
             figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))
 
+    robot = studies.full_robot(params, comparison.rows + comparison.codesign_rows, quick)
+    for name, fig, alt, caption in _robot_figures(robot, out, dpi):
+        if fig is not None:
+            figures.save_figure(fig, out / name, dpi=dpi)
+        captions.append((name, alt, caption))
+    robot_tables = ((tables.COLUMNS_HEADER, tables.column_rows(robot.columns)),
+                    (tables.POLES_HEADER, tables.pole_rows(robot.poles)),
+                    (tables.STROKE_HEADER, tables.stroke_rows(robot.stroke)),
+                    (tables.ARM_TRAJECTORY_HEADER, tables.arm_trajectory_rows(robot.trajectories)),
+                    (tables.ARM_ROBUSTNESS_HEADER, tables.arm_robustness_rows(robot.robustness)))
+    robot_files = (layout.ROBOT_COLUMNS_TABLE, layout.ROBOT_POLES_TABLE, layout.ROBOT_STROKE_TABLE,
+                   layout.ROBOT_TRAJECTORIES_TABLE, layout.ROBOT_ROBUSTNESS_TABLE)
+    for path, (header, rows) in zip(robot_files, robot_tables):
+        tables.write_csv(out / path, header, rows)
+
     closed = studies.closed_loop(params, quick)
     for name, fig, alt, caption in _closed_loop_figures(closed, params):
         figures.save_figure(fig, out / name, dpi=dpi)
@@ -289,7 +339,7 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
                 "tables": [layout.METRICS_TABLE, layout.PARAMETER_TABLE, layout.COMPARISON_TABLE,
                            layout.VALIDATION_TABLE, layout.SIMULATION_TABLE, layout.NOISE_TABLE,
                            layout.RECOVERY_TABLE,
-                           layout.MISMATCH_TABLE, layout.TRACKING_TABLE],
+                           layout.MISMATCH_TABLE, layout.TRACKING_TABLE, *robot_files],
                 "data": data_files, "index": layout.INDEX}
     (out / layout.MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     # The page last: its presence means that everything it links to exists.
@@ -297,6 +347,6 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     index.write_text(render_index(nominal, captions, generated, quick, compare_table,
                                   ((tables.VALIDATION_HEADER, validation_rows),
                                    (tables.SIMULATION_HEADER, simulation_rows)),
-                                  closed_tables, recovery_table),
+                                  closed_tables, recovery_table, (robot, robot_tables)),
                      encoding="utf-8")
     return index

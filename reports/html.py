@@ -16,7 +16,9 @@ import numpy as np
 
 from reports.layout import (COMPARISON_DATA, COMPARISON_TABLE, METRICS_TABLE, MISMATCH_TABLE,
                             NOISE_DATA, NOISE_TABLE, ORBIT_DATA, PARAMETER_TABLE, RECOVERY_TABLE,
-                            SIMULATION_TABLE, TITLE, TRACKING_TABLE, VALIDATION_TABLE)
+                            ROBOT_COLUMNS_TABLE, ROBOT_POLES_TABLE, ROBOT_ROBUSTNESS_TABLE,
+                            ROBOT_STROKE_TABLE, ROBOT_TRAJECTORIES_TABLE, SIMULATION_TABLE, TITLE,
+                            TRACKING_TABLE, VALIDATION_TABLE)
 from reports.tables import METRIC_HEADER, PARAMETER_HEADER, metric_rows, parameter_rows
 
 __all__ = ["render_index"]
@@ -103,8 +105,91 @@ def _orbit_section(orbit) -> str:
     return "\n".join(parts)
 
 
+def _robot_section(study, robot_tables) -> str:
+    """Section 8: the analysis on the LWR 4."""
+    columns, poles, stroke, trajectories, robustness = robot_tables
+    rows = {r["metric"]: r for r in study.columns["rows"]}
+    force = rows["peak finger force"]
+    contact = rows["finger contact time"]["arm"]
+    apex = rows["apex height"]
+    vertical = rows["the same in vertical (lateral laws off)"]
+    decay = next(r for r in study.columns["rows"] if r["metric"].startswith("decay"))
+    mass, k = study.cartesian_mass, study.params.impedance.translational_stiffness
+    ball = study.params.ball.mass
+    natural_period = 2 * math.pi * math.sqrt(mass / k)
+    # At a given impact speed the finger's force scales with √(reduced mass):
+    # a hand of effective mass Λ instead of an infinite one lowers it by this share.
+    reduction = 1 - math.sqrt(mass / (ball + mass))
+    limit = study.params.robot.hand_acceleration_limit
+    followed = [s for s in study.stroke if s["limited_share"] == 0]
+    best = max(followed, key=lambda s: s["acceleration"]) if followed else None
+    at_limit = min(study.stroke, key=lambda s: abs(s["acceleration"] - limit))
+    stroke_text = ("" if best is None else
+                   f"Without the ball the arm follows a sine stroke up to {best['acceleration']:g} "
+                   f"m/s² with no joint at its torque limit (hand within "
+                   f"{1e3 * best['tracking_error']:.1f} mm of its command, largest tilt "
+                   f"{1e3 * best['tilt']:.1f} mrad); at {at_limit['acceleration']:g} m/s², near "
+                   f"the optimiser's {limit:g} m/s², a joint is at its limit in "
+                   f"{100 * at_limit['limited_share']:.0f} % of the ticks and the hand strays "
+                   f"{1e3 * at_limit['tracking_error']:.0f} mm. ")
+    statuses = study.columns["statuses"]
+    return f"""
+<h2>8. The full robot: the analysis on the LWR 4</h2>
+<p>The same task on three models: the 1-DoF orbit, the 6-DoF ball with the robot as an
+ideal velocity source, and the 6-DoF ball on the KUKA LWR 4 (elastic joints, Cartesian
+impedance at 1 kHz, the wrist sensor with the hand's own load, the load compensation of
+eq. 20–21), all in <code>regulation</code> (the lateral laws are needed on the arm; the
+finger middle is at the 1-DoF contact distance). The arm's task is the shipped
+<code>sim/robot/lwr_task.toml</code> over the report's parameters: a plain sine of the
+paper orbit's period and apex ({study.params.trajectory.amplitude:g} m about
+{study.params.trajectory.offset:g} m), which the arm follows, and integral lateral gains.
+Verdicts: ideal robot <em>{_esc(statuses['ideal'])}</em>, arm <em>{_esc(statuses['arm'])}</em>
+(file <a href="{ROBOT_COLUMNS_TABLE}">{ROBOT_COLUMNS_TABLE}</a>; 6-DoF values are means over
+the last five cycles; the decay is that of a 5 mm higher start: the ball's height at the
+strobe times kT less the unperturbed run's, its log fitted over six periods, and for the
+1-DoF column the same fit on the return map's iterates, which a near-double multiplier
+makes slower than ρ over six periods):</p>
+{_html_table(columns[0], columns[1], numeric_columns=(2, 3, 4, 5))}
+<p>Where the arm differs: its apex is {1e3 * (apex['ideal'] - apex['arm']):.1f} mm lower
+and its hand does {100 * (1 - rows['hand work per cycle']['arm'] / rows['hand work per cycle']['ideal']):.0f} %
+less work per cycle: the impedance lets the hand yield (up to
+{1e3 * study.columns['hand_yield']:.1f} mm from its command in height) and the joints' and
+the impedance's compliance lag the stroke, so the fingers meet the ball a little later and
+slower. A perturbation of the height decays on the ideal robot as the return map
+predicts ({_fmt(decay['ideal'])} a period in <code>regulation</code>,
+{_fmt(vertical['ideal'])} in <code>vertical</code>, against the map's
+{_fmt(decay['one_dof'])}); on the arm it decays faster ({_fmt(decay['arm'])}): the hand's yield depends on the
+impact, which damps the cycle (not separated here into the shares of the joints and of the
+impedance). <strong>Peak finger
+force:</strong> the paper reports about 20 N along z (Fig. 14); the ideal robot gives
+{force['ideal']:.1f} N and the arm {force['arm']:.1f} N. The impedance compliance explains
+almost none of the difference: behind the 1500 N/m spring the hand has an effective mass
+Λ = {mass:.2f} kg along z (natural period 2π√(Λ/K) = {natural_period:.2f} s against a
+{1e3 * contact:.0f} ms contact), so within the contact it is a free mass, not a soft
+spring, and a free mass of Λ instead of an infinite one lowers the finger force by at most
+{100 * reduction:.0f} % (√ of the reduced mass) at the same impact speed. The rest of the
+gap is not in the arm: it would need softer fingers or a slower impact than the paper's
+parameters as we read them.</p>
+<p>The impedance loop linearised at the regulation pose (python-control; file
+<a href="{ROBOT_POLES_TABLE}">{ROBOT_POLES_TABLE}</a>): every pole inside the unit circle.</p>
+{_html_table(poles[0], poles[1], numeric_columns=(1, 2, 3, 4))}
+<p>{stroke_text}The strokes (file <a href="{ROBOT_STROKE_TABLE}">{ROBOT_STROKE_TABLE}</a>):</p>
+{_html_table(stroke[0], stroke[1], numeric_columns=tuple(range(0, 8)))}
+<p>Each trajectory of the comparison (section 5) commanded to the arm in
+<code>regulation</code>, with the arm's lateral gains, from its own 1-DoF orbit (file
+<a href="{ROBOT_TRAJECTORIES_TABLE}">{ROBOT_TRAJECTORIES_TABLE}</a>; the hand errors are
+against its command, the torque shares against the joints' limits):</p>
+{_html_table(trajectories[0], trajectories[1], numeric_columns=tuple(range(1, 11)))}
+<p>The arm's <code>regulation</code> disturbed (file
+<a href="{ROBOT_ROBUSTNESS_TABLE}">{ROBOT_ROBUSTNESS_TABLE}</a>): a ball key changes the
+plant only, the observer keeps its model; the joint stiffness is the controller's and the
+load observer's model of it, the plant's unchanged.</p>
+{_html_table(robustness[0], robustness[1], numeric_columns=(2, 3, 4))}
+"""
+
+
 def render_index(nominal, figure_captions, generated: str, quick: bool, comparison=None,
-                 simulation=None, closed_loop=None, recovery=None) -> str:
+                 simulation=None, closed_loop=None, recovery=None, robot=None) -> str:
     """The report page.
 
     Parameters
@@ -119,6 +204,8 @@ def render_index(nominal, figure_captions, generated: str, quick: bool, comparis
     closed_loop : ((header, rows) of the noise sweep, of the mismatch cases and
         of the tracking comparison), or None.
     recovery : (header, rows) of the comparison's 6-DoF replays, or None.
+    robot : (:class:`analysis.studies.FullRobotStudy`, its five (header, rows)
+        tables: columns, poles, strokes, trajectories, disturbances), or None.
     """
     versions = ", ".join(f"{_esc(k)} {_esc(v)}" for k, v in _versions().items())
     figs = "\n".join(
@@ -232,6 +319,7 @@ provenance is the comment of the shipped defaults ("paper" = Haddadin et al., IR
 {comparison_html}
 {simulation_html}
 {closed_loop_html}
+{"" if robot is None else _robot_section(*robot)}
 </body>
 </html>
 """

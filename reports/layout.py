@@ -12,6 +12,9 @@
     simulation.csv        the closed-loop scenarios
     noise_sweep.csv, mismatch.csv, tracking.csv   the closed-loop studies
     recovery.csv          each comparison row's 6-DoF replay, start by start
+    robot_columns.csv, robot_poles.csv, robot_stroke.csv, robot_trajectories.csv,
+    robot_robustness.csv  the full robot: 1-DoF / ideal / arm, the impedance loop's
+                          poles, the stroke it follows, the trajectories, the disturbances
     orbit.json            ``Orbit.to_json(params)`` (the ``dribble fixed-point`` object)
     comparison.json       ``Comparison.to_json()`` (the ``dribble compare`` object)
     region_*.nc, bifurcation.nc, stiffness_study.nc,
@@ -26,7 +29,9 @@ __all__ = ["TITLE", "ORBIT_FIGURE", "MULTIPLIER_FIGURE", "METRICS_TABLE", "PARAM
            "COMPARISON_TABLE", "VALIDATION_TABLE", "SIMULATION_TABLE", "ORBIT_DATA",
            "COMPARISON_DATA", "MANIFEST", "INDEX", "OPTIMA_DIR", "SIMULATIONS_DIR", "SWEEPS_DIR",
            "VALIDATED_OPTIMUM", "DPI", "QUICK_DPI", "NOISE_TABLE", "MISMATCH_TABLE",
-           "TRACKING_TABLE", "NOISE_DATA", "RECOVERY_TABLE"]
+           "TRACKING_TABLE", "NOISE_DATA", "RECOVERY_TABLE", "ROBOT_COLUMNS_TABLE",
+           "ROBOT_POLES_TABLE", "ROBOT_STROKE_TABLE", "ROBOT_TRAJECTORIES_TABLE",
+           "ROBOT_ROBUSTNESS_TABLE"]
 
 TITLE = "elastic-dribbling report"
 
@@ -42,6 +47,11 @@ MISMATCH_TABLE = "mismatch.csv"
 TRACKING_TABLE = "tracking.csv"
 NOISE_DATA = "noise_sweep.nc"
 RECOVERY_TABLE = "recovery.csv"
+ROBOT_COLUMNS_TABLE = "robot_columns.csv"
+ROBOT_POLES_TABLE = "robot_poles.csv"
+ROBOT_STROKE_TABLE = "robot_stroke.csv"
+ROBOT_TRAJECTORIES_TABLE = "robot_trajectories.csv"
+ROBOT_ROBUSTNESS_TABLE = "robot_robustness.csv"
 ORBIT_DATA = "orbit.json"
 COMPARISON_DATA = "comparison.json"
 MANIFEST = "manifest.json"

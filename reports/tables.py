@@ -20,7 +20,9 @@ __all__ = ["METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADE
            "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
            "validation_rows", "simulation_rows", "write_csv", "finite", "NOISE_HEADER",
            "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows",
-           "RECOVERY_HEADER", "recovery_rows"]
+           "RECOVERY_HEADER", "recovery_rows", "COLUMNS_HEADER", "column_rows", "POLES_HEADER",
+           "pole_rows", "STROKE_HEADER", "stroke_rows", "ARM_TRAJECTORY_HEADER",
+           "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows"]
 
 #: Unit and short description of every orbit metric (``OrbitMetrics`` fields).
 METRIC_INFO: dict[str, tuple[str, str]] = {
@@ -255,6 +257,83 @@ def recovery_rows(rows) -> list[tuple]:
         cells = ["on task" if o in ("kept", "degraded") else o for o in row.recovery.outcomes]
         out.append((row.label, *cells))
     return out
+
+
+COLUMNS_HEADER = ("metric", "unit", "1-DoF", "6-DoF, ideal robot", "6-DoF, LWR 4",
+                  "arm − ideal")
+POLES_HEADER = ("mode", "natural frequency [Hz]", "damped frequency [Hz]", "damping ratio [-]",
+                "|z| [-]")
+STROKE_HEADER = ("peak acceleration [m/s²]", "amplitude [m]", "tracking error [m]",
+                 "height error [m]", "largest tilt [rad]", "largest torque share [-]",
+                 "at joint", "ticks at a limit [-]")
+ARM_TRAJECTORY_HEADER = ("trajectory", "peak acceleration [m/s²]", "status", "hand tracking "
+                         "error [m]", "hand height error [m]", "largest torque share [-]",
+                         "at joint", "ticks at a limit [-]", "apex [m]", "lateral error [m]",
+                         "peak finger force [N]", "reason")
+ARM_ROBUSTNESS_HEADER = ("case", "status", "lateral error [m]", "observer error [m]",
+                         "recovery after the push [s]", "reason")
+
+
+def column_rows(columns: dict) -> list[tuple]:
+    """Rows of :data:`COLUMNS_HEADER` from :func:`analysis.full_robot.three_columns`."""
+    rows = []
+    for r in columns["rows"]:
+        diff = (r["arm"] - r["ideal"] if r["arm"] is not None and r["ideal"] is not None
+                else None)
+        rows.append((r["metric"], r["unit"], r["one_dof"], r["ideal"], r["arm"], diff))
+    return rows
+
+
+def pole_rows(poles: list[dict]) -> list[tuple]:
+    """Rows of :data:`POLES_HEADER`: each complex pair once (Im z ≥ 0), slowest first.
+
+    Parameters
+    ----------
+    poles : :func:`analysis.robot_control.closed_loop_poles`.
+    """
+    rows = []
+    for p in poles:
+        if p["z"].imag < 0:
+            continue
+        kind = "pair" if p["z"].imag > 0 else "real"
+        rows.append((f"{len(rows) + 1} ({kind})", float(p["natural_frequency"]),
+                     float(p["frequency"]), float(p["damping"]), float(p["magnitude"])))
+    return rows
+
+
+def stroke_rows(stroke: list[dict]) -> list[tuple]:
+    """Rows of :data:`STROKE_HEADER` from :func:`analysis.robot_control.stroke_tracking`."""
+    rows = []
+    for s in stroke:
+        share = np.asarray(s["peak_torque_share"])
+        rows.append((s["acceleration"], s["amplitude"], s["tracking_error"], s["height_error"],
+                     s["tilt"], float(share.max()), int(share.argmax()) + 1, s["limited_share"]))
+    return rows
+
+
+def arm_trajectory_rows(runs) -> list[tuple]:
+    """Rows of :data:`ARM_TRAJECTORY_HEADER` from
+    :func:`analysis.full_robot.trajectories_on_arm`."""
+    rows = []
+    for r in runs:
+        m = r.metrics
+        share = np.asarray(m.get("peak_torque_share") or [math.nan])
+        rows.append((r.name, r.peak_hand_acceleration, r.status, m.get("hand_tracking_error"),
+                     m.get("hand_height_error"), float(np.max(share)),
+                     int(np.argmax(share)) + 1 if m else None, m.get("torque_limited_share"),
+                     m.get("apex_height"), m.get("lateral_error"), m.get("peak_hand_force"),
+                     r.reason))
+    return rows
+
+
+def arm_robustness_rows(cases) -> list[tuple]:
+    """Rows of :data:`ARM_ROBUSTNESS_HEADER` from :func:`analysis.full_robot.arm_robustness`."""
+    rows = []
+    for c in cases:
+        m = c.result.metrics()
+        rows.append((c.label, c.result.status, m["lateral_error"], m["observer_error"],
+                     c.recovery_time, c.result.reason or ""))
+    return rows
 
 
 def _csv_value(value) -> str:

@@ -675,7 +675,8 @@ class ClosedLoop:
 
     def run(self, acc0: np.ndarray, inputs: np.ndarray, config: np.ndarray,
             stop: Callable[[np.ndarray, np.ndarray], tuple[int, str] | None] | None = None,
-            progress=None) -> tuple[np.ndarray, np.ndarray, tuple[int, str] | None]:
+            progress=None, kicks: dict[int, np.ndarray] | None = None
+            ) -> tuple[np.ndarray, np.ndarray, tuple[int, str] | None]:
         """Run the loop over ``inputs`` (ticks × :data:`INPUT_SIZE`).
 
         ``stop(rows, tick0)`` inspects each chunk's log rows and returns
@@ -699,6 +700,10 @@ class ClosedLoop:
             the index of the chunk's first tick.
         progress : callable, optional
             Called after every chunk with the number of ticks done.
+        kicks : dict, optional
+            Tick index → a change added to the loop state before that tick
+            (a push on the ball: its velocity entries); each index a multiple
+            of :attr:`chunk`.
 
         Returns
         -------
@@ -710,6 +715,10 @@ class ClosedLoop:
         ended : tuple of (int, str) or None
             What ``stop`` returned, or None.
         """
+        kicks = dict(kicks or {})
+        if any(tick % self.chunk for tick in kicks):
+            raise ValueError(f"kicks must fall on chunk boundaries (multiples of {self.chunk} "
+                             f"ticks); got ticks {sorted(kicks)}")
         fn = self._buffered()
         n = inputs.shape[0]
         chunks = -(-n // self.chunk)
@@ -722,6 +731,8 @@ class ClosedLoop:
         ended = None
         done = 0
         for c in range(chunks):
+            if c * self.chunk in kicks:
+                acc = acc + np.asarray(kicks[c * self.chunk], dtype=float)
             # (chunk, INPUT_SIZE) in C order is CasADi's column-major matrix.
             fn.inputs[0][:] = acc
             fn.inputs[1][:] = padded[c * self.chunk:(c + 1) * self.chunk].ravel()

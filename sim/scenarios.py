@@ -228,6 +228,8 @@ class SimulationResult:
     """The apex of the commanded cycle [m] (the 1-DoF orbit's), None if not given."""
     checks: dict[str, Check] | None = None
     """The verdict's checks by name (:func:`sim.verdict.judge`)."""
+    push: tuple | None = None
+    """(t [s], Δv (3,) [m/s]) of the push on the ball, when it acted; None without one."""
 
     @property
     def duration(self) -> float:
@@ -584,7 +586,7 @@ def lost_reason(params: ParameterSet, period: float):
 def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float], *,
              duration: float | None = None, robot: str = "ideal", oracle: bool = False,
              progress: bool | None = None, task_apex: float | None = None,
-             ramp_time: float | None = None) -> SimulationResult:
+             ramp_time: float | None = None, push=None) -> SimulationResult:
     """Run a scenario and judge it (:mod:`sim.verdict`).
 
     Parameters
@@ -605,6 +607,9 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
         impedance control moves the hand; :mod:`sim.robot`).
     oracle : the controllers see the true ball state instead of the estimate.
     progress : show a progress bar (default: when stderr is a terminal).
+    push : (t [s], Δv (3,) [m/s]): a push on the ball, its velocity changed
+        by Δv (world frame) at the first control chunk boundary (every 50
+        ticks) at or after t; the time it acted is :attr:`SimulationResult.push`.
     """
     sc = scenario(name)
     if robot not in ROBOTS:
@@ -712,9 +717,20 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
         if bar is not None:
             bar.update(done - bar.n)
 
+    kicks, push_done = {}, None
+    if push is not None:
+        push_time, push_dv = float(push[0]), np.asarray(push[1], dtype=float)
+        if not (0 < push_time < duration) or push_dv.shape != (3,):
+            raise ParameterError("push", f"got {push!r}; allowed: (t in (0, {duration:g}) s, "
+                                         f"three velocity changes [m/s])")
+        tick = -(-int(round(push_time / dt)) // loop.chunk) * loop.chunk
+        kick = np.zeros(acc0.size)
+        kick[3:6] = push_dv  # the ball's linear velocity
+        kicks[tick] = kick
+        push_done = (tick * dt, tuple(push_dv))
     loop.functions  # build or load before the clock starts
     start = time.perf_counter()
-    _, rows, ended = loop.run(acc0, inputs, config_vector, stop, advance)
+    _, rows, ended = loop.run(acc0, inputs, config_vector, stop, advance, kicks)
     wall = time.perf_counter() - start
     if bar is not None:
         bar.close()
@@ -724,7 +740,7 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
     events = _events(log)
     result = SimulationResult(sc, params, log, setpoints[:all_rows.shape[0]],
                               outcome.get("status", "kept"), outcome.get("reason"), wall, events,
-                              period, noise, schedule, task_apex)
+                              period, noise, schedule, task_apex, push=push_done)
     result.checks, failing = judge(result, task_apex)
     if result.status == "kept" and failing:
         result.status = "degraded"

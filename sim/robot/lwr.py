@@ -8,8 +8,10 @@ in :mod:`sim.closed_loop`, the laws in :mod:`sim.robot.joints`,
 
 from __future__ import annotations
 
+import tomllib
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -20,9 +22,13 @@ from sim.parameters import ParameterSet
 from sim.robot.arm import JOINTS, ArmModel, arm_model
 from sim.robot.joints import ARM_STATE_SIZE, JointParameters
 
-__all__ = ["joint_parameters", "controller_stiffness", "impedance_gains", "cartesian_inertia",
+__all__ = ["TASK_FILE", "task_parameters", "joint_parameters", "controller_stiffness", "impedance_gains", "cartesian_inertia",
            "inverse_kinematics", "ArmStart", "arm_start", "IKError", "static_hand_load",
            "controlled_arm_function"]
+
+#: The shipped task the LWR 4 can dribble: a sine within its torques and
+#: integral lateral gains (its comments say why).
+TASK_FILE = Path(__file__).with_name("lwr_task.toml")
 
 #: Joint classes of the ``robot.*`` joint parameters: shoulder, elbow, wrist.
 _CLASSES = (0, 0, 1, 1, 1, 2, 2)
@@ -35,6 +41,22 @@ class IKError(RuntimeError):
 def _per_joint(shoulder: float, elbow: float, wrist: float) -> np.ndarray:
     values = (shoulder, elbow, wrist)
     return np.array([values[c] for c in _CLASSES], dtype=float)
+
+
+def task_parameters(params: ParameterSet, trajectory: bool = True) -> ParameterSet:
+    """``params`` with the keys of :data:`TASK_FILE` over it.
+
+    Parameters
+    ----------
+    params : the parameter set to start from.
+    trajectory : also take the file's ``trajectory.*`` keys (False keeps
+        the trajectory of ``params``, e.g. an optimum's, and takes the rest).
+    """
+    with TASK_FILE.open("rb") as f:
+        tree = tomllib.load(f)
+    keys = {f"{group}.{key}": value for group, values in tree.items()
+            for key, value in values.items() if trajectory or group != "trajectory"}
+    return params.replace(**keys)
 
 
 def joint_parameters(params: ParameterSet) -> JointParameters:

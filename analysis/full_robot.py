@@ -1,0 +1,301 @@
+"""The analysis on the robot it is for: the 1-DoF prediction against the
+6-DoF runs with the ideal robot and with the full LWR 4 (MODEL.md Sections 6
+and 8), the trajectories of the comparison commanded to the arm, and the
+arm's runs under disturbances.
+
+================================  ==========================================
+:func:`three_columns`             apex, period, contact times, peak forces
+                                  and the decay of a perturbation: 1-DoF,
+                                  ideal robot, arm (``regulation``)
+:func:`trajectories_on_arm`       each trajectory commanded to the arm: the
+                                  hand's tracking, the torques, the verdict
+:func:`arm_robustness`            a push, a heavier ball, more noise, a
+                                  wrong joint stiffness: recovery or loss
+================================  ==========================================
+
+The three columns use ``regulation``, not ``vertical``: on the arm the ball
+needs the lateral laws (without them the stroke's own tilt of the hand,
+some 10 mrad, throws it off the fingers within 2.2 s), and its contact
+point is the finger middle Δ, which the parameters put at the 1-DoF contact
+distance l, so the three columns describe the same finger.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from analysis.closed_loop_robustness import mismatched_plant
+from analysis.fixed_points import FixedPointSolver, Orbit
+from analysis.orbit_search import best_orbit
+from analysis.validation import orbit_start, task_apex
+from sim.parameters import ParameterError, ParameterSet
+from sim.scenarios import SimulationResult, arm_metrics, simulate
+
+__all__ = ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
+           "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun", "trajectories_on_arm",
+           "ArmCase", "arm_robustness"]
+
+#: metric of the three columns → (unit, label).
+COLUMN_METRICS = {
+    "apex_height": ("m", "apex height"),
+    "period": ("s", "period"),
+    "hand_contact_time": ("s", "finger contact time"),
+    "floor_contact_time": ("s", "floor contact time"),
+    "peak_hand_force": ("N", "peak finger force"),
+    "peak_floor_force": ("N", "peak floor force"),
+    "hand_work": ("J", "hand work per cycle"),
+}
+#: δz added to the start height for the decay of a perturbation [m].
+DECAY_PERTURBATION = 0.005
+#: Periods over which the decay rate is fitted [-].
+DECAY_CYCLES = 6
+#: The push of :data:`ROBUSTNESS_CASES`: at t [s], Δv [m/s] radially outward
+#: (along +y at the set-point's azimuth 0), at hand phase 0, the ball in flight.
+PUSH = (5.0, (0.0, 0.1, 0.0))
+#: The robustness cases: (label, {key: factor} of the plant or the model, push or None).
+ROBUSTNESS_CASES = (
+    ("nominal", {}, None),
+    ("push in flight: 0.1 m/s outward at 5 s", {}, PUSH),
+    ("ball 20 % heavier than the observer assumes", {"ball.mass": 1.2}, None),
+    ("sensor noise ×3", {"sensor.force_noise": 3.0, "sensor.torque_noise": 3.0}, None),
+    ("controller's joint stiffness −30 %", {"robot.joint_stiffness_model_scale": 0.7}, None),
+    ("controller's joint stiffness −15 %", {"robot.joint_stiffness_model_scale": 0.85}, None),
+    ("controller's joint stiffness +15 %", {"robot.joint_stiffness_model_scale": 1.15}, None),
+    ("controller's joint stiffness +30 %", {"robot.joint_stiffness_model_scale": 1.3}, None),
+)
+
+
+def _fitted_rate(delta: np.ndarray) -> float:
+    """exp of the least-squares slope of log|δ_k| over k; NaN with fewer than
+    three entries above 1e-7 m."""
+    keep = np.abs(delta) > 1e-7
+    if keep.sum() < 3:
+        return math.nan
+    return float(np.exp(np.polyfit(np.flatnonzero(keep), np.log(np.abs(delta[keep])), 1)[0]))
+
+
+def decay_rate(nominal: SimulationResult, perturbed: SimulationResult,
+               periods: int = DECAY_CYCLES) -> tuple[float, np.ndarray]:
+    """The decay per period of a perturbation: the difference δ_k of the
+    ball's height at the strobe times kT between a perturbed and a nominal
+    run (same noise, same transient, so that only the perturbation
+    remains), exp of the least-squares slope of log|δ_k| over k = 0 … K.
+
+    Parameters
+    ----------
+    nominal, perturbed : two runs of one scenario, from starts that differ.
+    periods : K, periods fitted [-].
+
+    Returns
+    -------
+    (rate [-], δ_k [m]); NaN rate when fewer than three δ_k exceed 1e-7 m or
+    either run ended before K·T.
+    """
+    period = nominal.period
+    out = []
+    for run in (nominal, perturbed):
+        t = run.log.time
+        rows = [int(np.argmin(np.abs(t - k * period))) for k in range(periods + 1)]
+        if t[-1] < periods * period - 1e-9:
+            return math.nan, np.array([])
+        out.append(run.log["ball_state"][rows, 2])
+    delta = out[1] - out[0]
+    return _fitted_rate(delta), delta
+
+
+def one_dof_decay(params: ParameterSet, orbit: Orbit, perturbation: float = DECAY_PERTURBATION,
+                  periods: int = DECAY_CYCLES) -> tuple[float, np.ndarray]:
+    """:func:`decay_rate`'s measure on the 1-DoF return map: δ_k the height
+    of the iterates P^k(x* + δ) less z*, for δ = (δz, 0).
+
+    Parameters
+    ----------
+    params : the parameter set of the orbit.
+    orbit : its period-1 strobe orbit x*.
+    perturbation : δz [m].
+    periods : K [-].
+    """
+    solver = FixedPointSolver(params)
+    x_star = np.asarray(orbit.strobe_state, dtype=float)
+    x = x_star + [perturbation, 0.0]
+    delta = [x[0] - x_star[0]]
+    for _ in range(periods):
+        x = np.asarray(solver.model.integrate(x, 0.0, solver.p, periods=1).x_end, dtype=float)
+        delta.append(x[0] - x_star[0])
+    delta = np.array(delta)
+    return _fitted_rate(delta), delta
+
+
+def _orbit(params: ParameterSet, orbit: Orbit | None) -> Orbit:
+    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
+    if not orbit.is_orbit:
+        raise ParameterError("trajectory", f"no 1-DoF orbit: {orbit.reason}")
+    return orbit
+
+
+def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
+    """The 1-DoF orbit, the ideal robot's ``regulation`` and the arm's, metric
+    by metric (6-DoF: means over the last five cycles), and the decay of a
+    δz = :data:`DECAY_PERTURBATION` perturbation of the start.
+
+    Parameters
+    ----------
+    params : a parameter set the arm can dribble (e.g.
+        :func:`sim.robot.lwr.task_parameters`).
+    orbit : its 1-DoF orbit, if already solved.
+
+    Returns
+    -------
+    dict: ``rows`` (per metric: ``metric``, ``unit``, ``one_dof``, ``ideal``,
+    ``arm``), ``runs`` {robot: SimulationResult}, ``decay`` {``ideal``, ``lwr``,
+    ``vertical``, ``one_dof``: δ_k},
+    ``hand_yield`` the arm's largest hand height error [m], ``orbit``,
+    ``statuses`` {``ideal``, ``arm``: the verdicts}.
+    """
+    orbit = _orbit(params, orbit)
+    start, apex = orbit_start(params, orbit), task_apex(params, orbit)
+    ref = orbit.metrics.to_dict()
+    ref["period"] = FixedPointSolver(params).period
+    runs, rates, deltas = {}, {}, {}
+    for robot in ("ideal", "lwr"):
+        runs[robot] = simulate(params, "regulation", start, robot=robot, progress=False,
+                               task_apex=apex)
+        pushed = simulate(params, "regulation", (start[0] + DECAY_PERTURBATION, start[1]),
+                          robot=robot, progress=False, task_apex=apex)
+        rates[robot], deltas[robot] = decay_rate(runs[robot], pushed)
+    rows = []
+    for key, (unit, label) in COLUMN_METRICS.items():
+        rows.append({"metric": label, "unit": unit, "one_dof": float(ref[key]),
+                     **{col: runs[robot].metrics().get(key) for col, robot
+                        in (("ideal", "ideal"), ("arm", "lwr"))}})
+    one_rate, deltas["one_dof"] = one_dof_decay(params, orbit)
+    rows.append({"metric": "ρ, the largest multiplier modulus", "unit": "-",
+                 "one_dof": float(orbit.spectral_radius), "ideal": None, "arm": None})
+    rows.append({"metric": f"decay of a {1e3 * DECAY_PERTURBATION:g} mm perturbation per period "
+                           f"(fitted over {DECAY_CYCLES})", "unit": "-", "one_dof": one_rate,
+                 "ideal": rates["ideal"], "arm": rates["lwr"]})
+    # The same decay with the lateral laws off (the 1-DoF model's exact
+    # restriction), which the arm cannot run.
+    vertical = [simulate(params, "vertical", s0, progress=False, duration=(DECAY_CYCLES + 2)
+                         * ref["period"]) for s0 in (start, (start[0] + DECAY_PERTURBATION,
+                                                             start[1]))]
+    rate, deltas["vertical"] = decay_rate(*vertical)
+    rows.append({"metric": "the same in vertical (lateral laws off)", "unit": "-",
+                 "one_dof": one_rate, "ideal": rate, "arm": None})
+    arm = arm_metrics(runs["lwr"].log)
+    return {"rows": rows, "runs": runs, "decay": deltas, "orbit": orbit,
+            "hand_yield": arm["hand_height_error"], "statuses":
+            {"ideal": runs["ideal"].status, "arm": runs["lwr"].status}}
+
+
+@dataclass
+class ArmTrajectoryRun:
+    """One trajectory of the comparison commanded to the arm."""
+
+    name: str
+    """The comparison row's label."""
+    peak_hand_acceleration: float
+    """max |d²z_H/dt²| of the commanded stroke [m/s²]."""
+    status: str
+    """The verdict of ``regulation`` on the arm (or ``failed``)."""
+    reason: str
+    """Why it is not ``kept`` ("" when kept)."""
+    metrics: dict
+    """:meth:`SimulationResult.metrics` with :func:`sim.scenarios.arm_metrics`; empty when failed."""
+
+
+def trajectories_on_arm(rows, task_keys=None) -> list[ArmTrajectoryRun]:
+    """Each comparison row's trajectory commanded to the arm in ``regulation``
+    (10 s, from the row's own 1-DoF orbit, judged against its apex).
+
+    Parameters
+    ----------
+    rows : :class:`analysis.optimal.comparison.ComparisonRow` objects (their
+        ``params`` play the row back: trajectory file, co-designed fingers).
+    task_keys : callable ParameterSet → ParameterSet adding what the arm
+        needs besides the trajectory (default:
+        :func:`sim.robot.lwr.task_parameters` without its trajectory: the
+        integral lateral gains).
+    """
+    from sim.robot.lwr import task_parameters
+
+    prepare = task_keys or (lambda p: task_parameters(p, trajectory=False))
+    out = []
+    for row in rows:
+        if not row.orbit.is_orbit:
+            out.append(ArmTrajectoryRun(row.label, row.peak_hand_acceleration, "failed",
+                                        f"no 1-DoF orbit: {row.orbit.reason}", {}))
+            continue
+        params = prepare(row.params)
+        try:
+            result = simulate(params, "regulation", orbit_start(row.params, row.orbit),
+                              robot="lwr", progress=False,
+                              task_apex=task_apex(row.params, row.orbit))
+        except ParameterError as exc:
+            out.append(ArmTrajectoryRun(row.label, row.peak_hand_acceleration, "failed",
+                                        str(exc), {}))
+            continue
+        metrics = {**result.metrics(), **arm_metrics(result.log)}
+        out.append(ArmTrajectoryRun(row.label, row.peak_hand_acceleration, result.status,
+                                    result.reason or "", metrics))
+    return out
+
+
+@dataclass
+class ArmCase:
+    """One disturbance of the arm's ``regulation``."""
+
+    label: str
+    """What was changed."""
+    result: SimulationResult
+    """The run."""
+    recovery_time: float | None
+    """For the push: from the push to the start of the first cycle after
+    which every cycle's lateral error is within the verdict's tolerance [s];
+    None without a push or when it never recovers."""
+    pushed_in_flight: bool | None = None
+    """Whether the ball was in flight (touching neither the fingers nor the
+    floor) when the push acted; None without a push."""
+
+
+def arm_robustness(params: ParameterSet, cases=ROBUSTNESS_CASES,
+                   orbit: Orbit | None = None) -> list[ArmCase]:
+    """The arm's ``regulation`` under each case of :data:`ROBUSTNESS_CASES`
+    (a ball key is changed in the plant only, the observer kept nominal; a
+    ``sensor`` key is multiplied; the joint-stiffness model scale is set).
+
+    Parameters
+    ----------
+    params : a parameter set the arm can dribble.
+    cases : (label, {key: factor}, push or None) each.
+    orbit : the 1-DoF orbit of ``params``, if already solved.
+    """
+    orbit = _orbit(params, orbit)
+    start, apex = orbit_start(params, orbit), task_apex(params, orbit)
+    tolerance = params.verdict.lateral_tolerance
+    out = []
+    for label, changes, push in cases:
+        case = params
+        for key, factor in changes.items():
+            if key == "ball.mass":
+                case = mismatched_plant(case, key, factor)
+            elif key.startswith("sensor."):
+                case = case.replace(**{key: case.get(key) * factor})
+            else:
+                case = case.replace(**{key: factor})
+        result = simulate(case, "regulation", start, robot="lwr", progress=False,
+                          task_apex=apex, push=push)
+        recovery, in_flight = None, None
+        if push is not None and result.push is not None:
+            row = int(np.argmin(np.abs(result.log.time - result.push[0])))
+            in_flight = bool(result.log["mode"][row, 0] == 0)
+            after = [c for c in result.cycle_metrics() if c["start"] >= result.push[0]]
+            for i, c in enumerate(after):
+                if all(d["lateral_error"] <= tolerance for d in after[i:]):
+                    recovery = float(c["start"] - result.push[0])
+                    break
+        out.append(ArmCase(label, result, recovery, in_flight))
+    return out
