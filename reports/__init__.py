@@ -11,7 +11,7 @@ data; they compute nothing themselves.
 * :mod:`reports.figures`, :mod:`reports.region_plots`,
   :mod:`reports.bifurcation_plots`, :mod:`reports.stiffness_plots`,
   :mod:`reports.optimal_plots`, :mod:`reports.simulation_plots`,
-  :mod:`reports.closed_loop_plots` — drawing:
+  :mod:`reports.closed_loop_plots`, :mod:`reports.robot_plots` — drawing:
   results in, matplotlib figures out; :mod:`reports.optimal_figures` and
   :mod:`reports.simulation_figures` write a study's figures to files.
 """
@@ -22,6 +22,7 @@ _EXPORTS = {
     "bifurcation_plots": ["plot_bifurcation", "BIFURCATION_SIZE"],
     "builder": ["build_report"],
     "closed_loop_plots": ["STATUS_COLOURS", "noise_figure", "mismatch_figure", "tracking_figure"],
+    "robot_plots": ["poles_figure", "stroke_figure"],
     "figures": ["plot_orbit_time_series", "plot_multipliers", "plot_message", "save_figure"],
     "html": ["render_index"],
     "optimal_figures": ["COMPARISON_FIGURES", "save_comparison_figures"],
@@ -43,7 +44,9 @@ _EXPORTS = {
         "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
         "validation_rows", "simulation_rows", "write_csv", "finite", "NOISE_HEADER",
         "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows",
-        "RECOVERY_HEADER", "recovery_rows"
+        "RECOVERY_HEADER", "recovery_rows", "COLUMNS_HEADER", "column_rows", "POLES_HEADER",
+        "pole_rows", "STROKE_HEADER", "stroke_rows", "ARM_TRAJECTORY_HEADER",
+        "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows"
     ],
 }
 

@@ -275,7 +275,12 @@ ARM_ROBUSTNESS_HEADER = ("case", "status", "lateral error [m]", "observer error 
 
 
 def column_rows(columns: dict) -> list[tuple]:
-    """Rows of :data:`COLUMNS_HEADER` from :func:`analysis.full_robot.three_columns`."""
+    """Rows of :data:`COLUMNS_HEADER`.
+
+    Parameters
+    ----------
+    columns : :func:`analysis.full_robot.three_columns`'s dict.
+    """
     rows = []
     for r in columns["rows"]:
         diff = (r["arm"] - r["ideal"] if r["arm"] is not None and r["ideal"] is not None
@@ -302,7 +307,12 @@ def pole_rows(poles: list[dict]) -> list[tuple]:
 
 
 def stroke_rows(stroke: list[dict]) -> list[tuple]:
-    """Rows of :data:`STROKE_HEADER` from :func:`analysis.robot_control.stroke_tracking`."""
+    """Rows of :data:`STROKE_HEADER`.
+
+    Parameters
+    ----------
+    stroke : :func:`analysis.robot_control.stroke_tracking`'s records.
+    """
     rows = []
     for s in stroke:
         share = np.asarray(s["peak_torque_share"])
@@ -312,8 +322,12 @@ def stroke_rows(stroke: list[dict]) -> list[tuple]:
 
 
 def arm_trajectory_rows(runs) -> list[tuple]:
-    """Rows of :data:`ARM_TRAJECTORY_HEADER` from
-    :func:`analysis.full_robot.trajectories_on_arm`."""
+    """Rows of :data:`ARM_TRAJECTORY_HEADER`.
+
+    Parameters
+    ----------
+    runs : :func:`analysis.full_robot.trajectories_on_arm`'s runs.
+    """
     rows = []
     for r in runs:
         m = r.metrics
@@ -327,7 +341,12 @@ def arm_trajectory_rows(runs) -> list[tuple]:
 
 
 def arm_robustness_rows(cases) -> list[tuple]:
-    """Rows of :data:`ARM_ROBUSTNESS_HEADER` from :func:`analysis.full_robot.arm_robustness`."""
+    """Rows of :data:`ARM_ROBUSTNESS_HEADER`.
+
+    Parameters
+    ----------
+    cases : :func:`analysis.full_robot.arm_robustness`'s cases.
+    """
     rows = []
     for c in cases:
         m = c.result.metrics()

@@ -137,3 +137,41 @@ def test_the_comparison_carries_robust_rows_basin_curves_and_6dof_replays(report
     assert "compare_basin_curves.png" in manifest["figures"]
     for name in ("closed_loop_noise.png", "closed_loop_mismatch.png", "closed_loop_tracking.png"):
         assert name in manifest["figures"]
+
+
+def _csv_rows(path: Path) -> list[dict]:
+    with path.open(newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_the_full_robot_section(report_dir, manifest):
+    """Section 8: the three columns agree where physics says they must (the ideal
+    robot's cycle is the 1-DoF one; the arm's within centimetres and its verdict
+    dribbles), every pole of the impedance loop is inside the unit circle, the
+    arm saturates at the paper's 77 m/s² but not at 10, every comparison row
+    was commanded to the arm, and every disturbance has a verdict."""
+    columns = {r["metric"]: r for r in _csv_rows(report_dir / "robot_columns.csv")}
+    apex = columns["apex height"]
+    assert abs(float(apex["6-DoF, ideal robot"]) - float(apex["1-DoF"])) < 1e-3
+    assert abs(float(apex["6-DoF, LWR 4"]) - float(apex["1-DoF"])) < 0.02
+    # vertical on the ideal robot is the 1-DoF model's restriction: the same decay
+    vertical = columns["the same in vertical (lateral laws off)"]
+    assert abs(float(vertical["6-DoF, ideal robot"]) - float(vertical["1-DoF"])) < 1e-4
+    poles = _csv_rows(report_dir / "robot_poles.csv")
+    assert poles and all(float(p["|z| [-]"]) < 1.0 for p in poles)
+    stroke = {float(r["peak acceleration [m/s²]"]): r
+              for r in _csv_rows(report_dir / "robot_stroke.csv")}
+    assert float(stroke[10.0]["ticks at a limit [-]"]) == 0.0
+    assert float(stroke[77.0]["ticks at a limit [-]"]) > 0.5
+    data = json.loads((report_dir / "comparison.json").read_text(encoding="utf-8"))
+    on_arm = _csv_rows(report_dir / "robot_trajectories.csv")
+    assert len(on_arm) == len(data["rows"]) + len(data["codesign_rows"])
+    assert {r["status"] for r in on_arm} <= {"kept", "degraded", "lost", "failed"}
+    sine = next(r for r in on_arm if r["trajectory"] == "sine")
+    assert sine["status"] in ("kept", "degraded") and float(sine["hand tracking error [m]"]) < 0.01
+    cases = _csv_rows(report_dir / "robot_robustness.csv")
+    assert len(cases) == 8 and all(c["status"] for c in cases)
+    for name in ("robot_poles.png", "robot_stroke.png",
+                 "simulations/arm_regulation/arm.png", "simulations/arm_tracking/forces.png"):
+        assert name in manifest["figures"]
+    assert "8. The full robot" in (report_dir / "index.html").read_text(encoding="utf-8")

@@ -179,3 +179,24 @@ def test_cli_simulate_bad_input_exits_2_naming_the_option(args, option, tmp_path
     code, stderr = proc.returncode, proc.stderr
     assert code == 2
     assert option in stderr and len(stderr.strip().splitlines()) == 1
+
+
+def test_a_push_changes_the_ball_velocity_by_exactly_its_amount_in_flight(params, start):
+    """The push acts at the chunk boundary at or after its time: in flight (no
+    contact, same gravity) the two runs differ by Δv from then on, and their
+    positions by Δv·(t − t_push)."""
+    from sim.parameters import ParameterError
+
+    dv = np.array([0.02, -0.03, 0.05])
+    plain = simulate(params, "vertical", start, duration=0.6, progress=False)
+    pushed = simulate(params, "vertical", start, duration=0.6, progress=False, push=(0.03, dv))
+    t_push = pushed.push[0]
+    assert t_push == pytest.approx(0.05)
+    t = pushed.log.time
+    window = (t > t_push) & (t < 0.1)
+    assert np.all(pushed.log["mode"][window, 0] == 0)
+    diff = pushed.log["ball_state"][window] - plain.log["ball_state"][window]
+    np.testing.assert_allclose(diff[:, 3:6], np.tile(dv, (window.sum(), 1)), atol=1e-12)
+    np.testing.assert_allclose(diff[:, 0:3], np.outer(t[window] - t_push, dv), atol=1e-12)
+    with pytest.raises(ParameterError, match="push"):
+        simulate(params, "vertical", start, duration=0.6, progress=False, push=(1.0, dv))
