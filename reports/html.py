@@ -152,10 +152,9 @@ makes slower than ρ over six periods):</p>
 {_html_table(columns[0], columns[1], numeric_columns=(2, 3, 4, 5))}
 <p>Where the arm differs: its apex is {1e3 * (apex['ideal'] - apex['arm']):.1f} mm lower
 and its hand does {100 * (1 - rows['hand work per cycle']['arm'] / rows['hand work per cycle']['ideal']):.0f} %
-less work per cycle: the impedance lets the hand yield (up to
-{1e3 * study.columns['hand_yield']:.1f} mm from its command in height) and the joints' and
-the impedance's compliance lag the stroke, so the fingers meet the ball a little later and
-slower. A perturbation of the height decays on the ideal robot as the return map
+less work per cycle: its hand stays up to {1e3 * study.columns['hand_yield']:.1f} mm from
+its commanded height, most of which it lags the stroke by even without the ball (the
+strokes' table below), so the fingers meet the ball a little later and slower. A perturbation of the height decays on the ideal robot as the return map
 predicts ({_fmt(decay['ideal'])} a period in <code>regulation</code>,
 {_fmt(vertical['ideal'])} in <code>vertical</code>, against the map's
 {_fmt(decay['one_dof'])}); on the arm it decays faster ({_fmt(decay['arm'])}): the hand's yield depends on the
@@ -168,8 +167,7 @@ almost none of the difference: behind the 1500 N/m spring the hand has an effect
 {1e3 * contact:.0f} ms contact), so within the contact it is a free mass, not a soft
 spring, and a free mass of Λ instead of an infinite one lowers the finger force by at most
 {100 * reduction:.0f} % (√ of the reduced mass) at the same impact speed. The rest of the
-gap is not in the arm: it would need softer fingers or a slower impact than the paper's
-parameters as we read them.</p>
+gap is not explained by the arm model.</p>
 <p>The impedance loop linearised at the regulation pose (python-control; file
 <a href="{ROBOT_POLES_TABLE}">{ROBOT_POLES_TABLE}</a>): every pole inside the unit circle.</p>
 {_html_table(poles[0], poles[1], numeric_columns=(1, 2, 3, 4))}
