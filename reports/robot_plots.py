@@ -67,7 +67,8 @@ def stroke_figure(stroke: list[dict], limit: float) -> Figure:
     top.set_ylabel("tracking error, last cycle [mm]")
     top.legend(fontsize=8, loc="upper left")
     share = np.array([s["peak_torque_share"] for s in stroke])
-    for j in np.argsort(share.max(axis=0))[::-1][:3]:
+    # The most loaded joints over all strokes (at the largest, every joint may be at its limit).
+    for j in np.argsort(share.mean(axis=0))[::-1][:3]:
         bottom.plot(a, share[:, j], "o-", label=f"joint {j + 1}")
     bottom.plot(a, [s["limited_share"] for s in stroke], "k:", label="ticks at a limit (share)")
     bottom.axhline(1.0, color="0.4", lw=0.8)
