@@ -72,15 +72,15 @@ def linearised_arm(params: ParameterSet, hand: np.ndarray | None = None) -> Line
     x = ca.SX.sym("x", start.state.size)
     p_d = ca.SX.sym("p_d", 3)
     zeros6, zeros7 = ca.DM.zeros(6), ca.DM.zeros(7)
-    x_next, _, _, position = step(x, p_d, zeros6, zeros6, zeros7)
+    x_next, _, _, position = step(x, p_d, zeros6, zeros6, zeros7, zeros6, zeros6)
     jacobians = ca.Function("jacobians", [x, p_d],
                             [ca.jacobian(x_next, x), ca.jacobian(x_next, p_d),
                              ca.jacobian(position, x), position])
     x_eq = start.state.copy()
     x_eq[7:14] = x_eq[21:28] = 0.0
-    target = np.array(step(x_eq, hand[0:3], zeros6, zeros6, zeros7)[3]).ravel()
+    target = np.array(step(x_eq, hand[0:3], zeros6, zeros6, zeros7, zeros6, zeros6)[3]).ravel()
     for _ in range(3000):  # settle the few-µm residual of q̄ ≈ q
-        x_eq = np.array(step(x_eq, target, zeros6, zeros6, zeros7)[0]).ravel()
+        x_eq = np.array(step(x_eq, target, zeros6, zeros6, zeros7, zeros6, zeros6)[0]).ravel()
     a, b, c, pos = (np.array(m) for m in jacobians(x_eq, target))
     system = control.ss(a, b, c, np.zeros((3, 3)), 1.0 / params.sensor.rate)
     return LinearisedArm(system, x_eq, pos.ravel())
@@ -179,7 +179,9 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
             p_d = hand[0:3] + [0.0, 0.0, amplitude * np.sin(omega * t)]
             v_d = np.array([0, 0, amplitude * omega * np.cos(omega * t), 0, 0, 0])
             a_d = np.array([0, 0, -amplitude * omega ** 2 * np.sin(omega * t), 0, 0, 0])
-            x_next, torque, pose_error, _ = step(x, p_d, v_d, a_d, zeros7)
+            j_d = np.array([0, 0, -amplitude * omega ** 3 * np.cos(omega * t), 0, 0, 0])
+            s_d = np.array([0, 0, amplitude * omega ** 4 * np.sin(omega * t), 0, 0, 0])
+            x_next, torque, pose_error, _ = step(x, p_d, v_d, a_d, zeros7, j_d, s_d)
             torque = np.abs(np.array(torque).ravel())
             shares.append(torque / limits)
             limited += bool(np.any(torque >= limits * (1 - 1e-9)))

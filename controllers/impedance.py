@@ -47,7 +47,7 @@ import casadi as ca
 import numpy as np
 
 __all__ = ["ImpedanceGains", "orientation_error", "static_link_positions",
-           "cartesian_damping", "impedance_torque"]
+           "cartesian_damping", "centre_jacobian", "link_torque_functions", "impedance_torque"]
 
 
 @dataclass(frozen=True)
@@ -140,8 +140,55 @@ def cartesian_damping(stiffness: np.ndarray, inertia: np.ndarray, ratio: float) 
     return ratio * (root_inertia @ root_k + root_k @ root_inertia)
 
 
+def centre_jacobian(jacobian, lever):
+    """J_c = [J_v − [r]×·J_ω; J_ω], the Jacobian of the point r away from
+    the frame whose Jacobian is J (world axes).
+
+    Parameters
+    ----------
+    jacobian : (6, n) J, [linear; angular] velocity per joint rate.
+    lever : (3,) r, from the frame's origin to the point, world axes [m].
+    """
+    return ca.vertcat(jacobian[0:3, :] - ca.mtimes(ca.skew(lever), jacobian[3:6, :]),
+                      jacobian[3:6, :])
+
+
+def link_torque_functions(arm):
+    """The commanded motion's joint torques and their time derivative, as
+    CasADi functions (their own symbols, so that the derivative is exact).
+
+    ``motion(q, q̇, ẍ_d, b·B, h_0)`` → (τ_dyn, q̈_d, J̄, Λ, M, J): the joint
+    accelerations q̈_d = J̄·(ẍ_d − J̇·q̇) that give the hand the acceleration
+    ẍ_d through the dynamically consistent inverse J̄ = M_θ⁻¹·Jᵀ·Λ, with
+    M_θ = M + b·B and Λ = (J·M_θ⁻¹·Jᵀ)⁻¹, and the torques the links need for
+    them, τ_dyn = M·q̈_d + C(q, q̇)·q̇ (gravity apart).
+
+    ``rate(q, q̇, ẍ_d, b·B, h_0, q̈, x⃛_d)`` → dτ_dyn/dt along q̇, q̈ and x⃛_d.
+
+    Parameters
+    ----------
+    arm : the rigid-body model (see the module's text).
+    """
+    n = arm.limits.torque.size
+    q, dq, ddq = ca.SX.sym("q", n), ca.SX.sym("dq", n), ca.SX.sym("ddq", n)
+    acc, jerk = ca.SX.sym("acc", 6), ca.SX.sym("jerk", 6)
+    rotor, h0 = ca.SX.sym("rotor", n), ca.SX.sym("h0")
+    link_mass = arm.mass_matrix(q, h0)
+    jac = arm.kinematics(q, h0).jacobian
+    inverse_mass_jt = ca.solve(link_mass + ca.diag(rotor), jac.T)
+    inertia = ca.solve(ca.mtimes(jac, inverse_mass_jt), ca.SX.eye(6))
+    inverse_jac = ca.mtimes(inverse_mass_jt, inertia)
+    ddq_d = ca.mtimes(inverse_jac, acc - arm.jacobian_rate_product(q, dq, h0))
+    tau = ca.mtimes(link_mass, ddq_d) + arm.bias_torques(q, dq, h0, 0)
+    tau_rate = ca.jtimes(tau, ca.vertcat(q, dq, acc), ca.vertcat(dq, ddq, jerk))
+    motion = ca.Function("commanded_motion", [q, dq, acc, rotor, h0],
+                         [tau, ddq_d, inverse_jac, inertia, link_mass, jac])
+    rate = ca.Function("commanded_torque_rate", [q, dq, acc, rotor, h0, ddq, jerk], [tau_rate])
+    return motion, rate
+
+
 def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, motor_inertia,
-                     posture, torque_limit, base_height, gravity):
+                     posture, torque_limit, base_height, gravity, centre=None, friction=None):
     """The motor torques of one control tick.
 
     Parameters
@@ -151,7 +198,9 @@ def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, moto
         [rad, rad/s]), ``tau_j``, ``dtau_j`` (joint torque sensors [N·m, N·m/s]).
     command : dict: ``position`` p_d (3,) [m], ``rotation`` R_d (3×3),
         ``velocity`` (6,) ẋ_d [m/s, rad/s], ``acceleration`` (6,) ẍ_d
-        [m/s², rad/s²].
+        [m/s², rad/s²]; optional ``jerk`` x⃛_d and ``snap`` x⃜_d (6,)
+        [m/s³, rad/s³; m/s⁴, rad/s⁴] (default zero) for the joints' deflection
+        rates.
     gains_vector : :meth:`ImpedanceGains.vector`.
     joint_stiffness : K_J (n,) [N·m/rad] (the controller's model of it).
     motor_inertia : B (n,) [kg·m²], the rotor inertias through the gears; the
@@ -161,35 +210,68 @@ def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, moto
     torque_limit : (n,) |τ_m| limits [N·m].
     base_height : h_0 [m].
     gravity : g [m/s²].
+    centre : (3,) c, the compliance centre in {H}'s axes [m] (default: the
+        {EE} origin): the stiffness and damping act on the pose of the point
+        p_E + R·c, the command carried there rigidly.
+    friction : callable θ̇ → τ_f (n,) [N·m], the controller's model of the
+        motor friction, compensated at the commanded motor rates (default: none).
 
     Returns
     -------
     dict: ``motor_torque`` τ_m (n,) [N·m] after clipping, ``demand`` before
-    clipping (n,), ``pose_error`` x̃ (6,) [m, rad], ``link_positions`` q̄ (n,)
+    clipping (n,), ``pose_error`` x̃ (6,) [m, rad], ``link_positions`` q̂ (n,)
     [rad], ``gravity`` ĝ (n,) [N·m].
     """
     k, d, share, k_null, d_null, b, d_tau = ImpedanceGains.split(gains_vector)
     theta, dtheta = measured["theta"], measured["dtheta"]
-    q_bar, g_hat = static_link_positions(arm, theta, joint_stiffness, base_height, gravity)
-    kin = arm.kinematics(q_bar, base_height)
-    jac = kin.jacobian
-    error = ca.vertcat(kin.position - command["position"],
-                       orientation_error(kin.rotation, command["rotation"]))
-    rate_error = ca.mtimes(jac, dtheta) - command["velocity"]
-    wrench = -(k * error) - ca.mtimes(d, rate_error)
-    mass = arm.mass_matrix(q_bar, base_height) + ca.diag(b * motor_inertia)
-    inverse_mass_jt = ca.solve(mass, jac.T)
-    cartesian_inertia = ca.solve(ca.mtimes(jac, inverse_mass_jt), ca.SX.eye(6))
-    bias_acc = arm.jacobian_rate_product(q_bar, dtheta, base_height)
-    coriolis = arm.bias_torques(q_bar, dtheta, base_height, 0)
-    feedforward = share * (ca.mtimes([jac.T, cartesian_inertia,
-                                      command["acceleration"] - bias_acc]) + coriolis)
-    # Dynamically consistent null-space projector I − Jᵀ·Λ·J·M⁻¹ (= I − Jᵀ·J̄ᵀ).
     n = theta.shape[0]
-    projector = ca.SX.eye(n) - ca.mtimes([jac.T, cartesian_inertia, inverse_mass_jt.T])
-    null = ca.mtimes(projector, -k_null * (q_bar - posture) - d_null * dtheta)
+    q_bar, _ = static_link_positions(arm, theta, joint_stiffness, base_height, gravity)
+    zeros = ca.DM.zeros(6)
+    jerk, snap = command.get("jerk", zeros), command.get("snap", zeros)
+    motion, rate = link_torque_functions(arm)
+    rotor = b * motor_inertia
+    tau_dyn, ddq_d, inverse_jac, cartesian_inertia, link_mass, jac_bar = motion(
+        q_bar, dtheta, command["acceleration"], rotor, base_height)
+    tau_rate = rate(q_bar, dtheta, command["acceleration"], rotor, base_height, ddq_d, jerk)
+    # Flexible-joint feed-forward: to give the links the commanded motion the
+    # springs must carry τ_J,d = τ_dyn + g, so the motors lead the links by
+    # K_J⁻¹·τ_J,d. q̄ takes out the static share K_J⁻¹·g; the dynamic share δ
+    # (several mrad at the shoulder in the stroke), its rate δ̇ and its
+    # acceleration δ̈ (the last from the snap, M and J̄ held) are taken out
+    # here, so that the law acts on where the links are, q̂ = q̄ − δ, moving at
+    # θ̇ − δ̇, and the motors get the torque b·B·δ̈ to lead them.
+    deflection = share * tau_dyn / joint_stiffness
+    deflection_rate = share * tau_rate / joint_stiffness
+    deflection_acc = share * ca.mtimes([link_mass, inverse_jac, snap]) / joint_stiffness
+    q_hat = q_bar - deflection
+    g_hat = arm.gravity_torques(q_hat, base_height, gravity)
+    kin = arm.kinematics(q_hat, base_height)
+    # The impedance at the compliance centre c (the feed-forward above is the
+    # same at any point of the hand: J̄ carries the rigid motion).
+    centre = ca.DM.zeros(3) if centre is None else centre
+    lever = ca.mtimes(kin.rotation, centre)
+    jac = centre_jacobian(kin.jacobian, lever)
+    lever_d = ca.mtimes(command["rotation"], centre)
+    omega_d = command["velocity"][3:6]
+    velocity_d = ca.vertcat(command["velocity"][0:3] + ca.cross(omega_d, lever_d), omega_d)
+    error = ca.vertcat(kin.position + lever - command["position"] - lever_d,
+                       orientation_error(kin.rotation, command["rotation"]))
+    rate_error = ca.mtimes(jac, dtheta - deflection_rate) - velocity_d
+    wrench = -(k * error) - ca.mtimes(d, rate_error)
+    # τ_ff = β·(M_θ·q̈_d + C·θ̇) = β·(Jᵀ·Λ·(ẍ_d − J̇·θ̇) + C·θ̇), and b·B·δ̈.
+    feedforward = share * (ca.mtimes(ca.diag(rotor), ddq_d) + tau_dyn) + rotor * deflection_acc
+    # Dynamically consistent null-space projector I − Jᵀ·Λ·J·M⁻¹ (= I − Jᵀ·J̄ᵀ).
+    projector = ca.SX.eye(n) - ca.mtimes(jac_bar.T, inverse_jac.T)
+    null = ca.mtimes(projector, -k_null * (q_hat - posture) - d_null * dtheta)
     u = ca.mtimes(jac.T, wrench) + g_hat + feedforward + null
     demand = u / b + (1 - 1 / b) * measured["tau_j"] - d_tau * measured["dtau_j"]
+    if friction is not None:
+        # The motors' friction at the commanded motor rates θ̇_d = J̄·ẋ_d + δ̇,
+        # fed forward on the motor torque (the torque loop alone leaves b of it:
+        # b·f_v·θ̇ of viscous friction on the wrist, against the 200 N·m/rad of
+        # the rotational stiffness, tilts the hand by some mrad in the stroke).
+        rate_d = ca.mtimes(inverse_jac, command["velocity"]) + deflection_rate
+        demand = demand + friction(rate_d)
     torque = ca.fmin(ca.fmax(demand, -torque_limit), torque_limit)
     return {"motor_torque": torque, "demand": demand, "pose_error": error,
-            "link_positions": q_bar, "gravity": g_hat}
+            "link_positions": q_hat, "gravity": g_hat}

@@ -66,7 +66,7 @@ from sim.hand import HandPose
 from sim.integrator import FULL_STATE, WRENCH_IMPULSE, BallIntegrator, IntegratorSettings
 from sim.parameters import ParameterSet
 from sim.robot.arm import JOINTS, URDF_PATH, arm_model
-from sim.robot.joints import ARM_STATE_SIZE, arm_step, joint_sensors
+from sim.robot.joints import ARM_STATE_SIZE, arm_step, joint_sensors, motor_friction
 from sim.sensor import contact_wrench, wrist_load
 
 __all__ = ["ClosedLoop", "LoopConfig", "LOG_FIELDS", "LoopLog", "ROBOT_LOG_FIELDS",
@@ -92,7 +92,7 @@ _AFTER_TICK_LOG = 12
 ARM_CONFIG_FIELDS = (
     ("joints", 5 * JOINTS), ("model_stiffness", JOINTS), ("gains", 47), ("posture", JOINTS),
     ("torque_limit", JOINTS), ("base_height", 1), ("gravity", 1), ("observer_gain", 1),
-    ("command_bandwidth", 1),
+    ("command_bandwidth", 1), ("compliance_centre", 3),
 )
 #: The per-tick log (at the tick's end time), field name and size, in order.
 LOG_FIELDS = (
@@ -108,9 +108,9 @@ LOG_FIELDS = (
 LOG_SIZE = sum(n for _, n in LOG_FIELDS)
 #: Per-tick inputs: noise (6), set-point (d, φ), trajectory (z_H, dz_H/dt) now and
 #: next, the set-point's rate (ḋ, φ̇) and its mean horizontal velocity over the
-#: coming hand period (v_x, v_y), and d²z_H/dt² at the tick's end (the full
-#: robot's acceleration feed-forward).
-INPUT_SIZE = 17
+#: coming hand period (v_x, v_y), and d²z_H/dt², d³z_H/dt³ and d⁴z_H/dt⁴ at the
+#: tick's end (the full robot's feed-forward).
+INPUT_SIZE = 19
 
 
 @lru_cache(maxsize=None)
@@ -139,6 +139,9 @@ class LoopConfig:
         in that plane stays there: the 3-DoF planar ball.
     posture : (q_ref [rad] × 7) the full robot's null-space posture, at which
         its Cartesian damping is also designed (robot ``lwr`` only).
+    compliance_centre : (c_x, c_y, c_z [m]) the point, fixed in the hand and
+        given in {H}'s axes, where the full robot's impedance acts
+        (:func:`controllers.impedance.impedance_torque`; robot ``lwr`` only).
     """
 
     lateral: bool = True
@@ -146,6 +149,7 @@ class LoopConfig:
     fixed_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
     planar: bool = False
     posture: tuple[float, ...] | None = None
+    compliance_centre: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass
@@ -307,11 +311,13 @@ class ClosedLoop:
             if config.posture is None:
                 raise ValueError("the full robot's loop needs LoopConfig.posture")
             posture = np.asarray(config.posture, dtype=float)
+            centre = np.asarray(config.compliance_centre, dtype=float)
             pr = self.params
             parts += [joint_parameters(pr).vector(), controller_stiffness(pr),
-                      impedance_gains(pr, posture).vector(), posture, arm_model().limits.torque,
+                      impedance_gains(pr, posture, centre=centre).vector(), posture,
+                      arm_model().limits.torque,
                       [pr.robot.base_height, pr.gravity, pr.observer.load_observer_gain,
-                       pr.impedance.command_bandwidth]]
+                       pr.impedance.command_bandwidth], centre]
         return np.concatenate(parts)
 
     # --- the graph --------------------------------------------------------
@@ -501,6 +507,7 @@ class ClosedLoop:
         # shaper (the lateral laws step the tilts at a contact; an arm cannot
         # follow a step): the pose relative to the stroke, which passes exactly.
         z_next, zdot_next, zddot_next = u[10], u[11], u[16]
+        jerk_next, snap_next = u[17], u[18]
         raw = ca.vertcat(target[0:2], target[2] - z_next, target[3:6])
         shaped, shaped_rate = a["shaped"][0:6], a["shaped"][6:12]
         omega = 2 * ca.pi * parts["command_bandwidth"][0]
@@ -515,10 +522,14 @@ class ClosedLoop:
         command = {"position": pose[0:3], "rotation": rotation_d,
                    "velocity": ca.vertcat(rate[0:3], omega_d),
                    "acceleration": ca.vertcat(shaped_acc[0:2], zddot_next + shaped_acc[2],
-                                              alpha_d)}
+                                              alpha_d),
+                   "jerk": ca.vertcat(0, 0, jerk_next, 0, 0, 0),
+                   "snap": ca.vertcat(0, 0, snap_next, 0, 0, 0)}
         law = impedance_torque(arm, sensed, command, parts["gains"], model_k,
                                joints[2 * n:3 * n], parts["posture"], parts["torque_limit"], h0,
-                               gravity)
+                               gravity, parts["compliance_centre"],
+                               lambda rate: motor_friction(rate, joints[3 * n:4 * n],
+                                                           joints[4 * n:5 * n]))
         # The plant: the ball's mean wrench of the last tick acts on the hand.
         kin = arm.kinematics(q, h0)
         wrench_world = ca.vertcat(ca.mtimes(kin.rotation, a["contact_wrench"][0:3]),

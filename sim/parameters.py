@@ -47,6 +47,7 @@ __all__ = [
 TRAJECTORY_SHAPES = ("paper", "sine", "file")
 CENTRE_DIRECTIONS = ("normal", "force")
 OBSERVER_METHODS = ("kalman", "sliding_mode")
+COMPLIANCE_CENTRES = ("contact", "hand")
 
 
 class ParameterError(ValueError):
@@ -290,6 +291,12 @@ class ImpedanceParams:
     command_bandwidth: float = _param("f_cmd", "Hz", _POSITIVE)
     """f_cmd, natural frequency of the critically damped shaper between the
     lateral laws and the arm [Hz]."""
+    compliance_centre: str = _param("c", "-", (f"one of {', '.join(COMPLIANCE_CENTRES)}",
+                                               lambda x: x in COMPLIANCE_CENTRES), kind=str)
+    """c, where the impedance acts: ``"contact"`` (the ball's nominal contact
+    point on the finger plane, fixed in the hand: the contact force then
+    translates the hand without tilting it) or ``"hand"`` (the {EE} origin,
+    eq. 26 as written)."""
 
 
 @dataclass(frozen=True)

@@ -629,11 +629,19 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
     times = np.arange(ticks + 1) * dt
     z_h, zdot_h = _trajectory_samples(params, times)
     zddot_h = np.zeros_like(times)
+    zdddot_h = np.zeros_like(times)
+    zddddot_h = np.zeros_like(times)
     if robot == "lwr":
         # d²z_H/dt² for the arm's feed-forward: central differences of the exact rate.
         step = 1e-5
         zddot_h = (_trajectory_samples(params, times + step)[1]
                    - _trajectory_samples(params, times - step)[1]) / (2 * step)
+        # d³z_H/dt³ and d⁴z_H/dt⁴ for the flexible-joint feed-forward: central
+        # differences of the exact rate on a wider step (round-off).
+        wide = 1e-4
+        rates = [_trajectory_samples(params, times + k * wide)[1] for k in (-2, -1, 0, 1, 2)]
+        zdddot_h = (rates[3] - 2 * rates[2] + rates[1]) / wide ** 2
+        zddddot_h = (rates[4] - 2 * rates[3] + 2 * rates[1] - rates[0]) / (2 * wide ** 3)
     period = params.trajectory.period
     ball, schedule = _initial(params, sc, initial_state, ramp_time)
     setpoints = schedule.at(times)
@@ -659,9 +667,13 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
         except IKError as exc:
             raise ParameterError("--robot", f"lwr: {exc} (robot.base_height = "
                                             f"{params.robot.base_height:g} m)") from None
+    # The ball's nominal contact point on the finger plane, in {H}'s axes.
+    centre = ((0.0, along, -h.plane_offset) if params.impedance.compliance_centre == "contact"
+              else (0.0, 0.0, 0.0))
     config = LoopConfig(lateral=sc.lateral, oracle=oracle,
                         fixed_pose=(hand[0], hand[1], hand[3]), planar=sc.planar,
-                        posture=None if start_arm is None else tuple(start_arm.posture))
+                        posture=None if start_arm is None else tuple(start_arm.posture),
+                        compliance_centre=centre)
     noise = sensor_noise(ticks, params.sensor.force_noise, params.sensor.torque_noise,
                          params.sensor.seed)
     inputs = np.zeros((ticks, INPUT_SIZE))
@@ -672,6 +684,8 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
     inputs[:, 12:14] = schedule.rate(times[:-1])
     inputs[:, 14:16] = schedule.mean_velocity(times[:-1], period)
     inputs[:, 16] = zddot_h[1:]
+    inputs[:, 17] = zdddot_h[1:]
+    inputs[:, 18] = zddddot_h[1:]
     inputs[:, 0:3] += params.sensor.force_bias
     inputs[:, 3:6] += params.sensor.torque_bias
     # Observer guess: off by the scenario's error, radially outward and up.

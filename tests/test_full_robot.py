@@ -33,7 +33,7 @@ def test_the_arm_start_under_gravity_compensation_stays_at_rest():
     x = start.state.copy()
     worst = 0.0
     for _ in range(500):
-        x, _, _, position = step(x, hand[0:3], ZEROS6, ZEROS6, ZEROS7)
+        x, _, _, position = step(x, hand[0:3], ZEROS6, ZEROS6, ZEROS7, ZEROS6, ZEROS6)
         x = np.array(x).ravel()
         worst = max(worst, float(np.max(np.abs(np.array(position).ravel() - hand[0:3]))))
     assert worst < 5e-5, worst
@@ -55,7 +55,7 @@ def test_the_impedance_step_response_matches_its_linearisation():
     target = linear.position + [0.0, 0.0, 0.005]
     heights = []
     for _ in range(1500):
-        x, _, _, position = step(x, target, ZEROS6, ZEROS6, ZEROS7)
+        x, _, _, position = step(x, target, ZEROS6, ZEROS6, ZEROS7, ZEROS6, ZEROS6)
         x = np.array(x).ravel()
         heights.append(float(np.array(position).ravel()[2]))
     heights = np.array(heights) - linear.position[2]
@@ -102,15 +102,12 @@ def test_the_load_observer_sees_the_hand_accelerate(vertical_run):
         0.25 * np.sqrt(np.mean(load ** 2))
 
 
-def test_vertical_on_the_arm_dribbles_and_drifts(vertical_run):
-    """``vertical --robot lwr`` for 2 s (the paper's stroke): the arm keeps the
-    ball bouncing between hand and floor (not lost, no numerical failure), its
-    hand follows the stroke within 7 cm (the stroke needs more torque at the
-    bottom than the elbow has), and the apex stays within 2.5 cm of the 1-DoF
-    orbit. Without lateral control nothing holds the ball on the fingers of
-    the compliant hand: it drifts by more than 2 cm in these 2 s (toward the
-    clamp, which it strikes at 2.2 s; with the task sine of
-    ``sim/robot/lwr_task.toml`` it drifts out past the tips)."""
+def test_vertical_on_the_arm_with_the_paper_stroke_dribbles_and_drifts(vertical_run):
+    """``vertical --robot lwr`` for 2 s with the defaults (the paper's stroke,
+    77 m/s², beyond the elbow's torque): the arm keeps the ball bouncing
+    (not lost, no numerical failure), its hand within 7 cm of the stroke and
+    the apex within 2.5 cm of the 1-DoF orbit; without lateral control the
+    ball drifts along the finger by more than 2 cm."""
     _, run = vertical_run
     assert run.status in ("kept", "degraded"), run.reason
     log = run.log
@@ -118,6 +115,35 @@ def test_vertical_on_the_arm_dribbles_and_drifts(vertical_run):
     assert run.checks["apex_error"].value < 0.025
     distance = np.hypot(log["ball_state"][:, 0], log["ball_state"][:, 1])
     assert abs(distance[-1] - distance[0]) > 0.02
+
+
+def test_vertical_on_the_arm_reaches_a_periodic_cycle_below_the_one_dof_apex():
+    """``vertical --robot lwr`` with the task sine for 6 s reaches a periodic
+    cycle (the last five apexes within 0.5 mm of each other, one hand and one
+    floor contact a cycle, the period within 1 ms of T) whose apex lies 3 to
+    12 mm below the 1-DoF orbit's: the compliant arm yields under the
+    contact and lags the stroke, so the hand does some 4 % less work a cycle
+    (measured: 7.5 mm lower). The wrist is stiffened to 2000 N·m/rad for it:
+    at the paper's 200 N·m/rad the contact's moment tilts the hand at every
+    contact and, with no lateral control in ``vertical``, throws the ball off
+    the fingers within 2 s. The ball stays within 1 cm of its start along the
+    finger."""
+    params = load_parameters(LWR_TASK).replace(**{"impedance.rotational_stiffness": 2000.0})
+    apex = task_apex(params)
+    run = simulate(params, "vertical", orbit_start(params), duration=6.0, robot="lwr",
+                   progress=False, task_apex=apex)
+    assert run.status in ("kept", "degraded"), run.reason
+    cycles = run.cycle_metrics()[-5:]
+    apexes = np.array([c["apex_height"] for c in cycles])
+    assert np.ptp(apexes) < 5e-4, apexes
+    assert all(c["hand_contacts"] == 1 and c["floor_contacts"] == 1 for c in cycles)
+    assert all(abs(c["period"] - params.trajectory.period) < 1e-3 for c in cycles)
+    assert -0.012 < apexes.mean() - apex < -0.003, (apexes.mean(), apex)
+    distance = np.hypot(run.log["ball_state"][:, 0], run.log["ball_state"][:, 1])
+    assert np.max(np.abs(distance - distance[0])) < 0.01
+    lost = simulate(load_parameters(LWR_TASK), "vertical", orbit_start(params), duration=6.0,
+                    robot="lwr", progress=False, task_apex=apex)
+    assert lost.status == "lost" and lost.duration < 3.0
 
 
 def test_the_arm_figure_is_readable(vertical_run):

@@ -87,9 +87,14 @@ def controller_stiffness(params: ParameterSet) -> np.ndarray:
     return joint_parameters(params).stiffness * params.robot.joint_stiffness_model_scale
 
 
+def _skew(w: np.ndarray) -> np.ndarray:
+    return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+
+
 def cartesian_inertia(arm: ArmModel, q: np.ndarray, base_height: float,
-                      gravity: float) -> np.ndarray:
-    """Λ(q) = (J·M⁻¹·Jᵀ)⁻¹, the hand's Cartesian inertia (6×6) [kg, kg·m²].
+                      gravity: float, centre=None) -> np.ndarray:
+    """Λ(q) = (J·M⁻¹·Jᵀ)⁻¹, the hand's Cartesian inertia (6×6) [kg, kg·m²]
+    at a point c fixed in the hand (J that of the point).
 
     Parameters
     ----------
@@ -97,15 +102,19 @@ def cartesian_inertia(arm: ArmModel, q: np.ndarray, base_height: float,
     q : (n,) joint positions [rad].
     base_height : h_0 [m].
     gravity : g [m/s²] (not used by Λ; passed to the dynamics function).
+    centre : (3,) c in {H}'s axes [m] (default: the {EE} origin).
     """
     mass, _ = arm.functions["dynamics"](q, np.zeros(JOINTS), base_height, gravity)
-    _, _, jac = arm.functions["kinematics"](q, base_height)
+    _, rotation, jac = arm.functions["kinematics"](q, base_height)
     mass, jac = np.array(mass), np.array(jac)
+    if centre is not None:
+        lever = np.array(rotation) @ np.asarray(centre, dtype=float)
+        jac = np.vstack([jac[0:3] - _skew(lever) @ jac[3:6], jac[3:6]])
     return np.linalg.inv(jac @ np.linalg.solve(mass, jac.T))
 
 
 def impedance_gains(params: ParameterSet, design_posture: np.ndarray,
-                    arm: ArmModel | None = None) -> ImpedanceGains:
+                    arm: ArmModel | None = None, centre=None) -> ImpedanceGains:
     """The impedance gains of ``impedance.*``, D_x designed at ``design_posture``.
 
     Parameters
@@ -113,18 +122,17 @@ def impedance_gains(params: ParameterSet, design_posture: np.ndarray,
     params : the parameter set.
     design_posture : (n,) the joint positions at which Λ is taken for D_x [rad].
     arm : the rigid-body model (default: the shipped LWR 4).
+    centre : (3,) the compliance centre c in {H}'s axes [m], where Λ is taken
+        (default: the {EE} origin).
     """
     arm = arm or arm_model()
     imp = params.impedance
     k = np.array([imp.translational_stiffness] * 3 + [imp.rotational_stiffness] * 3)
-    inertia = cartesian_inertia(arm, design_posture, params.robot.base_height, params.gravity)
+    inertia = cartesian_inertia(arm, design_posture, params.robot.base_height, params.gravity,
+                                centre)
     d = cartesian_damping(k, inertia, imp.damping_ratio)
     return ImpedanceGains(k, d, imp.feedforward_share, imp.nullspace_stiffness,
                           imp.nullspace_damping, imp.inertia_share, imp.torque_damping)
-
-
-def _skew(w: np.ndarray) -> np.ndarray:
-    return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
 
 
 def _pose_residual(arm: ArmModel, q, position, rotation, base_height):
@@ -282,9 +290,11 @@ def static_hand_load(params: ParameterSet, hand: np.ndarray, arm: ArmModel | Non
 
 
 def controlled_arm_function(params: ParameterSet, posture: np.ndarray,
-                            arm: ArmModel | None = None):
+                            arm: ArmModel | None = None, centre=None):
     """One control tick of the arm alone under its impedance controller, as a
-    CasADi function ``(x, p_d, ẋ_d, ẍ_d, τ_ext) → (x⁺, τ_m, x̃, p_E)``: the
+    CasADi function ``(x, p_d, ẋ_d, ẍ_d, τ_ext, x⃛_d, x⃜_d) → (x⁺, τ_m, x̃, p_E)``
+    (the command's jerk and snap [m/s³, m/s⁴ …] feed the joints' deflection
+    rates, :func:`controllers.impedance.impedance_torque`): the
     same laws as the closed loop, without the ball and its observer, the
     commanded orientation that of ``posture``. For the controller's tests and
     its linearisation (:func:`analysis.robot_control.closed_loop_poles`).
@@ -294,28 +304,35 @@ def controlled_arm_function(params: ParameterSet, posture: np.ndarray,
     params : the parameter set.
     posture : (n,) q_ref, the null-space posture and the design pose of D_x [rad].
     arm : the rigid-body model (default: the shipped LWR 4).
+    centre : (3,) the compliance centre c in {H}'s axes [m] (default: the
+        {EE} origin); the command p_d stays that of the {EE} origin.
     """
     import casadi as ca
 
     from controllers.impedance import impedance_torque
-    from sim.robot.joints import arm_step, joint_sensors
+    from sim.robot.joints import arm_step, joint_sensors, motor_friction
 
     arm = arm or arm_model()
     h0, g = params.robot.base_height, params.gravity
     joints = joint_parameters(params)
-    gains = impedance_gains(params, posture, arm)
+    gains = impedance_gains(params, posture, arm, centre)
     _, rotation, _ = arm.functions["kinematics"](posture, h0)
     x = ca.SX.sym("x", ARM_STATE_SIZE)
     p_d, v_d, a_d = ca.SX.sym("p_d", 3), ca.SX.sym("v_d", 6), ca.SX.sym("a_d", 6)
     tau_ext = ca.SX.sym("tau_ext", JOINTS)
     sensed = joint_sensors(x, ca.DM(joints.stiffness), ca.DM(joints.damping))
-    command = {"position": p_d, "rotation": ca.DM(rotation), "velocity": v_d, "acceleration": a_d}
+    j_d, s_d = ca.SX.sym("j_d", 6), ca.SX.sym("s_d", 6)
+    command = {"position": p_d, "rotation": ca.DM(rotation), "velocity": v_d, "acceleration": a_d,
+               "jerk": j_d, "snap": s_d}
     law = impedance_torque(arm, sensed, command, ca.DM(gains.vector()),
                            ca.DM(controller_stiffness(params)), ca.DM(joints.motor_inertia),
-                           ca.DM(posture), ca.DM(arm.limits.torque), h0, g)
+                           ca.DM(posture), ca.DM(arm.limits.torque), h0, g,
+                           None if centre is None else ca.DM(centre),
+                           lambda rate: motor_friction(rate, ca.DM(joints.viscous_friction),
+                                                       ca.DM(joints.coulomb_friction)))
     x_next = arm_step(arm, x, law["motor_torque"], tau_ext, ca.DM(joints.vector()), h0, g,
                       1.0 / params.sensor.rate)
     q = x[0:JOINTS]
     position = arm.kinematics(q, h0).position
-    return ca.Function("controlled_arm", [x, p_d, v_d, a_d, tau_ext],
+    return ca.Function("controlled_arm", [x, p_d, v_d, a_d, tau_ext, j_d, s_d],
                        [x_next, law["motor_torque"], law["pose_error"], position])
