@@ -449,11 +449,11 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
     stamps: list[tuple[int, float]] = []
     original = loop.run
 
-    def timed_run(acc0, inputs, config, stop=None, progress=None):
+    def timed_run(acc0, inputs, config, stop=None, progress=None, kicks=None):
         stamps.clear()
         stamps.append((0, time.perf_counter()))
         return original(acc0, inputs, config, stop,
-                        lambda done: stamps.append((done, time.perf_counter())))
+                        lambda done: stamps.append((done, time.perf_counter())), kicks)
 
     loop.run = timed_run
     walls, result = [], None

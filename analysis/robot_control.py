@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 
 from sim.parameters import ParameterSet
-from sim.robot.lwr import arm_start, controlled_arm_function
+from sim.robot.lwr import arm_start, compliance_centre, controlled_arm_function
 
 __all__ = ["LinearisedArm", "regulation_hand", "linearised_arm", "closed_loop_poles",
            "joint_modes", "stroke_tracking"]
@@ -68,7 +68,9 @@ def linearised_arm(params: ParameterSet, hand: np.ndarray | None = None) -> Line
     params = params.replace(**{"robot.motor_coulomb_friction": 0.0})
     hand = regulation_hand(params) if hand is None else hand
     start = arm_start(params, hand)
-    step = controlled_arm_function(params, start.posture)
+    # The impedance where the closed loop puts it (the regulation's contact point).
+    centre = compliance_centre(params, params.hand.finger_middle_offset)
+    step = controlled_arm_function(params, start.posture, centre=centre)
     x = ca.SX.sym("x", start.state.size)
     p_d = ca.SX.sym("p_d", 3)
     zeros6, zeros7 = ca.DM.zeros(6), ca.DM.zeros(7)
@@ -166,7 +168,8 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
     last = int(round(period / dt))
     out = []
     posture = arm_start(params, hand).posture
-    step = controlled_arm_function(params, posture)
+    step = controlled_arm_function(params, posture, centre=compliance_centre(
+        params, params.hand.finger_middle_offset))
     zeros7 = np.zeros(7)
     for a in accelerations:
         amplitude = float(a) / omega ** 2

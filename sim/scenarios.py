@@ -667,9 +667,9 @@ def simulate(params: ParameterSet, name: str, initial_state: tuple[float, float]
         except IKError as exc:
             raise ParameterError("--robot", f"lwr: {exc} (robot.base_height = "
                                             f"{params.robot.base_height:g} m)") from None
-    # The ball's nominal contact point on the finger plane, in {H}'s axes.
-    centre = ((0.0, along, -h.plane_offset) if params.impedance.compliance_centre == "contact"
-              else (0.0, 0.0, 0.0))
+    from sim.robot.lwr import compliance_centre
+
+    centre = compliance_centre(params, along)
     config = LoopConfig(lateral=sc.lateral, oracle=oracle,
                         fixed_pose=(hand[0], hand[1], hand[3]), planar=sc.planar,
                         posture=None if start_arm is None else tuple(start_arm.posture),

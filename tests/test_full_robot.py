@@ -235,3 +235,15 @@ def test_the_substeps_resolve_the_stiffest_joint_mode():
     modes = joint_modes(params)
     assert modes.size == 7 and modes[0] > 50.0
     assert modes[-1] / (params.sensor.rate * ARM_SUBSTEPS) < 0.5
+
+
+def test_the_simulation_benchmark_times_the_arm():
+    """``dribble benchmark --simulate --robot lwr`` (short): its chunks are timed
+    and classed, and the arm runs faster than real time."""
+    from analysis.benchmark import format_simulation_benchmark, run_simulation_benchmark
+
+    result = run_simulation_benchmark(load_parameters(LWR_TASK), duration=1.0, repeat=1,
+                                      robot="lwr")
+    text = format_simulation_benchmark(result)
+    assert "robot lwr" in text and "flight" in text
+    assert result["realtime_factor"] > 1.0

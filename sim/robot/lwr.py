@@ -22,7 +22,7 @@ from sim.parameters import ParameterSet
 from sim.robot.arm import JOINTS, ArmModel, arm_model
 from sim.robot.joints import ARM_STATE_SIZE, JointParameters
 
-__all__ = ["TASK_FILE", "task_parameters", "joint_parameters", "controller_stiffness", "impedance_gains", "cartesian_inertia",
+__all__ = ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters", "controller_stiffness", "impedance_gains", "cartesian_inertia",
            "inverse_kinematics", "ArmStart", "arm_start", "IKError", "static_hand_load",
            "controlled_arm_function"]
 
@@ -57,6 +57,22 @@ def task_parameters(params: ParameterSet, trajectory: bool = True) -> ParameterS
     keys = {f"{group}.{key}": value for group, values in tree.items()
             for key, value in values.items() if trajectory or group != "trajectory"}
     return params.replace(**keys)
+
+
+def compliance_centre(params: ParameterSet, along: float) -> tuple[float, float, float]:
+    """Where the impedance acts (``impedance.compliance_centre``), in {H}'s
+    axes [m]: the ball's nominal contact point on the finger plane, ``along``
+    the finger from the {EE} origin and δ1 below it, or the origin itself.
+
+    Parameters
+    ----------
+    params : the parameter set (``impedance.compliance_centre``, ``hand.plane_offset``).
+    along : the contact's distance along the finger [m] (l in ``vertical``,
+        Δ with the lateral laws).
+    """
+    if params.impedance.compliance_centre == "contact":
+        return (0.0, float(along), -params.hand.plane_offset)
+    return (0.0, 0.0, 0.0)
 
 
 def joint_parameters(params: ParameterSet) -> JointParameters:
