@@ -120,6 +120,9 @@ def _robot_section(study, robot_tables) -> str:
     # At a given impact speed the finger's force scales with √(reduced mass):
     # a hand of effective mass Λ instead of an infinite one lowers it by this share.
     reduction = 1 - math.sqrt(mass / (ball + mass))
+    traj = study.params.trajectory
+    stroke_acc = traj.amplitude * (2 * math.pi / traj.period) ** 2
+    alone = min(study.stroke, key=lambda s: abs(s["acceleration"] - stroke_acc))
     limit = study.params.robot.hand_acceleration_limit
     followed = [s for s in study.stroke if s["limited_share"] == 0]
     best = max(followed, key=lambda s: s["acceleration"]) if followed else None
@@ -153,8 +156,9 @@ makes slower than ρ over six periods):</p>
 <p>Where the arm differs: its apex is {1e3 * (apex['ideal'] - apex['arm']):.1f} mm lower
 and its hand does {100 * (1 - rows['hand work per cycle']['arm'] / rows['hand work per cycle']['ideal']):.0f} %
 less work per cycle: its hand stays up to {1e3 * study.columns['hand_yield']:.1f} mm from
-its commanded height, most of which it lags the stroke by even without the ball (the
-strokes' table below), so the fingers meet the ball a little later and slower. A perturbation of the height decays on the ideal robot as the return map
+its commanded height, against {1e3 * alone['height_error']:.2f} mm without the ball on a
+sine of {alone['acceleration']:g} m/s² (the strokes' table below): the ball pushes the
+compliant hand back in each contact, so the fingers give it less. A perturbation of the height decays on the ideal robot as the return map
 predicts ({_fmt(decay['ideal'])} a period in <code>regulation</code>,
 {_fmt(vertical['ideal'])} in <code>vertical</code>, against the map's
 {_fmt(decay['one_dof'])}); on the arm it decays faster ({_fmt(decay['arm'])}): the hand's yield depends on the
