@@ -447,15 +447,18 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
     loop.functions
     t_load = time.perf_counter() - t0
     stamps: list[tuple[int, float]] = []
-    original = loop.run
+    # On the class: the loop that simulate() gets may be a copy with other
+    # parameter values (ClosedLoop.with_parameters).
+    loop_class = type(loop)
+    original = loop_class.run
 
-    def timed_run(acc0, inputs, config, stop=None, progress=None, kicks=None):
+    def timed_run(self, acc0, inputs, config, stop=None, progress=None, kicks=None):
         stamps.clear()
         stamps.append((0, time.perf_counter()))
-        return original(acc0, inputs, config, stop,
+        return original(self, acc0, inputs, config, stop,
                         lambda done: stamps.append((done, time.perf_counter())), kicks)
 
-    loop.run = timed_run
+    loop_class.run = timed_run
     walls, result = [], None
     try:
         for _ in range(repeat):
@@ -463,7 +466,7 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
                               robot=robot)
             walls.append(result.wall_seconds)
     finally:
-        loop.run = original
+        loop_class.run = original
     mode = result.log["mode"][1:, 0]
     kinds = {"floor": [0, 0.0], "fingers": [0, 0.0], "flight": [0, 0.0]}
     for (d0, t_a), (d1, t_b) in zip(stamps[:-1], stamps[1:]):

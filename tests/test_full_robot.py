@@ -10,7 +10,7 @@ import pytest
 from analysis.robot_control import closed_loop_poles, linearised_arm
 from analysis.validation import orbit_start, task_apex
 from sim.parameters import default_parameters, load_parameters
-from sim.robot.lwr import arm_start, controlled_arm_function
+from sim.robot.lwr import arm_start, compliance_centre, controlled_arm_function
 from sim.scenarios import simulate
 
 ZEROS6, ZEROS7 = np.zeros(6), np.zeros(7)
@@ -50,7 +50,10 @@ def test_the_impedance_step_response_matches_its_linearisation():
     linear = linearised_arm(params)
     poles = closed_loop_poles(linear)
     assert max(p["magnitude"] for p in poles) < 1.0
-    step = controlled_arm_function(params, arm_start(params, _regulation_hand(params)).posture)
+    # The impedance where the loop (and the linearisation) puts it.
+    centre = compliance_centre(params, params.hand.finger_middle_offset)
+    step = controlled_arm_function(params, arm_start(params, _regulation_hand(params)).posture,
+                                   centre=centre)
     x = linear.state.copy()
     target = linear.position + [0.0, 0.0, 0.005]
     heights = []
