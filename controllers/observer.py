@@ -8,6 +8,7 @@ model, whose robot is an ideal velocity source) and the hand's own pose,
 and estimates the ball's position and velocity:
 
 1. The raw wrench passes a PT2 low-pass (:func:`controllers.filters.pt2`).
+
 3. While the filtered force exceeds a threshold the ball touches the
    fingers. *Solidification* (eq. 18) gives the contact point: the line of
    action ``r_S(λ) = (f × m)/|f|² + λ·f`` of the force, where ``m = r_S × f``,

@@ -1,19 +1,19 @@
 """Closed-loop scenarios of MODEL.md Section 8 and `dribble simulate`.
 
-=============  ==============================================================
-``vertical``   the 6-DoF ball started on the hand's axis (at the contact
-               distance l of the 1-DoF model) in the 1-DoF fixed point, no
-               spin, lateral control off: must reproduce the 1-DoF orbit
-``planar``     a 3-DoF ball in the vertical plane of the set-point's azimuth
-               (x along the radius, z, rotation about the plane's normal):
-               started 4 cm off the set-point, the distance law brings it
-               back (paper Sec. IV-B, Fig. 12)
-``regulation`` the 6-DoF ball started 4 cm and 3° off the set-point, with
-               spin, both tilt laws acting
-``tracking``   the set-point turns by 45° in φ_B and moves 7 cm in d_B at
-               the same time, along 4 s ramps, while the ball is dribbled
-               (paper Fig. 15)
-=============  ==============================================================
+==============  ==============================================================
+``vertical``    the 6-DoF ball started on the hand's axis (at the contact
+                distance l of the 1-DoF model) in the 1-DoF fixed point, no
+                spin, lateral control off: must reproduce the 1-DoF orbit
+``planar``      a 3-DoF ball in the vertical plane of the set-point's azimuth
+                (x along the radius, z, rotation about the plane's normal):
+                started 4 cm off the set-point, the distance law brings it
+                back (paper Sec. IV-B, Fig. 12)
+``regulation``  the 6-DoF ball started 4 cm and 3° off the set-point, with
+                spin, both tilt laws acting
+``tracking``    the set-point turns by 45° in φ_B and moves 7 cm in d_B at
+                the same time, along 4 s ramps, while the ball is dribbled
+                (paper Fig. 15)
+==============  ==============================================================
 
 The ball starts at hand phase 0 in a given vertical state (z, v); the caller
 passes the state of the 1-DoF fixed point (:func:`analysis.validation.orbit_start`),

@@ -5,22 +5,22 @@ A run that ended early is ``lost`` or ``failed`` (:func:`sim.scenarios.lost_reas
 A run that reached its end is judged on checks, each a value against a
 tolerance of the ``verdict.*`` parameters:
 
-=================  ==========================================================
-``judged_cycles``  complete cycles available for judging; at least N_j
-                   (a run too short to show the cycle is not ``kept``)
-``apex_error``     max |apex − task apex| over the last N_j cycles [m]
-                   (when the task apex is known: the 1-DoF orbit's)
-``apex_spread``    max − min apex over the last N_j cycles [m]: a ball on a
-                   period-2 or period-4 bounce shows it
-``period_error``   max |touchdown interval − T| over the last N_j cycles [s]
-``contact_misses`` cycles after the first without exactly one hand and one
-                   floor contact [-] (tolerance 0)
-``lateral_error``  max horizontal distance ball–set-point at the apex over
-                   the last N_j cycles [m] (scenarios with lateral control)
-``observer_error`` max |estimate − ball| over every cycle after the first [m]
-``tracking_error`` max |ball − moving set-point| during each set-point
-                   change, over each ramp [m] (scenarios with ramps)
-=================  ==========================================================
+==================  ==========================================================
+``judged_cycles``   complete cycles available for judging; at least N_j
+                    (a run too short to show the cycle is not ``kept``)
+``apex_error``      max |apex − task apex| over the last N_j cycles [m]
+                    (when the task apex is known: the 1-DoF orbit's)
+``apex_spread``     max − min apex over the last N_j cycles [m]: a ball on a
+                    period-2 or period-4 bounce shows it
+``period_error``    max |touchdown interval − T| over the last N_j cycles [s]
+``contact_misses``  cycles after the first without exactly one hand and one
+                    floor contact [-] (tolerance 0)
+``lateral_error``   max horizontal distance ball–set-point at the apex over
+                    the last N_j cycles [m] (scenarios with lateral control)
+``observer_error``  max |estimate − ball| over every cycle after the first [m]
+``tracking_error``  max |ball − moving set-point| during each set-point
+                    change, over each ramp [m] (scenarios with ramps)
+==================  ==========================================================
 
 All pass: ``kept``. Otherwise ``degraded``: the ball is still dribbled, and
 the reason names each failing check with its value and tolerance.

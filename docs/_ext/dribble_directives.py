@@ -1,0 +1,5 @@
+"""Directives of the site generated from the code (see dribble_docs)."""
+
+
+def register(app):
+    pass
