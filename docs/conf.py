@@ -71,7 +71,7 @@ sphinx_gallery_conf = {
     "download_all_examples": False,
     "remove_config_comments": True,
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib",),
+    "image_scrapers": ("figure_scraper.scrape", "matplotlib"),
     "reset_modules": ("matplotlib",),
     "abort_on_example_error": True,
     "show_memory": False,
