@@ -41,7 +41,7 @@ extensions = [
 ]
 
 templates_path = ["_templates"]
-exclude_patterns = ["_build", "api/generated/*.examples", "tutorials/*.py", "tutorials/*.txt",
+exclude_patterns = ["_build", "api/generated/*.examples", "tutorials/*.py", "tutorials/*.txt", "tutorials/*.rst",
                     "**/*.ipynb", "**/*.py.md5", "**/*.zip", "**/*.json"]
 root_doc = "index"
 
