@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= report
 
-.PHONY: setup report report-quick test benchmark clean
+.PHONY: setup report report-quick test docs docs-quick benchmark clean
 
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,17 @@ report-quick: $(STAMP)
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
+# The documentation site (docs/, Sphinx), offline, warnings as errors; the
+# quick build executes only the fast tutorials (1-3), as the quick report.
+DOCS_OUT  ?= docs/_build/html
+DOCS_OPTS ?= -W --keep-going -q
+
+docs: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m sphinx -b html $(DOCS_OPTS) docs $(DOCS_OUT)
+
+docs-quick: $(STAMP)
+	DOCS_QUICK=1 MPLBACKEND=Agg $(BIN)/python -m sphinx -b html $(DOCS_OPTS) docs $(DOCS_OUT)
+
 benchmark: $(STAMP)
 	$(BIN)/dribble benchmark
 	$(BIN)/dribble benchmark --map
@@ -33,4 +44,4 @@ benchmark: $(STAMP)
 	$(BIN)/dribble benchmark --region 100
 
 clean:
-	rm -rf $(VENV) $(OUT) .pytest_cache
+	rm -rf $(VENV) $(OUT) .pytest_cache docs/_build docs/api/packages docs/api/generated docs/auto_tutorials docs/sg_execution_times.rst

@@ -1,0 +1,67 @@
+"""The documentation site builds: ``make docs-quick`` in a temporary
+directory, warnings as errors (a broken reference, a docstring docutils
+cannot read, a tutorial that raises: each fails the build), and the landing
+page, an API page and a tutorial page exist with their figures.
+
+The quick build executes tutorials 1-3; ``.ci/run`` builds the full site
+(``make docs``) after the tests.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+
+import pytest
+
+from tests.command_line import REPO
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    out = tmp_path_factory.mktemp("docs")
+    env = dict(os.environ, DOCS_QUICK="1", MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-q",
+                           "-d", str(out / "doctrees"), "docs", str(out / "html")],
+                          cwd=REPO, env=env, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
+    return out / "html"
+
+
+def _images(page) -> list[str]:
+    return re.findall(r'<img[^>]+src="([^"]+)"', page.read_text(encoding="utf-8"))
+
+
+def test_landing_page(site):
+    text = (site / "index.html").read_text(encoding="utf-8")
+    for page in ("model.html", "parameters.html", "cli.html", "outputs.html", "report.html",
+                 "auto_tutorials/index.html", "api/index.html"):
+        assert page in text, page
+        assert (site / page).exists(), page
+
+
+def test_api_page_of_a_re_exported_name(site):
+    page = site / "api" / "generated" / "analysis.FixedPointSolver.html"
+    text = page.read_text(encoding="utf-8")
+    assert "analysis.FixedPointSolver" in text and "newton" in text
+
+
+def test_tutorial_page_with_its_figures(site):
+    page = site / "auto_tutorials" / "plot_1_orbit.html"
+    images = [src for src in _images(page) if "sphx_glr_plot_1_orbit_0" in src]
+    assert len(images) >= 2, images
+    for src in images:
+        assert (page.parent / src).resolve().stat().st_size > 10_000, src
+
+
+def test_generated_reference_pages(site):
+    params = (site / "parameters.html").read_text(encoding="utf-8")
+    assert "hand.finger_thickness" in params and "observer.model_uncertainty" in params
+    cli = (site / "cli.html").read_text(encoding="utf-8")
+    assert "--period-multiple" in cli and "--scenario" in cli and "--resume" in cli
+    outputs = (site / "outputs.html").read_text(encoding="utf-8")
+    assert "estimated_ball_position" in outputs and "spectral_radius" in outputs
