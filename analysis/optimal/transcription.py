@@ -7,7 +7,7 @@ how it is discretised:
 * **flights** are parabolas in closed form: their end states and every path
   constraint along them are exact functions of the start state and duration;
 * **contacts** are integrated by multiple shooting with the Taylor-series
-  steps of the event-located engine (:func:`sim.vertical.contact_expansion`,
+  steps of the event-located engine (:func:`sim.vertical.steps.contact_expansion`,
   the same contact laws and orders): each phase is cut into a fixed number of
   equal steps whose length is a decision (the phase duration over the step
   count), kept below the engine's step limit; a node variable holds the state

@@ -110,19 +110,35 @@ def _locate(fullname: str):
             obj = importlib.import_module(".".join(parts[:i]))
         except Exception:
             continue
+        chain = []          # every object along the name: all must exist
         for j in range(i, len(parts)):
             try:
-                obj = getattr(obj, parts[j])
+                obj = inspect.getattr_static(obj, parts[j])
             except AttributeError:
                 try:
-                    obj = inspect.getattr_static(obj, parts[j])
-                except AttributeError:
+                    obj = getattr(obj, parts[j])
+                except Exception:
+                    if j == len(parts) - 1 and inspect.isclass(obj) and _sets(obj, parts[j]):
+                        return None, True       # an instance attribute set in a method
                     return None, False
+            chain.append((j, obj))
+        for j, obj in reversed(chain):   # the innermost object with a page
             key = (getattr(obj, "__module__", None), getattr(obj, "__qualname__", None))
-            if key in _aliases():
+            if key in _aliases() and key[1] and key[1].split(".")[-1] == parts[j]:
                 return ".".join([_aliases()[key], *parts[j + 1:]]), True
         return None, True
     return None, False
+
+
+def _sets(cls, name: str) -> bool:
+    """Whether a method of ``cls`` (or of a base) assigns ``self.name``."""
+    for base in cls.__mro__:
+        try:
+            if re.search(rf"self\.{name}\s*=", inspect.getsource(base)):
+                return True
+        except (OSError, TypeError):
+            continue
+    return False
 
 
 def _candidates(target: str, module: str | None, cls: str | None) -> list[str]:
