@@ -21,7 +21,9 @@ def _figures(namespace: dict) -> list[Figure]:
     for value in namespace.values():
         items = value.values() if isinstance(value, dict) else \
             value if isinstance(value, (list, tuple)) else (value,)
-        found += [f for f in items if isinstance(f, Figure)]
+        # figures made with pyplot are the matplotlib scraper's
+        found += [f for f in items if isinstance(f, Figure)
+                  and getattr(f.canvas, "manager", None) is None]
     return found
 
 
