@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= report
 
-.PHONY: setup report report-quick test docs docs-quick benchmark clean
+.PHONY: setup report report-quick test docs docs-quick docs-check benchmark clean
 
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,10 @@ docs: $(STAMP)
 
 docs-quick: $(STAMP)
 	DOCS_QUICK=1 MPLBACKEND=Agg $(BIN)/python -m sphinx -b html $(DOCS_OPTS) docs $(DOCS_OUT)
+
+# The full site, then the checks of tests/test_docs.py on it (CI).
+docs-check: docs
+	DOCS_SITE=$(DOCS_OUT) MPLBACKEND=Agg $(BIN)/python -m pytest -m docs tests/test_docs.py
 
 benchmark: $(STAMP)
 	$(BIN)/dribble benchmark

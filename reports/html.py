@@ -131,8 +131,8 @@ def _robot_section(study, robot_tables) -> str:
                    f"Without the ball the arm follows a sine stroke up to {best['acceleration']:g} "
                    f"m/s² with no joint at its torque limit (hand within "
                    f"{1e3 * best['tracking_error']:.1f} mm of its command, largest tilt "
-                   f"{1e3 * best['tilt']:.1f} mrad); at {at_limit['acceleration']:g} m/s², near "
-                   f"the optimiser's {limit:g} m/s², a joint is at its limit in "
+                   f"{1e3 * best['tilt']:.1f} mrad); at {at_limit['acceleration']:g} m/s² (the "
+                   f"optimiser assumes {limit:g} m/s²) a joint is at its limit in "
                    f"{100 * at_limit['limited_share']:.0f} % of the ticks and the hand strays "
                    f"{1e3 * at_limit['tracking_error']:.0f} mm. ")
     statuses = study.columns["statuses"]

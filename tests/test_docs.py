@@ -1,10 +1,13 @@
-"""The documentation site builds: ``make docs-quick`` in a temporary
-directory, warnings as errors (a broken reference, a docstring docutils
-cannot read, a tutorial that raises: each fails the build), and the landing
-page, an API page and a tutorial page exist with their figures.
+"""The documentation site builds, warnings as errors (a broken reference, a
+docstring docutils cannot read, a tutorial that raises: each fails the
+build), and the landing page, an API page and a tutorial page exist with
+their figures.
 
-The quick build executes tutorials 1-3; ``.ci/run`` builds the full site
-(``make docs``) after the tests.
+``make docs-check`` (run by ``.ci/run`` after ``make test``) builds the full
+site with every tutorial executed and points these tests at it
+(``DOCS_SITE``); run alone, ``pytest -m docs tests/test_docs.py`` builds the
+quick site (tutorials 1-3 executed) in a temporary directory. They are not
+part of ``make test``, which they would lengthen by minutes.
 """
 
 from __future__ import annotations
@@ -13,16 +16,21 @@ import os
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from tests.command_line import REPO
 
-pytestmark = pytest.mark.slow
+pytestmark = pytest.mark.docs
 
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
+    if os.environ.get("DOCS_SITE"):
+        built = Path(os.environ["DOCS_SITE"])
+        assert (built / "index.html").exists(), f"no site at {built}"
+        return built
     out = tmp_path_factory.mktemp("docs")
     env = dict(os.environ, DOCS_QUICK="1", MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-q",
