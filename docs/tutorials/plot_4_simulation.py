@@ -9,6 +9,8 @@ Judge the run, draw it with the report's figures, write ``timeseries.nc``
 and read it back with xarray.
 """
 
+# sphinx_gallery_multi_image = "single"
+
 # %%
 # The run
 # -------
