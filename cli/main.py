@@ -52,8 +52,10 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("fixed-point", help="period-k dribbling orbit and its multipliers")
     _common(p)
-    p.add_argument("--section", choices=("strobe", "floor"), default="strobe")
-    p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1, metavar="K")
+    p.add_argument("--section", choices=("strobe", "floor"), default="strobe",
+                   help="Poincaré section: hand phase 0 (t = kT) or the floor touchdown")
+    p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1,
+                   metavar="K", help="orbits of period K·T")
     p.add_argument("--guess", metavar="A,B", help="start point in section coordinates")
     p.add_argument("--all", action="store_true", help="every distinct dribbling orbit found")
 
@@ -61,13 +63,16 @@ def _parser() -> argparse.ArgumentParser:
     _common(p)
     p.add_argument("--x", metavar="KEY=LO:HI:N", required=True, help="first grid axis")
     p.add_argument("--y", metavar="KEY=LO:HI:N", required=True, help="second grid axis")
-    p.add_argument("--out", metavar="DIR", default="region")
+    p.add_argument("--out", metavar="DIR", default="region",
+                   help="the sweep's folder: region.nc, boundaries, row logs")
     p.add_argument("--workers", type=_positive(int, "--workers"), default=1, metavar="N",
                    help="local processes")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask distributed scheduler address")
     p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in DIR")
-    p.add_argument("--section", choices=("strobe", "floor"), default="strobe")
-    p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1, metavar="K")
+    p.add_argument("--section", choices=("strobe", "floor"), default="strobe",
+                   help="Poincaré section: hand phase 0 (t = kT) or the floor touchdown")
+    p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1,
+                   metavar="K", help="orbits of period K·T")
     p.add_argument("--no-boundaries", action="store_true", help="skip the exact boundary tracing")
 
     p = sub.add_parser("optimize", help="optimal periodic hand trajectory for one objective")
@@ -79,14 +84,16 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--robust", action="store_true",
                    help="the robust variant: one hand for eight parameter corners, each orbit "
                         "stable, the hand decelerating around the contact, 4 harmonics")
-    p.add_argument("--out", metavar="DIR", default="optimum")
+    p.add_argument("--out", metavar="DIR", default="optimum",
+                   help="where the trajectory file and the result go")
     p.add_argument("--harmonics", type=_positive(int, "--harmonics"), metavar="K",
                    help="harmonics of the Fourier series of the hand motion (default 10, "
                         "robust 4)")
 
     p = sub.add_parser("compare", help="every optimum against the sinusoidal feed-forward")
     _common(p)
-    p.add_argument("--out", metavar="DIR", default="compare")
+    p.add_argument("--out", metavar="DIR", default="compare",
+                   help="where the trajectory files and the table go")
     p.add_argument("--quick", action="store_true", help="coarse basin grid and fewer samples")
     p.add_argument("--workers", type=_positive(int, "--workers"), default=1, metavar="N",
                    help="local processes")
@@ -100,7 +107,8 @@ def _parser() -> argparse.ArgumentParser:
                         "(the KUKA LWR 4 with elastic joints under Cartesian impedance control)")
     p.add_argument("--duration", type=_positive(float, "--duration"), metavar="S",
                    help="simulated time [s] (default: the scenario's)")
-    p.add_argument("--out", metavar="DIR", default="simulation")
+    p.add_argument("--out", metavar="DIR", default="simulation",
+                   help="where the time series and the figures go")
     p.add_argument("--oracle", action="store_true",
                    help="feed the controllers the true ball state instead of the estimate")
     p.add_argument("--no-animation", action="store_true", help="skip the tracking animation")
@@ -109,7 +117,8 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="regenerate every figure and table into DIR/index.html")
     _common(p)
-    p.add_argument("--out", metavar="DIR", default="report")
+    p.add_argument("--out", metavar="DIR", default="report",
+                   help="the report's folder (index.html, figures, tables, data)")
     p.add_argument("--quick", action="store_true", help="coarse grids (for CI)")
 
     p = sub.add_parser("benchmark", help="time the analysis against a plain scipy baseline")

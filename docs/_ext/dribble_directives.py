@@ -127,7 +127,8 @@ class CommandLine(_Generated):
                 notes = []
                 if action.required:
                     notes.append("required")
-                if isinstance(action, argparse._AppendAction):
+                if isinstance(action, argparse._AppendAction) and \
+                        "repeatable" not in (action.help or ""):
                     notes.append("repeatable")
                 rows.append([_literal(flags), _literal(metavar) if action.nargs != 0 else " ",
                              _literal(default) if default != "" else " ",
