@@ -166,11 +166,9 @@ def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
         pushed = simulate(params, "regulation", (start[0] + DECAY_PERTURBATION, start[1]),
                           robot=robot, progress=False, task_apex=apex)
         rates[robot], deltas[robot] = decay_rate(runs[robot], pushed)
-    rows = []
-    for key, (unit, label) in COLUMN_METRICS.items():
-        rows.append({"metric": label, "unit": unit, "one_dof": float(ref[key]),
-                     **{col: runs[robot].metrics().get(key) for col, robot
-                        in (("ideal", "ideal"), ("arm", "lwr"))}})
+    ideal, arm = runs["ideal"].metrics(), runs["lwr"].metrics()
+    rows = [{"metric": label, "unit": unit, "one_dof": float(ref[key]), "ideal": ideal.get(key),
+             "arm": arm.get(key)} for key, (unit, label) in COLUMN_METRICS.items()]
     one_rate, deltas["one_dof"] = one_dof_decay(params, orbit)
     rows.append({"metric": "ρ, the largest multiplier modulus", "unit": "-",
                  "one_dof": float(orbit.spectral_radius), "ideal": None, "arm": None})
@@ -185,9 +183,8 @@ def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
     rate, deltas["vertical"] = decay_rate(*vertical)
     rows.append({"metric": "the same in vertical (lateral laws off)", "unit": "-",
                  "one_dof": one_rate, "ideal": rate, "arm": None})
-    arm = arm_metrics(runs["lwr"].log)
     return {"rows": rows, "runs": runs, "decay": deltas, "orbit": orbit,
-            "hand_yield": arm["hand_height_error"], "statuses":
+            "hand_yield": arm_metrics(runs["lwr"].log)["hand_height_error"], "statuses":
             {"ideal": runs["ideal"].status, "arm": runs["lwr"].status}}
 
 

@@ -306,6 +306,13 @@ def pole_rows(poles: list[dict]) -> list[tuple]:
     return rows
 
 
+def _largest_share(shares) -> tuple[float, int | None]:
+    """The largest torque share over the joints and its joint (1-based; None without data)."""
+    shares = np.asarray(shares if shares is not None and len(shares) else [math.nan])
+    return float(np.max(shares)), (int(np.argmax(shares)) + 1 if np.isfinite(shares).all()
+                                   else None)
+
+
 def stroke_rows(stroke: list[dict]) -> list[tuple]:
     """Rows of :data:`STROKE_HEADER`.
 
@@ -315,9 +322,8 @@ def stroke_rows(stroke: list[dict]) -> list[tuple]:
     """
     rows = []
     for s in stroke:
-        share = np.asarray(s["peak_torque_share"])
         rows.append((s["acceleration"], s["amplitude"], s["tracking_error"], s["height_error"],
-                     s["tilt"], float(share.max()), int(share.argmax()) + 1, s["limited_share"]))
+                     s["tilt"], *_largest_share(s["peak_torque_share"]), s["limited_share"]))
     return rows
 
 
@@ -331,10 +337,9 @@ def arm_trajectory_rows(runs) -> list[tuple]:
     rows = []
     for r in runs:
         m = r.metrics
-        share = np.asarray(m.get("peak_torque_share") or [math.nan])
         rows.append((r.name, r.peak_hand_acceleration, r.status, m.get("hand_tracking_error"),
-                     m.get("hand_height_error"), float(np.max(share)),
-                     int(np.argmax(share)) + 1 if m else None, m.get("torque_limited_share"),
+                     m.get("hand_height_error"), *_largest_share(m.get("peak_torque_share")),
+                     m.get("torque_limited_share"),
                      m.get("apex_height"), m.get("lateral_error"), m.get("peak_hand_force"),
                      r.reason))
     return rows
