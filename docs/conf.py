@@ -70,6 +70,9 @@ sphinx_gallery_conf = {
     "examples_dirs": ["tutorials"],
     "gallery_dirs": ["auto_tutorials"],
     "filename_pattern": FAST_TUTORIALS if QUICK else r"/plot_",
+    # A full build executes every tutorial again: sphinx-gallery's own check
+    # (the source's md5) would keep the unexecuted pages a quick build left.
+    "run_stale_examples": not QUICK,
     "within_subsection_order": "FileNameSortKey",
     "download_all_examples": False,
     "remove_config_comments": True,

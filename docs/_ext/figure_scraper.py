@@ -39,4 +39,6 @@ def scrape(block, block_vars, gallery_conf, **kwargs):
         path = next(block_vars["image_path_iterator"])
         fig.savefig(path, dpi=110)
         paths.append(path)
-    return figure_rst(paths, gallery_conf["src_dir"])
+    # One image each, full width: sphinx-gallery lays several out as thumbnails,
+    # too small to read for the report's multi-panel figures.
+    return "".join(figure_rst([path], gallery_conf["src_dir"]) for path in paths)

@@ -9,8 +9,6 @@ Judge the run, draw it with the report's figures, write ``timeseries.nc``
 and read it back with xarray.
 """
 
-# sphinx_gallery_multi_image = "single"
-
 # %%
 # The run
 # -------
