@@ -37,6 +37,7 @@ from analysis.scipy_baseline import ScipyDribbler, brute_force_orbits, touchdown
 from analysis.sweep import run_region, status_counts
 from analysis.validation import orbit_start
 from sim import ParameterSet, VerticalModel
+from sim.robot.interface import Robot, robot_named
 from sim.scenarios import closed_loop_for, simulate
 
 __all__ = ["run_benchmark", "format_benchmark", "run_region_benchmark", "format_region_benchmark",
@@ -304,6 +305,11 @@ def format_region_benchmark(r: dict) -> str:
 
 
 #: The realistic map of the region issue: amplitude and offset, 40 x 40.
+#: The real-time factors the simulation benchmark aims at, per robot [-]:
+#: the ideal robot must leave room for sweeps of many runs; the arm's
+#: flexible joints cost some four times more per tick.
+SIMULATION_TARGETS = {"ideal": 50.0, "lwr": 20.0}
+
 MAP_AXES = ("trajectory.amplitude=0.1:0.3:40", "trajectory.offset=0.35:0.75:40")
 
 
@@ -419,7 +425,7 @@ def format_optimize_benchmark(r: dict) -> str:
 
 
 def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
-                             repeat: int = 3, robot: str = "ideal") -> dict:
+                             repeat: int = 3, robot: "str | Robot" = "ideal") -> dict:
     """Simulated seconds per wall-clock second of the ``regulation`` scenario
     (6-DoF ball, observer on, 1 kHz loop) on one core, and where the time goes.
 
@@ -438,9 +444,11 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
     repeat : int
         Runs [-]; the real-time factor is from the fastest (and the median)
         one, the cost per tick kind from the chunks of the last one.
-    robot : str
-        ``"ideal"`` or ``"lwr"`` (the full robot, target 20× real time).
+    robot : str or Robot
+        ``"ideal"`` or ``"lwr"`` (the full robot, target 20× real time), or a
+        robot (:func:`sim.robot.interface.robot_named`).
     """
+    robot = robot_named(robot)
     start = orbit_start(params)
     t0 = time.perf_counter()
     loop = closed_loop_for(params, robot)
@@ -490,14 +498,14 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
             max(contact_ticks, 1)
     best = min(walls)
     done = result.log.time[-1]
-    return {"scenario": "regulation", "robot": robot, "duration": duration,
+    return {"scenario": "regulation", "robot": robot.name, "duration": duration,
             "simulated": float(done), "status": result.status,
             "wall_seconds": walls, "best_wall_seconds": best,
             "realtime_factor": done / best,
             "median_realtime_factor": done / float(np.median(walls)),
             "load_seconds": t_load, "ticks": ticks,
             "seconds_per_tick": per_tick, "chunk": loop.chunk,
-            "target_realtime_factor": 50.0 if robot == "ideal" else 20.0}
+            "target_realtime_factor": SIMULATION_TARGETS.get(robot.name)}
 
 
 def _chunk_kind(m: np.ndarray) -> str:

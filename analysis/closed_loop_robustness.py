@@ -245,7 +245,7 @@ class MismatchCase:
     restitution: float
     """The plant floor's restitution at its touchdown speed [-]."""
     results: dict
-    """Observer method → its run (:class:`sim.scenarios.SimulationResult`), or
+    """Observer method → its run (:class:`sim.results.SimulationResult`), or
     the reason there is none (str)."""
 
 

@@ -32,7 +32,8 @@ from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.orbit_search import best_orbit
 from analysis.validation import orbit_start, task_apex
 from sim.parameters import ParameterError, ParameterSet
-from sim.scenarios import SimulationResult, arm_metrics, simulate
+from sim.results import SimulationResult
+from sim.scenarios import simulate
 
 __all__ = ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
            "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun", "trajectories_on_arm",
@@ -184,7 +185,7 @@ def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
     rows.append({"metric": "the same in vertical (lateral laws off)", "unit": "-",
                  "one_dof": one_rate, "ideal": rate, "arm": None})
     return {"rows": rows, "runs": runs, "decay": deltas, "orbit": orbit,
-            "hand_yield": arm_metrics(runs["lwr"].log)["hand_height_error"], "statuses":
+            "hand_yield": runs["lwr"].robot_metrics()["hand_height_error"], "statuses":
             {"ideal": runs["ideal"].status, "arm": runs["lwr"].status}}
 
 
@@ -201,7 +202,7 @@ class ArmTrajectoryRun:
     reason: str
     """Why it is not ``kept`` ("" when kept)."""
     metrics: dict
-    """:meth:`SimulationResult.metrics` with :func:`sim.scenarios.arm_metrics`; empty when failed."""
+    """:meth:`SimulationResult.metrics` with the arm's (:meth:`SimulationResult.robot_metrics`); empty when failed."""
 
 
 def trajectories_on_arm(rows, task_keys=None) -> list[ArmTrajectoryRun]:
@@ -235,7 +236,7 @@ def trajectories_on_arm(rows, task_keys=None) -> list[ArmTrajectoryRun]:
             out.append(ArmTrajectoryRun(row.label, row.peak_hand_acceleration, "failed",
                                         str(exc), {}))
             continue
-        metrics = {**result.metrics(), **arm_metrics(result.log)}
+        metrics = {**result.metrics(), **result.robot_metrics()}
         out.append(ArmTrajectoryRun(row.label, row.peak_hand_acceleration, result.status,
                                     result.reason or "", metrics))
     return out

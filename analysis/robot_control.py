@@ -1,10 +1,13 @@
-"""The full robot's controller analysed: the linearised closed loop at a pose,
-its poles and damping ratios (python-control), and the step response it
-predicts (MODEL.md Section 6).
+"""The robot's controllers analysed: the loop of one robot alone (no ball),
+linearised at a pose, its poles and damping ratios (python-control), the
+step response it predicts, and the stroke it follows.
 
-The map of one control tick, x⁺ = f(x, p_d), of the arm under its
-impedance controller (:func:`sim.robot.lwr.controlled_arm_function`) is
-linearised at the pose where it holds the hand at rest: a discrete-time
+Everything here runs the robot as the closed loop runs it: the robot's own
+one-tick function (:meth:`sim.robot.interface.Robot.alone_function`) is the
+same wiring of its controllers that :mod:`sim.closed_loop` traces: for the
+LWR 4 the load compensation, the command shaper, the impedance controller
+and the flexible joints. The map of one tick, x⁺ = f(x, u), is linearised
+at the pose where the robot holds the hand at rest: a discrete-time
 state-space model at the control rate, its input the commanded hand
 position and its output the hand's position. Friction is left out of the
 linearisation (its tanh has a slope of f_c/ω_f at rest, a stiction that a
@@ -18,23 +21,18 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from controllers.lateral import polar_position
+from controllers.ports import Layout
+from controllers.trajectories import SineTrajectory
 from sim.parameters import ParameterSet
-from sim.robot.lwr import arm_start, compliance_centre, controlled_arm_function
+from sim.robot.interface import ALONE_INPUTS, HandStart, Robot, RobotStart, robot_named
 
-__all__ = ["LinearisedArm", "regulation_hand", "linearised_arm", "closed_loop_poles",
-           "joint_modes", "stroke_tracking"]
+__all__ = ["RobotAlone", "robot_alone", "LinearisedArm", "regulation_hand", "linearised_arm",
+           "closed_loop_poles", "joint_modes", "stroke_tracking"]
 
-
-@dataclass
-class LinearisedArm:
-    """The arm's closed loop linearised at a pose."""
-
-    system: object
-    """python-control ``StateSpace`` (discrete, dt = 1/f_s): command p_d (3) → p_E (3)."""
-    state: np.ndarray
-    """(4n,) the equilibrium x* [rad, rad/s]."""
-    position: np.ndarray
-    """(3,) the hand's position there [m]."""
+#: Poles of |z| below this are the loop's one-tick memories (the hand's
+#: pose and the sensor's sample carried to the next tick), not modes.
+DELAY_POLE = 1e-6
 
 
 def regulation_hand(params: ParameterSet) -> np.ndarray:
@@ -48,49 +46,159 @@ def regulation_hand(params: ParameterSet) -> np.ndarray:
     """
     hand = np.zeros(12)
     d = params.lateral.distance - params.hand.finger_middle_offset
-    hand[0:3] = [-d * np.sin(params.lateral.azimuth), d * np.cos(params.lateral.azimuth),
-                 params.trajectory.offset + params.hand.plane_offset]
+    hand[0:2] = polar_position(d, params.lateral.azimuth)
+    hand[2] = params.trajectory.offset + params.hand.plane_offset
     hand[3] = params.lateral.azimuth
     return hand
 
 
-def linearised_arm(params: ParameterSet, hand: np.ndarray | None = None) -> LinearisedArm:
-    """The closed loop of arm and impedance controller, linearised at rest.
+@dataclass
+class RobotAlone:
+    """A robot alone over ticks, without the ball: its one-tick function, its
+    configuration and where it starts."""
+
+    robot: Robot
+    """The robot."""
+    params: ParameterSet
+    """The parameter set."""
+    start: RobotStart
+    """Its start (the hand where :func:`robot_alone` put it)."""
+    config: np.ndarray
+    """The numbers of its configuration (:attr:`sim.robot.interface.Robot.config`)."""
+    function: ca.Function
+    """:meth:`sim.robot.interface.Robot.alone_function`."""
+    state: np.ndarray
+    """(robot state + 12 + 6,) the state of the robot alone: its own, the
+    hand coordinates and rates, the wrist sensor's sample."""
+
+    @property
+    def layout(self) -> Layout:
+        """The fields of :attr:`state`: ``robot``, ``hand`` (12), ``sample`` (6)."""
+        return Layout("robot alone state", [("robot", self.robot.state.size), ("hand", 12),
+                                            ("sample", 6)])
+
+    def step(self, state: np.ndarray, command, command_rate, stroke,
+             contact_wrench=None, noise=None) -> tuple[np.ndarray, dict]:
+        """One tick.
+
+        Parameters
+        ----------
+        state : the state (:attr:`layout`).
+        command : (6,) the hand coordinates commanded for the tick's end [m, rad].
+        command_rate : (6,) their rates [m/s, rad/s].
+        stroke : (5,) z_H and its first four derivatives at the tick's end
+            [m, m/s … m/s⁴]; the command's height relative to z_H is what the
+            arm's shaper filters.
+        contact_wrench : (6,) the ball's wrench on the hand, {H} [N, N·m] (default 0).
+        noise : (6,) the sensor noise [N, N·m] (default 0).
+
+        Returns
+        -------
+        The next state and the robot's log fields by name
+        (:attr:`sim.robot.interface.Robot.log`).
+        """
+        parts = self.layout.split(np.asarray(state, dtype=float))
+        u = ALONE_INPUTS.pack(command=command, command_rate=command_rate, stroke=stroke,
+                              contact_wrench=np.zeros(6) if contact_wrench is None
+                              else contact_wrench,
+                              noise=np.zeros(6) if noise is None else noise)
+        out = self.function(parts["robot"], parts["hand"], parts["sample"], u, self.config,
+                            self.params.gravity, 1.0 / self.params.sensor.rate)
+        robot_next, hand_next, sample_next, _, log = (np.array(o).ravel() for o in out)
+        return (self.layout.pack(robot=robot_next, hand=hand_next, sample=sample_next),
+                self.robot.log.split(log))
+
+
+def robot_alone(params: ParameterSet, robot: str | Robot = "lwr", hand=None,
+                acceleration=None) -> RobotAlone:
+    """A robot holding the hand at a pose, alone (no ball): the same wiring of
+    its controllers as in the closed loop.
+
+    Parameters
+    ----------
+    params : the parameter set.
+    robot : the robot (:func:`sim.robot.interface.robot_named`).
+    hand : (12,) hand coordinates and rates at the start (default:
+        :func:`regulation_hand`); the stroke's height is the finger plane's.
+    acceleration : (6,) the hand's acceleration at the start [m/s², rad/s²]
+        (default: zero).
+    """
+    robot = robot_named(robot)
+    hand = regulation_hand(params) if hand is None else np.asarray(hand, dtype=float)
+    along = params.hand.finger_middle_offset
+    start = robot.start(params, HandStart(
+        hand, np.zeros(6) if acceleration is None else np.asarray(acceleration, dtype=float),
+        float(hand[2] - params.hand.plane_offset), along, np.zeros(6)))
+    alone = RobotAlone(robot, params, start, robot.config_vector(params, start.setup),
+                       robot.alone_function(), np.zeros(0))
+    alone.state = alone.layout.pack(robot=start.state, hand=hand, sample=start.load)
+    return alone
+
+
+@dataclass
+class LinearisedArm:
+    """The robot's loop linearised at a pose."""
+
+    system: object
+    """python-control ``StateSpace`` (discrete, dt = 1/f_s): command p_d (3) → p_E (3)."""
+    state: np.ndarray
+    """The equilibrium x* of the robot alone (:attr:`RobotAlone.layout`)."""
+    position: np.ndarray
+    """(3,) the hand's position there [m]."""
+    alone: RobotAlone
+    """The robot alone, whose tick was linearised."""
+
+
+def _hold(hand: np.ndarray, plane_offset: float):
+    """The command, its rates and the stroke that hold the hand at a pose."""
+    stroke = np.zeros(5)
+    stroke[0] = hand[2] - plane_offset
+    return hand[0:6].copy(), np.zeros(6), stroke
+
+
+def linearised_arm(params: ParameterSet, hand: np.ndarray | None = None,
+                   robot: str | Robot = "lwr") -> LinearisedArm:
+    """The robot's loop alone, linearised at rest.
 
     Parameters
     ----------
     params : the parameter set (``robot.motor_coulomb_friction`` is set to 0 here).
     hand : (12,) hand coordinates and rates of the pose (default: the
         ``regulation`` start, the hand above the set-point at the trajectory's offset).
+    robot : the robot (default: the LWR 4).
     """
     import control
 
     params = params.replace(**{"robot.motor_coulomb_friction": 0.0})
-    hand = regulation_hand(params) if hand is None else hand
-    start = arm_start(params, hand)
-    # The impedance where the closed loop puts it (the regulation's contact point).
-    centre = compliance_centre(params, params.hand.finger_middle_offset)
-    step = controlled_arm_function(params, start.posture, centre=centre)
-    x = ca.SX.sym("x", start.state.size)
-    p_d = ca.SX.sym("p_d", 3)
-    zeros6, zeros7 = ca.DM.zeros(6), ca.DM.zeros(7)
-    x_next, _, _, position = step(x, p_d, zeros6, zeros6, zeros7, zeros6, zeros6)
-    jacobians = ca.Function("jacobians", [x, p_d],
-                            [ca.jacobian(x_next, x), ca.jacobian(x_next, p_d),
-                             ca.jacobian(position, x), position])
-    x_eq = start.state.copy()
-    x_eq[7:14] = x_eq[21:28] = 0.0
-    target = np.array(step(x_eq, hand[0:3], zeros6, zeros6, zeros7, zeros6, zeros6)[3]).ravel()
+    hand = regulation_hand(params) if hand is None else np.asarray(hand, dtype=float)
+    alone = robot_alone(params, robot, hand)
+    command, rate, stroke = _hold(hand, params.hand.plane_offset)
+    x_eq = alone.state.copy()
     for _ in range(3000):  # settle the few-µm residual of q̄ ≈ q
-        x_eq = np.array(step(x_eq, target, zeros6, zeros6, zeros7, zeros6, zeros6)[0]).ravel()
-    a, b, c, pos = (np.array(m) for m in jacobians(x_eq, target))
+        x_eq, _ = alone.step(x_eq, command, rate, stroke)
+    layout = alone.layout
+    x = ca.SX.sym("x", layout.size)
+    p_d = ca.SX.sym("p_d", 3)
+    parts = layout.split(x)
+    u = ALONE_INPUTS.pack(command=ca.vertcat(p_d, command[3:6]), command_rate=rate,
+                          stroke=stroke, contact_wrench=np.zeros(6), noise=np.zeros(6))
+    out = alone.function(parts["robot"], parts["hand"], parts["sample"], u, alone.config,
+                         params.gravity, 1.0 / params.sensor.rate)
+    x_next = layout.pack(robot=out[0], hand=out[1], sample=out[2])
+    position = parts["hand"][0:3]
+    jacobians = ca.Function("jacobians", [x, p_d], [ca.jacobian(x_next, x),
+                                                     ca.jacobian(x_next, p_d),
+                                                     ca.jacobian(position, x)])
+    a, b, c = (np.array(m) for m in jacobians(x_eq, command[0:3]))
     system = control.ss(a, b, c, np.zeros((3, 3)), 1.0 / params.sensor.rate)
-    return LinearisedArm(system, x_eq, pos.ravel())
+    return LinearisedArm(system, x_eq, layout.split(x_eq)["hand"][0:3].copy(), alone)
 
 
 def closed_loop_poles(linear: LinearisedArm) -> list[dict]:
     """The discrete poles z of the linearised loop, slowest first, with the
-    equivalent continuous s = ln z / Δt, frequency and damping ratio.
+    equivalent continuous s = ln z / Δt, frequency and damping ratio; the
+    poles at the origin (|z| < :data:`DELAY_POLE`: the one-tick memories of
+    the hand's pose and of the sensor's sample) are left out.
 
     Parameters
     ----------
@@ -104,6 +212,8 @@ def closed_loop_poles(linear: LinearisedArm) -> list[dict]:
     dt = linear.system.dt
     out = []
     for z in linear.system.poles():
+        if abs(z) < DELAY_POLE:
+            continue
         s = np.log(complex(z)) / dt
         out.append({"z": complex(z), "magnitude": abs(z), "frequency": abs(s.imag) / (2 * np.pi),
                     "natural_frequency": abs(s) / (2 * np.pi),
@@ -123,7 +233,7 @@ def joint_modes(params: ParameterSet, hand: np.ndarray | None = None) -> np.ndar
         :func:`linearised_arm`).
     """
     from sim.robot.arm import arm_model
-    from sim.robot.lwr import joint_parameters
+    from sim.robot.lwr import arm_start, joint_parameters
 
     hand = regulation_hand(params) if hand is None else hand
     q = arm_start(params, hand).posture
@@ -134,11 +244,11 @@ def joint_modes(params: ParameterSet, hand: np.ndarray | None = None) -> np.ndar
 
 
 def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
-                    hand: np.ndarray | None = None) -> list[dict]:
+                    hand: np.ndarray | None = None, robot: str | Robot = "lwr") -> list[dict]:
     """What the arm can follow: a vertical sine stroke z_d = z_0 + A·sin(ωt)
     of the hand, without the ball, at the trajectory's period T (ω = 2π/T)
-    and peak accelerations a = A·ω², through the closed loop's impedance
-    controller (:func:`sim.robot.lwr.controlled_arm_function`).
+    and peak accelerations a = A·ω², the robot alone as the closed loop
+    runs it (:func:`robot_alone`), the stroke's derivatives exact.
 
     Parameters
     ----------
@@ -148,14 +258,17 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
         over the last one, the torques over all.
     hand : (12,) hand coordinates at the stroke's middle (default: as
         :func:`linearised_arm`); the arm starts moving with the stroke.
+    robot : the robot (default: the LWR 4; it must log ``motor_torque`` and
+        ``pose_error``, :class:`sim.robot.lwr_robot.LwrRobot`).
 
     Returns
     -------
     list of dict per acceleration: ``acceleration`` [m/s²], ``amplitude`` A [m],
-    ``tracking_error`` max |p_E − p_d| [m], ``height_error`` max |z_E − z_d| [m],
-    ``tilt`` the largest orientation error [rad], ``peak_torque_share``
-    (n,) max |τ_m|/τ_max per joint [-], ``limited_share`` the share of ticks
-    with some joint at its torque limit [-].
+    ``tracking_error`` max |x̃| of the impedance's position error [m],
+    ``height_error`` its largest vertical part [m], ``tilt`` the largest
+    orientation error [rad], ``peak_torque_share`` (n,) max |τ_m|/τ_max per
+    joint [-], ``limited_share`` the share of ticks with some joint at its
+    torque limit [-].
     """
     from sim.robot.arm import arm_model
 
@@ -163,34 +276,31 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
     omega = 2 * np.pi / period
     dt = 1.0 / params.sensor.rate
     hand = regulation_hand(params) if hand is None else np.asarray(hand, dtype=float)
+    offset = params.hand.plane_offset
     limits = arm_model().limits.torque
     ticks = int(round(cycles * period / dt))
     last = int(round(period / dt))
+    times = (np.arange(ticks) + 1) * dt
     out = []
-    posture = arm_start(params, hand).posture
-    step = controlled_arm_function(params, posture, centre=compliance_centre(
-        params, params.hand.finger_middle_offset))
-    zeros7 = np.zeros(7)
     for a in accelerations:
         amplitude = float(a) / omega ** 2
+        stroke = SineTrajectory().derivatives(times, amplitude, period, hand[2] - offset, 4)
         moving = hand.copy()
         moving[8] = amplitude * omega
-        x = arm_start(params, moving).state
+        alone = robot_alone(params, robot, moving)
+        x = alone.state
         errors, heights, tilts, shares, limited = [], [], [], [], 0
         for k in range(ticks):
-            t = (k + 1) * dt
-            p_d = hand[0:3] + [0.0, 0.0, amplitude * np.sin(omega * t)]
-            v_d = np.array([0, 0, amplitude * omega * np.cos(omega * t), 0, 0, 0])
-            a_d = np.array([0, 0, -amplitude * omega ** 2 * np.sin(omega * t), 0, 0, 0])
-            j_d = np.array([0, 0, -amplitude * omega ** 3 * np.cos(omega * t), 0, 0, 0])
-            s_d = np.array([0, 0, amplitude * omega ** 4 * np.sin(omega * t), 0, 0, 0])
-            x_next, torque, pose_error, _ = step(x, p_d, v_d, a_d, zeros7, j_d, s_d)
-            torque = np.abs(np.array(torque).ravel())
+            command = hand[0:6].copy()
+            command[2] = stroke[0, k] + offset
+            rate = np.zeros(6)
+            rate[2] = stroke[1, k]
+            x, log = alone.step(x, command, rate, stroke[:, k])
+            torque = np.abs(log["motor_torque"])
             shares.append(torque / limits)
             limited += bool(np.any(torque >= limits * (1 - 1e-9)))
-            x = np.array(x_next).ravel()
             if k >= ticks - last:
-                e = np.array(pose_error).ravel()
+                e = log["pose_error"]
                 errors.append(np.linalg.norm(e[0:3]))
                 heights.append(abs(e[2]))
                 tilts.append(np.linalg.norm(e[3:6]))

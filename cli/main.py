@@ -321,15 +321,15 @@ def _cmd_simulate(args) -> int:
     from analysis.orbit_search import best_orbit
     from analysis.fixed_points import FixedPointSolver
     from analysis.validation import orbit_start, task_apex
-    from sim.scenarios import ROBOTS, SCENARIOS, simulate
+    from sim.robot.interface import robot_named
+    from sim.scenarios import SCENARIOS, simulate
     params = _resolve_params(args)
     if args.scenario not in SCENARIOS:
         raise UsageError(f"--scenario: got {args.scenario!r}; allowed: {', '.join(SCENARIOS)}")
-    if args.robot not in ROBOTS:
-        raise UsageError(f"--robot: got {args.robot!r}; allowed: {', '.join(ROBOTS)}")
+    robot = robot_named(args.robot)
     orbit = best_orbit(FixedPointSolver(params))
     result = simulate(params, args.scenario, orbit_start(params, orbit), duration=args.duration,
-                      robot=args.robot, oracle=args.oracle, task_apex=task_apex(params, orbit),
+                      robot=robot, oracle=args.oracle, task_apex=task_apex(params, orbit),
                       ramp_time=args.ramp_time)
     # Start-up: everything before the loop ran (imports, the orbit, the
     # compiled loop); the loop's own time is the result's.
@@ -339,7 +339,7 @@ def _cmd_simulate(args) -> int:
     files = save_simulation(result, args.out, animation=not args.no_animation)
     split = {"startup": startup, "simulation": result.wall_seconds,
              "output": time.perf_counter() - output_start}
-    payload = result.to_json(args.robot, wall_split=split)
+    payload = result.to_json(wall_split=split)
     payload["out"] = str(args.out)
     payload["files"] = sorted(files)
     m = payload["metrics"]
@@ -383,10 +383,9 @@ def _cmd_benchmark(args) -> int:
                          "--simulate")
     if args.simulate:
         from analysis.benchmark import format_simulation_benchmark, run_simulation_benchmark
-        from sim.scenarios import ROBOTS
-        if args.robot not in ROBOTS:
-            raise UsageError(f"--robot: got {args.robot!r}; allowed: {', '.join(ROBOTS)}")
-        result = run_simulation_benchmark(params, repeat=args.repeat, robot=args.robot)
+        from sim.robot.interface import robot_named
+        result = run_simulation_benchmark(params, repeat=args.repeat,
+                                          robot=robot_named(args.robot))
         _emit(args, result, format_simulation_benchmark(result))
         return 0
     if args.optimize:

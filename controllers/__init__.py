@@ -7,7 +7,11 @@
 * :mod:`controllers.lateral` — lateral following (eq. 23) and the PID tilt
   laws (eq. 24-25);
 * :mod:`controllers.observer`, :mod:`controllers.filters` — the force-only
-  ball observer and its PT2/PT3 filters (python-control).
+  ball observer and its PT2/PT3 filters (python-control);
+* :mod:`controllers.impedance`, :mod:`controllers.load_compensation` — the
+  arm's Cartesian impedance control and the load on its wrist sensor;
+* :mod:`controllers.ports` — the named layouts of the vectors that cross
+  between the loop's blocks.
 
 The lowest layer: control laws take the plant's signals (the wrist wrench,
 the hand's pose) as data and import none of the other packages; they are
@@ -26,16 +30,18 @@ _EXPORTS = {
     ],
     "hand_pose": ["euler_rotation", "euler_angular_velocity", "euler_angles", "euler_rates",
                   "hand_coordinates_of"],
-    "impedance": ["ImpedanceGains", "orientation_error", "static_link_positions",
+    "impedance": ["ImpedanceGains", "GAINS", "orientation_error", "static_link_positions",
                   "cartesian_damping", "centre_jacobian", "link_torque_functions",
                   "impedance_torque"],
     "load_compensation": ["measured_link_state", "acceleration_observer_step",
                           "hand_load_wrench"],
-    "lateral": ["LateralGains", "TiltController", "ball_polar", "hand_coordinates", "wrap_angle"],
+    "lateral": ["LateralGains", "TiltController", "ball_polar", "hand_coordinates", "wrap_angle",
+                "radial_direction", "polar_position"],
     "observer": [
         "ObserverSettings", "ObserverModel", "BallObserver", "solidify", "CENTRE_DIRECTIONS",
         "OBSERVER_METHODS", "OBSERVER_OUTPUTS"
     ],
+    "ports": ["Layout", "LayoutError"],
     "trajectories": [
         "HandTrajectory", "PaperTrajectory", "SineTrajectory", "FourierTrajectory",
         "trajectory_for", "Piece"

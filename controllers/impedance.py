@@ -46,8 +46,17 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["ImpedanceGains", "orientation_error", "static_link_positions",
+from controllers.ports import Layout
+
+__all__ = ["ImpedanceGains", "GAINS", "orientation_error", "static_link_positions",
            "cartesian_damping", "centre_jacobian", "link_torque_functions", "impedance_torque"]
+
+
+#: The gains' vector (:meth:`ImpedanceGains.vector`), one field per gain; K_x
+#: the diagonal, D_x column-major.
+GAINS = Layout("impedance gains", [
+    ("stiffness", 6), ("damping", 36), ("feedforward_share", 1), ("nullspace_stiffness", 1),
+    ("nullspace_damping", 1), ("inertia_share", 1), ("torque_damping", 1)])
 
 
 @dataclass(frozen=True)
@@ -70,22 +79,25 @@ class ImpedanceGains:
     """D_τ, joint-torque rate feedback [s]."""
 
     def vector(self) -> np.ndarray:
-        """(6 + 36 + 5,) K_x, D_x (column-major), β, k_n, d_n, b, D_τ."""
-        return np.concatenate([self.stiffness, self.damping.ravel(order="F"),
-                               [self.feedforward_share, self.nullspace_stiffness,
-                                self.nullspace_damping, self.inertia_share, self.torque_damping]])
+        """The gains as one vector of the layout :data:`GAINS` (47 values)."""
+        return GAINS.pack(stiffness=self.stiffness, damping=self.damping.ravel(order="F"),
+                          feedforward_share=self.feedforward_share,
+                          nullspace_stiffness=self.nullspace_stiffness,
+                          nullspace_damping=self.nullspace_damping,
+                          inertia_share=self.inertia_share, torque_damping=self.torque_damping)
 
     @staticmethod
     def split(vector):
-        """(K_x, D_x, β, k_n, d_n, b, D_τ) from :meth:`vector`'s layout.
+        """(K_x, D_x, β, k_n, d_n, b, D_τ) from a vector of the layout :data:`GAINS`.
 
         Parameters
         ----------
         vector : the (47,) vector, numbers or CasADi expression.
         """
-        k = vector[0:6]
-        d = ca.reshape(vector[6:42], 6, 6)
-        return (k, d, *(vector[42 + i] for i in range(5)))
+        g = GAINS.split(vector)
+        return (g["stiffness"], ca.reshape(g["damping"], 6, 6), g["feedforward_share"],
+                g["nullspace_stiffness"], g["nullspace_damping"], g["inertia_share"],
+                g["torque_damping"])
 
 
 def orientation_error(rotation, commanded):

@@ -32,10 +32,12 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import casadi as ca
+import numpy as np
 
 from controllers.hand_pose import euler_rotation
 
-__all__ = ["LateralGains", "TiltController", "ball_polar", "hand_coordinates", "wrap_angle"]
+__all__ = ["LateralGains", "TiltController", "ball_polar", "hand_coordinates", "wrap_angle",
+           "radial_direction", "polar_position"]
 
 
 @dataclass(frozen=True)
@@ -64,6 +66,43 @@ class LateralGains:
 def wrap_angle(angle):
     """The angle wrapped to (−π, π]."""
     return ca.atan2(ca.sin(angle), ca.cos(angle))
+
+
+def radial_direction(azimuth):
+    """(−sin φ, cos φ), the horizontal unit vector of the azimuth φ (eq. 2:
+    φ = 0 along +y, growing toward −x).
+
+    Parameters
+    ----------
+    azimuth : φ [rad]: a number, a numpy array (n,) or a CasADi expression.
+
+    Returns
+    -------
+    (2,) numbers, (n, 2) rows for an array of azimuths, or a CasADi 2-vector.
+    """
+    if isinstance(azimuth, (ca.SX, ca.MX, ca.DM)):
+        return ca.vertcat(-ca.sin(azimuth), ca.cos(azimuth))
+    azimuth = np.asarray(azimuth, dtype=float)
+    return np.stack([-np.sin(azimuth), np.cos(azimuth)], axis=-1)
+
+
+def polar_position(distance, azimuth):
+    """(x, y) = d·(−sin φ, cos φ), the horizontal position of a distance d
+    from the base axis and an azimuth φ (eq. 2, the inverse of
+    :func:`ball_polar`).
+
+    Parameters
+    ----------
+    distance : d [m]; azimuth : φ [rad] (numbers, numpy arrays of one shape,
+        or CasADi expressions).
+
+    Returns
+    -------
+    As :func:`radial_direction`, scaled by d [m].
+    """
+    if isinstance(azimuth, (ca.SX, ca.MX, ca.DM)) or isinstance(distance, (ca.SX, ca.MX, ca.DM)):
+        return distance * radial_direction(azimuth)
+    return np.asarray(distance, dtype=float)[..., None] * radial_direction(azimuth)
 
 
 def ball_polar(position, velocity):
@@ -169,8 +208,9 @@ class TiltController:
         # velocity over the coming cycle, along the ball's radial and
         # tangential directions (the tilts' axes), so that the PID laws
         # correct the error instead of making the motion.
-        radial = ca.vertcat(-ca.sin(phi), ca.cos(phi))
-        tangential = ca.vertcat(-ca.cos(phi), -ca.sin(phi))
+        radial = radial_direction(phi)
+        # d(radial)/dφ: the direction of growing azimuth.
+        tangential = ca.vertcat(-radial[1], radial[0])
         v_ff = ca.vertcat(setpoint_velocity[0], setpoint_velocity[1])
         theta1 = (k.kp_distance * e_d + k.ki_distance * int_d
                   + k.kd_distance * (setpoint_rate[0] - d_rate)

@@ -63,6 +63,7 @@ import numpy as np
 from controllers.filters import (coefficient_count, filter_step, group_delay, pt2, pt3,
                                  unpack_coefficients)
 from controllers.hand_pose import euler_rotation
+from controllers.ports import Layout
 
 __all__ = ["ObserverSettings", "ObserverModel", "BallObserver", "solidify",
            "CENTRE_DIRECTIONS", "OBSERVER_METHODS", "OBSERVER_OUTPUTS"]
@@ -74,6 +75,7 @@ OBSERVER_METHODS = ("kalman", "sliding_mode")
 OBSERVER_OUTPUTS = (("estimated_position", 3), ("estimated_velocity", 3),
                     ("filtered_position", 3), ("filtered_velocity", 3), ("in_contact", 1),
                     ("solidified_position", 3), ("filtered_wrench", 6), ("estimated_spin", 3))
+_OUTPUTS = Layout("observer outputs", OBSERVER_OUTPUTS)
 
 
 @dataclass(frozen=True)
@@ -297,16 +299,31 @@ class BallObserver:
     # --- state layout -------------------------------------------------------
 
     @property
+    def state_layout(self) -> Layout:
+        """The state vector's fields: the PT2 states (order × 6 wrench
+        channels, column-major), the ball's ``position``, ``velocity`` and
+        ``spin`` one PT2 delay ago (3 each), the ``covariance`` (P_pp, P_pv,
+        P_vv per axis, 9), the ``previous_force`` on the ball (3) and the PT3
+        states (order × 6 channels of position and velocity)."""
+        return Layout("observer state", [
+            ("wrench_filter", 6 * self.wrench_order), ("position", 3), ("velocity", 3),
+            ("spin", 3), ("covariance", 9), ("previous_force", 3),
+            ("estimate_filter", 6 * self.estimate_order)])
+
+    @property
     def state_size(self) -> int:
-        """Length of the state vector: the PT2 states (order × 6 wrench
-        channels), position, velocity and spin (3 each), the covariances
-        (P_pp, P_pv, P_vv per axis, 9), the last force on the ball (3) and the
-        PT3 states (order × 6 channels of position and velocity)."""
-        return 6 * self.wrench_order + 21 + 6 * self.estimate_order
+        """Length of the state vector (:attr:`state_layout`)."""
+        return self.state_layout.size
 
     def initial_state(self, position, velocity) -> np.ndarray:
         """The state for a first guess of the ball's position and velocity, at
-        rest filters (no force, the estimate's filter settled on the guess)."""
+        rest filters (no force, the estimate's filter settled on the guess).
+
+        Parameters
+        ----------
+        position : (3,) the guessed ball position [m].
+        velocity : (3,) the guessed ball velocity [m/s].
+        """
         # The state holds the ball one PT2 delay ago, ballistically.
         tau = float(self.delay)
         position = np.asarray(position, dtype=float) - tau * np.asarray(velocity, dtype=float) + \
@@ -318,17 +335,29 @@ class BallObserver:
         settled = np.linalg.solve(np.eye(self.estimate_order) - a, b.reshape(-1, 1)).ravel()
         prior = [float(self.settings.prior_position) ** 2, 0.0,
                  float(self.settings.prior_velocity) ** 2] * 3
-        return np.concatenate([np.zeros(6 * self.wrench_order), position, velocity, np.zeros(3),
-                               prior, np.zeros(3), np.outer(settled, guess).ravel(order="F")])
+        return self.state_layout.pack(
+            wrench_filter=np.zeros(6 * self.wrench_order), position=position, velocity=velocity,
+            spin=np.zeros(3), covariance=prior, previous_force=np.zeros(3),
+            estimate_filter=np.outer(settled, guess).ravel(order="F"))
+
+    def estimate_in(self, state) -> tuple:
+        """(position [m], velocity [m/s]) of the ball as a state holds them
+        (one PT2 delay ago; at the start, the guess taken back by it).
+
+        Parameters
+        ----------
+        state : the observer state (:attr:`state_layout`).
+        """
+        parts = self.state_layout.split(state)
+        return parts["position"], parts["velocity"]
 
     def _split(self, state):
-        n2 = 6 * self.wrench_order
-        wrench_state = ca.reshape(state[0:n2], self.wrench_order, 6)
-        p, v, w = state[n2:n2 + 3], state[n2 + 3:n2 + 6], state[n2 + 6:n2 + 9]
-        covariance = ca.reshape(state[n2 + 9:n2 + 18], 3, 3)  # per axis: P_pp, P_pv, P_vv
-        previous_force = state[n2 + 18:n2 + 21]
-        estimate_state = ca.reshape(state[n2 + 21:], self.estimate_order, 6)
-        return wrench_state, p, v, w, covariance, previous_force, estimate_state
+        parts = self.state_layout.split(state)
+        wrench_state = ca.reshape(parts["wrench_filter"], self.wrench_order, 6)
+        covariance = ca.reshape(parts["covariance"], 3, 3)  # per axis: P_pp, P_pv, P_vv
+        estimate_state = ca.reshape(parts["estimate_filter"], self.estimate_order, 6)
+        return (wrench_state, parts["position"], parts["velocity"], parts["spin"], covariance,
+                parts["previous_force"], estimate_state)
 
     # --- one sample -----------------------------------------------------------
 
@@ -439,10 +468,13 @@ class BallObserver:
         v_now = v1 + lead * accel
         estimate_state, smoothed = filter_step(*self.estimate_filter, estimate_state,
                                                ca.vertcat(p_now, v_now))
-        new_state = ca.vertcat(ca.vec(wrench_state), p1, v1, w1, ca.vec(covariance), force_w,
-                               ca.vec(estimate_state))
-        outputs = ca.vertcat(p_now, v_now, smoothed[0:3], smoothed[3:6], in_contact, measured,
-                             filtered, w1)
+        new_state = self.state_layout.pack(
+            wrench_filter=wrench_state, position=p1, velocity=v1, spin=w1, covariance=covariance,
+            previous_force=force_w, estimate_filter=estimate_state)
+        outputs = _OUTPUTS.pack(
+            estimated_position=p_now, estimated_velocity=v_now, filtered_position=smoothed[0:3],
+            filtered_velocity=smoothed[3:6], in_contact=in_contact, solidified_position=measured,
+            filtered_wrench=filtered, estimated_spin=w1)
         return new_state, outputs
 
     def _predict(self, p, v, w, hand_acceleration, hand_jerk, substeps: int = 8):

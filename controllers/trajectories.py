@@ -154,6 +154,61 @@ class HandTrajectory:
             coeffs.append(c / math.factorial(n))
         return coeffs
 
+    def derivatives(self, times, amplitude, period, offset, order: int = 4,
+                    side: str = "before") -> np.ndarray:
+        """z_H and its time derivatives d^n z_H/dt^n, n = 0..``order``, at
+        numeric times, each exact from the analytic piece that holds the
+        motion on one side of the time.
+
+        At a join of two pieces (a breakpoint) the stroke may not be smooth
+        (the paper's stroke: its jerk jumps at τ = 0 and 4T/5), and the
+        derivatives there are one-sided: ``side="before"`` takes the piece
+        that ends at the time (the motion up to it), ``"after"`` the piece
+        that starts there. A time within 1e-9·T of a join counts as on it.
+        Away from the joins both sides give the same values.
+
+        Parameters
+        ----------
+        times : the times t [s] (any shape; t = 0 is phase 0).
+        amplitude : A, the amplitude of the hand motion [m].
+        period : T, the period of the hand motion [s].
+        offset : z0, the offset (height of the finger plane) [m].
+        order : the highest derivative n [-].
+        side : ``"before"`` or ``"after"``, as above.
+
+        Returns
+        -------
+        numpy.ndarray
+            (order + 1, times.size): z_H [m], dz_H/dt [m/s], … [m/s^n].
+        """
+        if side not in ("before", "after"):
+            raise ValueError(f"side: got {side!r}; allowed: 'before', 'after'")
+        t = np.asarray(times, dtype=float).ravel()
+        period = float(period)
+        phase = t - period * np.floor(t / period)
+        joins = np.array([p.start for p in self.pieces] + [1.0]) * period
+        # Snap to a join within round-off of it, so that the side decides.
+        nearest = np.abs(phase[:, None] - joins[None, :])
+        at = np.argmin(nearest, axis=1)
+        on_join = nearest[np.arange(t.size), at] < 1e-9 * period
+        phase = np.where(on_join, joins[at], phase)
+        if side == "before":
+            # The piece ending at the phase: a phase of 0 is the end of the last one.
+            phase = np.where(phase <= 0.0, period, phase)
+            piece = np.searchsorted(joins[1:], phase, side="left")
+        else:
+            phase = np.where(phase >= period, 0.0, phase)
+            piece = np.searchsorted(joins[1:], phase, side="right")
+        piece = np.minimum(piece, len(self.pieces) - 1)
+        out = np.empty((order + 1, t.size))
+        for k in np.unique(piece):
+            chosen = piece == k
+            values = self._derivatives(int(k), order).map(int(chosen.sum()))(
+                phase[chosen][None, :], amplitude, period, offset)
+            for n, value in enumerate(values):
+                out[n, chosen] = np.asarray(value, dtype=float).ravel()
+        return out
+
     @lru_cache(maxsize=None)
     def _derivatives(self, k: int, order: int) -> ca.Function:
         """``(τ, A, T, z0) ↦ [d^n z_H/dτ^n for n = 0..order]`` of piece k."""

@@ -39,7 +39,7 @@ def run_figures(result) -> dict:
     Parameters
     ----------
     result : SimulationResult
-        The run (:class:`sim.scenarios.SimulationResult`); ``lateral.png`` only
+        The run (:class:`sim.results.SimulationResult`); ``lateral.png`` only
         for a scenario with lateral control, ``arm.png`` only for the full robot.
 
     Returns
@@ -53,7 +53,7 @@ def run_figures(result) -> dict:
                "observer_error.png": plots.observer_error_figure([result])}
     if result.scenario.lateral:
         figures["lateral.png"] = plots.lateral_figure(result)
-    if np.any(result.log["motor_torque"]):
+    if "motor_torque" in result.log:
         figures["arm.png"] = plots.arm_figure(result)
     return figures
 
@@ -65,7 +65,7 @@ def save_simulation(result, out_dir, dpi: int = 120, animation: bool = True) -> 
     Parameters
     ----------
     result : SimulationResult
-        The run (:class:`sim.scenarios.SimulationResult`); ``lateral.png`` only
+        The run (:class:`sim.results.SimulationResult`); ``lateral.png`` only
         for a scenario with lateral control.
     out_dir : path
         DIR, the folder to write (created).

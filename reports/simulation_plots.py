@@ -1,7 +1,7 @@
 """Figures of the closed-loop simulations (paper Fig. 12–15), the observer's
 filters and the validation against the 1-DoF analysis.
 
-Every function takes result objects (:class:`sim.scenarios.SimulationResult`,
+Every function takes result objects (:class:`sim.results.SimulationResult`,
 :class:`analysis.validation.DecayComparison`, the filters' frequency
 responses) and returns a :class:`matplotlib.figure.Figure`; :func:`animate`
 writes a GIF. Figures are made without :mod:`matplotlib.pyplot` (a

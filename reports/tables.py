@@ -154,7 +154,7 @@ def validation_rows(validation) -> list[tuple]:
 
 
 def simulation_rows(results) -> list[tuple]:
-    """Rows of :data:`SIMULATION_HEADER`, one per :class:`sim.scenarios.SimulationResult`
+    """Rows of :data:`SIMULATION_HEADER`, one per :class:`sim.results.SimulationResult`
     of ``results`` (the metrics of its last cycles, :meth:`SimulationResult.metrics`)."""
     rows = []
     for result in results:

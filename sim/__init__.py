@@ -23,10 +23,15 @@ the control laws it runs in its loop; it knows nothing of :mod:`analysis`.
 * :mod:`sim.ball`, :mod:`sim.hand` — the 6-DoF ball (17 states) and the finger
   plane; :mod:`sim.integrator` — the ball over one control tick;
   :mod:`sim.sensor` — the wrist wrench; :mod:`sim.closed_loop` — sensor →
-  observer → controllers → robot → ball at 1 kHz; :mod:`sim.scenarios` — the
-  paper's scenarios and ``dribble simulate``;
-* :mod:`sim.robot` — the full robot: the LWR 4 from its URDF (``arm``), the
-  elastic joints (``joints``) and a run's set-up (``lwr``).
+  observer → controllers → robot → ball at 1 kHz, the blocks meeting through
+  named layouts; :mod:`sim.lateral_command` — the observer and the lateral
+  laws of a tick; :mod:`sim.scenarios` — the paper's scenarios and
+  ``dribble simulate`` in stages; :mod:`sim.results` — a run's record and
+  metrics; :mod:`sim.verdict` — kept, degraded, lost or failed;
+* :mod:`sim.robot` — the robots behind one interface (``interface``): the
+  ideal velocity source (``ideal``) and the LWR 4 in the loop
+  (``lwr_robot``), with the arm from its URDF (``arm``), the elastic joints
+  (``joints``) and a run's set-up (``lwr``).
 
 The 1-DoF model and the 6-DoF ball share every contact law: the first is the
 second restricted to the hand's axis. Every public name of these modules is
@@ -41,8 +46,8 @@ _EXPORTS = {
         "FLOOR_BRISTLE", "HAND_BRISTLE", "ENERGY_SIZE", "ball_symbols", "quaternion_product",
         "ContactForces", "contact_forces", "ball_derivatives", "ball_parameter_vector"
     ],
-    "closed_loop": ["ClosedLoop", "LoopConfig", "LOG_FIELDS", "LoopLog", "ROBOT_LOG_FIELDS",
-                    "ARM_CONFIG_FIELDS"],
+    "closed_loop": ["ClosedLoop", "LoopConfig", "LoopLog", "INPUTS", "STROKE_ORDER",
+                    "LOG_FIELDS", "log_layout"],
     "contact": [
         "hunt_crossley_force", "hunt_crossley_polynomial", "hunt_crossley_rates",
         "hunt_crossley_restitution", "finger_stiffness", "finger_thickness", "spring_force", "stribeck_coefficient",
@@ -67,20 +72,28 @@ _EXPORTS = {
         "VerdictParams", "ParameterSet", "TRAJECTORY_SHAPES", "default_parameters", "load_parameters",
         "parse_assignment"
     ],
+    "lateral_command": ["lateral_command"],
+    "results": ["SimulationResult", "contact_events"],
     "scenarios": [
-        "SCENARIOS", "ROBOTS", "Scenario", "SimulationResult", "simulate", "scenario",
-        "SetpointSchedule", "closed_loop_for", "arm_metrics"
+        "SCENARIOS", "Scenario", "simulate", "scenario", "SetpointSchedule", "closed_loop_for",
+        "stroke_samples", "LoopInputs", "loop_inputs", "LoopStart", "loop_start", "LoopRun",
+        "run_loop", "judge_run"
     ],
     "sensor": ["contact_wrench", "wrench_on_hand", "sensor_noise", "wrist_load"],
     "robot.arm": ["URDF_PATH", "JOINT_NAMES", "JOINTS", "HAND_FRAME", "JointLimits", "HandBody",
                   "ArmKinematics", "ArmModel", "arm_model", "base_transform"],
-    "robot.joints": ["ARM_STATE_SIZE", "ARM_SUBSTEPS", "FRICTION_SPEED", "JointParameters", "joint_torque",
+    "robot.ideal": ["IdealRobot"],
+    "robot.interface": ["Robot", "HandStart", "RobotStart", "TickSignals", "RobotMotion",
+                        "robots", "robot_named", "ALONE_INPUTS"],
+    "robot.joints": ["ARM_STATE", "ARM_STATE_SIZE", "ARM_SUBSTEPS", "FRICTION_SPEED", "JointParameters", "joint_torque",
                      "motor_friction", "arm_derivatives", "arm_tick", "joint_sensors", "arm_step"],
     "robot.lwr": ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters",
                   "controller_stiffness", "impedance_gains",
                   "cartesian_inertia", "inverse_kinematics", "ArmStart", "arm_start", "IKError",
-                  "static_hand_load", "controlled_arm_function"],
-    "verdict": ["Check", "STATUS_ORDER", "judge", "tracking_metrics", "severity"],
+                  "static_hand_load"],
+    "robot.lwr_robot": ["LwrRobot", "ArmSetup"],
+    "verdict": ["Check", "STATUS_ORDER", "judge", "tracking_metrics", "severity", "lost_reason",
+                "CLAMP_SHARE"],
     "vertical.model": ["VerticalModel", "model_of"],
     "vertical.records": [
         "IntegrationFailure", "Segment", "Sensitivity", "HybridTrajectory", "BatchResult"

@@ -54,6 +54,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from controllers.ports import Layout
 from sim.ball import (BALL_KEYS, ENERGY_SIZE, FLOOR_BRISTLE, HAND_BRISTLE, OMEGA, POSITION,
                       QUATERNION, STATE_SIZE, VELOCITY, ball_derivatives, ball_symbols,
                       contact_forces, quaternion_product)
@@ -534,24 +535,46 @@ class BallIntegrator:
     # --- the tick -----------------------------------------------------------
 
     @property
+    def tick_inputs(self) -> Layout:
+        """The packed input of :attr:`tick`: the ball state with its quadratures
+        ``y`` (:data:`FULL_STATE`), the contact ``mode``, the tick ``dt`` [s],
+        the hand's cubic ``coefficients`` per coordinate (c0..c3 of x, then of
+        y, …; :data:`HAND_COEFFICIENTS`) and the ball parameters ``p``
+        (:data:`sim.ball.BALL_KEYS`)."""
+        return Layout("tick input", [("y", FULL_STATE), ("mode", 1), ("dt", 1),
+                                     ("coefficients", HAND_COEFFICIENTS), ("p", len(BALL_KEYS))])
+
+    @property
+    def tick_outputs(self) -> Layout:
+        """The packed output of :attr:`tick`: ``y``, ``mode``, ``status``
+        (:data:`TICK_STATUS`), the ``event_times`` [s from the tick's start]
+        and ``event_codes`` of its S segments, ``peak_floor_force`` and
+        ``peak_hand_force`` [N] and ``max_height`` [m]."""
+        segments = self.settings.segments
+        return Layout("tick output", [("y", FULL_STATE), ("mode", 1), ("status", 1),
+                                      ("event_times", segments), ("event_codes", segments),
+                                      ("peak_floor_force", 1), ("peak_hand_force", 1),
+                                      ("max_height", 1)])
+
+    @property
     def tick_input_size(self) -> int:
-        """[y (19), mode, Δt, hand coefficients (24), p]."""
-        return FULL_STATE + 2 + HAND_COEFFICIENTS + len(BALL_KEYS)
+        """Length of :attr:`tick_inputs`."""
+        return self.tick_inputs.size
 
     @property
     def tick_output_size(self) -> int:
-        """[y, mode, status, event times (S), event codes (S), peak floor force,
-        peak finger force, max height]."""
-        return FULL_STATE + 2 + 2 * self.settings.segments + 3
+        """Length of :attr:`tick_outputs`."""
+        return self.tick_outputs.size
 
     @cached_property
     def tick(self) -> ca.Function:
         """Advance the ball over one tick: packed input → packed output
-        (:attr:`tick_input_size`, :attr:`tick_output_size`)."""
+        (:attr:`tick_inputs`, :attr:`tick_outputs`)."""
         n = FULL_STATE
         inp = ca.MX.sym("inp", self.tick_input_size)
-        y, mode, dt = inp[0:n], inp[n], inp[n + 1]
-        tail = inp[n + 2:]
+        parts = self.tick_inputs.split(inp)
+        y, mode, dt = parts["y"], parts["mode"], parts["dt"]
+        tail = ca.vertcat(parts["coefficients"], parts["p"])
         t = 0
         status = 0
         times, codes = [], []
@@ -570,5 +593,7 @@ class BallIntegrator:
         total = ca.sum1(y)
         finite = ca.logic_and(total == total, ca.fabs(total) < np.inf)
         status = ca.if_else(finite, status, 3)
-        out = ca.vertcat(y, mode, status, *times, *codes, peak_floor, peak_hand, top)
+        out = self.tick_outputs.pack(y=y, mode=mode, status=status, event_times=ca.vertcat(*times),
+                                     event_codes=ca.vertcat(*codes), peak_floor_force=peak_floor,
+                                     peak_hand_force=peak_hand, max_height=top)
         return ca.Function("tick", [inp], [out])

@@ -1,7 +1,7 @@
 """The verdict of a closed-loop run: is the ball still dribbled on the
 commanded cycle and under control? (INTERFACE.md, ``dribble simulate``.)
 
-A run that ended early is ``lost`` or ``failed`` (:func:`sim.scenarios.lost_reason`).
+A run that ended early is ``lost`` or ``failed`` (:func:`lost_reason`).
 A run that reached its end is judged on checks, each a value against a
 tolerance of the ``verdict.*`` parameters:
 
@@ -33,7 +33,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Check", "STATUS_ORDER", "judge", "tracking_metrics", "severity"]
+from controllers.hand_pose import euler_rotation
+from controllers.lateral import polar_position
+from sim.integrator import TICK_STATUS
+
+__all__ = ["Check", "STATUS_ORDER", "judge", "tracking_metrics", "severity", "lost_reason",
+           "CLAMP_SHARE"]
 
 #: Statuses from best to worst: a verdict "monotonic in the noise" never
 #: moves left as the noise grows.
@@ -79,7 +84,7 @@ def judge(result, task_apex: float | None) -> tuple[dict[str, Check], list[str]]
     Parameters
     ----------
     result : SimulationResult
-        The run (:class:`sim.scenarios.SimulationResult`): its cycles, its
+        The run (:class:`sim.results.SimulationResult`): its cycles, its
         scenario and its parameters' ``verdict.*`` tolerances.
     task_apex : float or None
         The apex of the commanded cycle [m] (the 1-DoF orbit's); None leaves
@@ -165,7 +170,7 @@ def tracking_metrics(result) -> dict:
     t = result.log.time
     ball = result.log["ball_state"][:, 0:2]
     sp = result.setpoints
-    target = np.column_stack([-sp[:, 0] * np.sin(sp[:, 1]), sp[:, 0] * np.cos(sp[:, 1])])
+    target = polar_position(sp[:, 0], sp[:, 1])
     ball_polar = _polar(ball)
     # Put the ball's unwrapped azimuth on the set-point's branch.
     ball_polar[:, 1] += 2 * math.pi * np.round((sp[0, 1] - ball_polar[0, 1]) / (2 * math.pi))
@@ -195,3 +200,102 @@ def tracking_metrics(result) -> dict:
     return {"tracking_lag": worst(lags), "tracking_settle_time": worst(settles),
             "peak_tracking_error": max(peaks) if peaks else None,
             "tracking_lag_by_coordinate": by_coordinate}
+
+
+#: A finger contact within this share of L_f from the clamp strikes the hand
+#: itself (K_H(l) = c_H/l³ is 1000 times its value at l = L_f there).
+CLAMP_SHARE = 0.1
+
+
+def _finger_coordinate(row: np.ndarray, layout, plane_offset: float) -> float:
+    """l of the ball centre in a log row: its distance along the fingers from
+    the clamp [m]."""
+    hand = row[layout.slice("hand_coordinates")]
+    psi, theta1, theta2 = hand[3:6]
+    rot = np.array(euler_rotation(psi, theta1, theta2), dtype=float)
+    clamp = hand[0:3] - plane_offset * rot[:, 2]
+    return float((row[layout.slice("ball_state")][0:3] - clamp) @ rot[:, 1])
+
+
+def lost_reason(params, period: float, layout):
+    """The stop test of a run: a function of (log rows, their times)
+    returning (row index, status, reason) or None.
+
+    A ball is lost when it stops bouncing (no finger contact for three hand
+    periods), rests on the floor, leaves the hand's reach
+    (``robot.reach_min``, ``robot.reach_max``) or the workspace, or strikes the
+    hand at the clamp instead of the fingers; a tick the integrator could not
+    do is ``failed``. The test is vectorised over a chunk of rows and keeps
+    what it needs of the rows before.
+
+    Parameters
+    ----------
+    params : the run's :class:`~sim.parameters.ParameterSet`.
+    period : T, the hand period [s].
+    layout : the log row's :class:`~controllers.ports.Layout`
+        (:attr:`sim.closed_loop.ClosedLoop.log_layout`).
+    """
+    slices = {name: layout.slice(name) for name in layout}
+    reach = (params.robot.reach_min, params.robot.reach_max)
+    h = params.hand
+    state = {"last_hand": 0.0, "floor_since": None, "last_row": None}
+
+    def check(rows: np.ndarray, times: np.ndarray):
+        """Vectorised over the chunk: the first row with a reason, if any."""
+        found = []
+        status = rows[:, slices["status"]][:, 0]
+        bad = np.flatnonzero(status != 0)
+        if bad.size:
+            i = int(bad[0])
+            before = rows[i - 1] if i > 0 else state["last_row"]
+            at = None if before is None else _finger_coordinate(before, layout, h.plane_offset)
+            if int(status[i]) == 2 and at is not None and at < CLAMP_SHARE * h.finger_length:
+                # K_H(l) = c_H/l³: at the clamp the hand is rigid, the model's
+                # elastic fingers end there. The ball struck the hand itself.
+                found.append((i, "lost", f"the ball struck the hand at its clamp at t = "
+                                         f"{times[i]:.4f} s (l = {1e3 * at:.1f} mm from it, "
+                                         f"where the fingers are rigid), not the fingers"))
+            else:
+                found.append((i, "failed", f"integration failed at t = {times[i]:.4f} s: "
+                                           f"{TICK_STATUS.get(int(status[i]), 'unknown')}"))
+        ball = rows[:, slices["ball_state"]]
+        mode = rows[:, slices["mode"]][:, 0]
+        d = np.hypot(ball[:, 0], ball[:, 1])
+        out = np.flatnonzero((ball[:, 2] > 3.0) | (np.abs(ball[:, 0]) > 2.0) |
+                             (np.abs(ball[:, 1]) > 2.0))
+        if out.size:
+            i = int(out[0])
+            found.append((i, "lost", f"the ball left the workspace at t = {times[i]:.3f} s"))
+        reach_out = np.flatnonzero((d < reach[0]) | (d > reach[1]))
+        if reach_out.size:
+            i = int(reach_out[0])
+            found.append((i, "lost", f"the ball left the hand's reach at t = {times[i]:.3f} s: "
+                                     f"d_B = {d[i]:.3f} m outside [{reach[0]:g}, {reach[1]:g}] m"))
+        # Time since the last finger contact and since the floor contact began.
+        in_hand = mode >= 2
+        on_floor = (mode == 1) | (mode == 3)
+        last_hand = np.maximum.accumulate(np.where(in_hand, times, state["last_hand"]))
+        gap = np.flatnonzero(times - last_hand > 3 * period)
+        if gap.size:
+            i = int(gap[0])
+            found.append((i, "lost", f"the ball stopped reaching the hand: no finger contact "
+                                     f"for {3 * period:g} s before t = {times[i]:.3f} s"))
+        start = state["floor_since"]
+        begin = np.where(on_floor & ~np.r_[start is not None, on_floor[:-1]], times, np.nan)
+        if start is not None and on_floor[0]:
+            begin[0] = start
+        # Forward-fill the start time of each floor contact.
+        filled = np.where(on_floor, begin, np.nan)
+        idx = np.where(~np.isnan(filled), np.arange(times.size), 0)
+        np.maximum.accumulate(idx, out=idx)
+        since = np.where(on_floor, times - filled[idx], 0.0)
+        rest = np.flatnonzero(on_floor & (since > 0.1))
+        if rest.size:
+            i = int(rest[0])
+            found.append((i, "lost", f"the ball came to rest on the floor at t = {times[i]:.3f} s"))
+        state["last_hand"] = float(last_hand[-1])
+        state["last_row"] = rows[-1].copy()
+        state["floor_since"] = float(filled[idx][-1]) if on_floor[-1] else None
+        return min(found, key=lambda f: f[0]) if found else None
+
+    return check

@@ -220,3 +220,57 @@ def test_the_drawing_shows_every_package_edge():
         m = re.search(r"imports (.+)", block)
         drawn[package] = set(re.findall(r"\w+", m.group(1))) & set(LAYERS) if m else None
     assert drawn == package_graph()
+
+
+#: The most lines a module of the toolkit may have.
+MODULE_LINES = 700
+
+
+def test_no_module_is_over_the_line_limit():
+    long = sorted(f"{m}: {n} lines" for m, path in MODULES.items()
+                  if (n := len(path.read_text(encoding="utf-8").splitlines())) > MODULE_LINES)
+    assert not long, "\n".join(long)
+
+
+#: The concrete robots: the loop and the scenarios hold a robot through its
+#: interface (``sim.robot.interface``) and import none of these.
+CONCRETE_ROBOTS = ("sim.robot.ideal", "sim.robot.lwr_robot", "sim.robot.lwr", "sim.robot.arm",
+                   "sim.robot.joints")
+
+
+def _robot_kind_comparisons(module: str) -> list[str]:
+    """Comparisons in a module that ask which robot it is: a robot's name as
+    a string on either side, or ``robot``/``robot.name`` compared with
+    anything, and ``isinstance`` of a robot class."""
+    from sim.robot.interface import robots
+
+    names = set(robots())
+    tree = ast.parse(MODULES[module].read_text(encoding="utf-8"))
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Compare):
+            operands = [node.left, *node.comparators]
+            text = ast.unparse(node)
+            if any(isinstance(o, ast.Constant) and o.value in names for o in operands) or \
+                    re.search(r"\brobot(\.name)?\s*(==|!=|\bin\b|\bis\b)", text):
+                found.append(f"line {node.lineno}: {text}")
+        elif isinstance(node, ast.Call) and getattr(node.func, "id", "") == "isinstance" and \
+                re.search(r"Robot\b", ast.unparse(node.args[1])):
+            found.append(f"line {node.lineno}: {ast.unparse(node)}")
+    return found
+
+
+@pytest.mark.parametrize("module", ["sim.closed_loop", "sim.scenarios", "sim.results"])
+def test_the_loop_never_asks_which_robot_it_holds(module):
+    assert not _robot_kind_comparisons(module)
+    concrete = sorted(GRAPH[module] & set(CONCRETE_ROBOTS))
+    assert not concrete, f"{module} imports {concrete}"
+
+
+def test_the_robot_kind_check_finds_a_comparison(tmp_path, monkeypatch):
+    # The test above can fail: a planted comparison on the robot's name is found.
+    planted = tmp_path / "planted.py"
+    planted.write_text("def f(robot):\n    if robot == 'lwr':\n        return 1\n"
+                       "    return robot.name != 'ideal'\n", encoding="utf-8")
+    monkeypatch.setitem(MODULES, "planted", planted)
+    assert len(_robot_kind_comparisons("planted")) == 2

@@ -7,13 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis.robot_control import closed_loop_poles, linearised_arm
+from analysis.robot_control import closed_loop_poles, linearised_arm, robot_alone
 from analysis.validation import orbit_start, task_apex
 from sim.parameters import default_parameters, load_parameters
-from sim.robot.lwr import arm_start, compliance_centre, controlled_arm_function
+from sim.robot.lwr import arm_start
 from sim.scenarios import simulate
 
-ZEROS6, ZEROS7 = np.zeros(6), np.zeros(7)
 LWR_TASK = Path(__file__).resolve().parents[1] / "sim" / "robot" / "lwr_task.toml"
 
 
@@ -23,60 +22,64 @@ def _start(params):
     return hand, arm_start(params, hand)
 
 
+def _hold(params, hand):
+    """The command, its rates and the stroke that hold the hand at ``hand``."""
+    stroke = np.zeros(5)
+    stroke[0] = hand[2] - params.hand.plane_offset
+    return hand[0:6], np.zeros(6), stroke
+
+
 def test_the_arm_start_under_gravity_compensation_stays_at_rest():
     """Motors at θ = q + K_J⁻¹·g(q), the command at the hand's pose: the
-    gravity compensation from motor positions holds the arm, the hand moves
-    by less than 0.05 mm over 0.5 s."""
+    gravity compensation from motor positions holds the arm (with its load
+    compensation and shaper, as in the closed loop), the hand moves by less
+    than 0.05 mm over 0.5 s."""
     params = default_parameters()
-    hand, start = _start(params)
-    step = controlled_arm_function(params, start.posture)
-    x = start.state.copy()
+    hand, _ = _start(params)
+    alone = robot_alone(params, "lwr", hand)
+    x = alone.state
     worst = 0.0
     for _ in range(500):
-        x, _, _, position = step(x, hand[0:3], ZEROS6, ZEROS6, ZEROS7, ZEROS6, ZEROS6)
-        x = np.array(x).ravel()
-        worst = max(worst, float(np.max(np.abs(np.array(position).ravel() - hand[0:3]))))
+        x, _ = alone.step(x, *_hold(params, hand))
+        position = alone.layout.split(x)["hand"][0:3]
+        worst = max(worst, float(np.max(np.abs(position - hand[0:3]))))
     assert worst < 5e-5, worst
 
 
 def test_the_impedance_step_response_matches_its_linearisation():
-    """A 5 mm step of the commanded height: the nonlinear arm under its
-    controller settles on the command, its overshoot is the one the
-    linearised closed loop (python-control) predicts within 0.1 of the step,
-    and every discrete pole lies inside the unit circle."""
+    """A 5 mm step of the commanded height (through the command shaper, as
+    the closed loop commands it): the nonlinear arm under its controller
+    settles on the command, its overshoot is the one the linearised closed
+    loop (python-control) predicts within 0.1 of the step, and every
+    discrete pole lies inside the unit circle."""
     import control
 
     params = default_parameters().replace(**{"robot.motor_coulomb_friction": 0.0})
     linear = linearised_arm(params)
     poles = closed_loop_poles(linear)
     assert max(p["magnitude"] for p in poles) < 1.0
-    # The impedance where the loop (and the linearisation) puts it.
-    centre = compliance_centre(params, params.hand.finger_middle_offset)
-    step = controlled_arm_function(params, arm_start(params, _regulation_hand(params)).posture,
-                                   centre=centre)
+    alone = linear.alone
+    hand = alone.layout.split(linear.state)["hand"]
+    command, rate, stroke = _hold(params, hand)
+    command = command.copy()
+    command[2] += 0.005
     x = linear.state.copy()
-    target = linear.position + [0.0, 0.0, 0.005]
     heights = []
     for _ in range(1500):
-        x, _, _, position = step(x, target, ZEROS6, ZEROS6, ZEROS7, ZEROS6, ZEROS6)
-        x = np.array(x).ravel()
-        heights.append(float(np.array(position).ravel()[2]))
+        x, _ = alone.step(x, command, rate, stroke)
+        heights.append(float(alone.layout.split(x)["hand"][2]))
     heights = np.array(heights) - linear.position[2]
     u = np.zeros((3, 1500))
     u[2] = 0.005
     response = control.forced_response(linear.system, U=u, X0=np.zeros(linear.state.size))
     predicted = response.outputs[2]
+    # The linear model's output is the hand at the step's start; the
+    # nonlinear run's the hand at its end.
+    predicted = np.r_[predicted[1:], predicted[-1]]
     assert abs(heights[-1] - 0.005) < 1e-4
     overshoot, predicted_overshoot = heights.max() / 0.005 - 1, predicted.max() / 0.005 - 1
     assert abs(overshoot - predicted_overshoot) < 0.1, (overshoot, predicted_overshoot)
     assert np.max(np.abs(heights - predicted)) < 2e-4
-
-
-def _regulation_hand(params):
-    hand = np.zeros(12)
-    d = params.lateral.distance - params.hand.finger_middle_offset
-    hand[0:3] = [0.0, d, params.trajectory.offset + params.hand.plane_offset]
-    return hand
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,8 @@ from analysis.closed_loop_robustness import mismatch_cases, noise_sweep, trackin
 from analysis.orbit_search import floor_restitution
 from analysis.studies import MISMATCH_CASES
 from analysis.validation import orbit_start, task_apex
-from sim.closed_loop import LOG_SIZE, LoopLog, log_slices
+from sim.closed_loop import LoopLog, log_layout
+from sim.robot.ideal import IdealRobot
 from sim.contact import hunt_crossley_restitution
 from sim.scenarios import SetpointSchedule, simulate
 from sim.verdict import STATUS_ORDER, severity, tracking_metrics
@@ -152,8 +153,9 @@ def test_tracking_metrics_of_a_ball_a_known_time_behind(params):
     t = np.arange(0.0, 12.0, 1e-3)
     sp = schedule.at(t)
     behind = schedule.position(t - 0.5)
-    log = LoopLog(t, np.zeros((t.size, LOG_SIZE)))
-    log.rows[:, log_slices()["ball_state"]][:, 0:2] = behind
+    layout = log_layout(IdealRobot())
+    log = LoopLog(t, layout.zeros(t.size), layout)
+    log["ball_state"][:, 0:2] = behind
     fake = SimpleNamespace(log=log, setpoints=sp, schedule=schedule)
     m = tracking_metrics(fake)
     assert m["tracking_lag"] == pytest.approx(0.5, abs=2e-3)

@@ -28,11 +28,16 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["ARM_STATE_SIZE", "ARM_SUBSTEPS", "FRICTION_SPEED", "JointParameters", "joint_torque",
+from controllers.ports import Layout
+
+__all__ = ["ARM_STATE", "ARM_STATE_SIZE", "ARM_SUBSTEPS", "FRICTION_SPEED", "JointParameters", "joint_torque",
            "motor_friction", "arm_derivatives", "arm_tick", "joint_sensors", "arm_step"]
 
-#: n = 7 joints: q, q̇, θ, θ̇.
-ARM_STATE_SIZE = 28
+#: The arm state x of n = 7 joints: link positions q and rates q̇, motor
+#: positions θ and rates θ̇ (link side) [rad, rad/s].
+ARM_STATE = Layout("arm state", [("q", 7), ("dq", 7), ("theta", 7), ("dtheta", 7)])
+#: Its length, 4n.
+ARM_STATE_SIZE = ARM_STATE.size
 #: RK4 steps of the arm per control tick (0.25 ms at 1 kHz: the stiffest joint
 #: mode, 1342 rad/s at the start pose, then turns by 0.34 rad per step).
 ARM_SUBSTEPS = 4

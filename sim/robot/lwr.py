@@ -1,8 +1,8 @@
 """The full robot of a parameter set: joint parameters, impedance gains, the
 arm's posture for a hand pose and its state at rest (MODEL.md Section 6).
 
-Everything here is numeric set-up done once per run; the per-tick graph is
-in :mod:`sim.closed_loop`, the laws in :mod:`sim.robot.joints`,
+Everything here is numeric set-up done once per run; the robot's tick is
+:class:`sim.robot.lwr_robot.LwrRobot`, the laws :mod:`sim.robot.joints`,
 :mod:`controllers.impedance` and :mod:`controllers.load_compensation`.
 """
 
@@ -13,18 +13,19 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 from scipy.optimize import least_squares
 
 from controllers.hand_pose import euler_rotation
-from controllers.impedance import ImpedanceGains, cartesian_damping
+from controllers.impedance import ImpedanceGains, cartesian_damping, centre_jacobian
 from sim.parameters import ParameterSet
 from sim.robot.arm import JOINTS, ArmModel, arm_model
 from sim.robot.joints import ARM_STATE_SIZE, JointParameters
 
-__all__ = ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters", "controller_stiffness", "impedance_gains", "cartesian_inertia",
-           "inverse_kinematics", "ArmStart", "arm_start", "IKError", "static_hand_load",
-           "controlled_arm_function"]
+__all__ = ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters",
+           "controller_stiffness", "impedance_gains", "cartesian_inertia", "inverse_kinematics",
+           "ArmStart", "arm_start", "IKError", "static_hand_load"]
 
 #: The shipped task the LWR 4 can dribble: a sine within its torques and
 #: integral lateral gains (its comments say why).
@@ -103,10 +104,6 @@ def controller_stiffness(params: ParameterSet) -> np.ndarray:
     return joint_parameters(params).stiffness * params.robot.joint_stiffness_model_scale
 
 
-def _skew(w: np.ndarray) -> np.ndarray:
-    return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
-
-
 def cartesian_inertia(arm: ArmModel, q: np.ndarray, base_height: float,
                       gravity: float, centre=None) -> np.ndarray:
     """Λ(q) = (J·M⁻¹·Jᵀ)⁻¹, the hand's Cartesian inertia (6×6) [kg, kg·m²]
@@ -125,7 +122,7 @@ def cartesian_inertia(arm: ArmModel, q: np.ndarray, base_height: float,
     mass, jac = np.array(mass), np.array(jac)
     if centre is not None:
         lever = np.array(rotation) @ np.asarray(centre, dtype=float)
-        jac = np.vstack([jac[0:3] - _skew(lever) @ jac[3:6], jac[3:6]])
+        jac = np.array(centre_jacobian(ca.DM(jac), ca.DM(lever)))
     return np.linalg.inv(jac @ np.linalg.solve(mass, jac.T))
 
 
@@ -157,7 +154,8 @@ def _pose_residual(arm: ArmModel, q, position, rotation, base_height):
     p, r, jac = arm.functions["kinematics"](q, base_height)
     r, jac = np.array(r), np.array(jac)
     err = np.concatenate([np.array(p).ravel() - position, (r - rotation).ravel()])
-    d_rot = np.stack([(_skew(jac[3:6, j]) @ r).ravel() for j in range(jac.shape[1])], axis=1)
+    d_rot = np.stack([(np.array(ca.skew(jac[3:6, j])) @ r).ravel() for j in range(jac.shape[1])],
+                     axis=1)
     return err, np.vstack([jac[0:3], d_rot])
 
 
@@ -303,52 +301,3 @@ def static_hand_load(params: ParameterSet, hand: np.ndarray, arm: ArmModel | Non
     load = hand_load_wrench(np.zeros(6), np.zeros(3), rotation, body.mass, body.centre,
                             body.inertia, params.gravity)
     return np.array(load, dtype=float).ravel()
-
-
-def controlled_arm_function(params: ParameterSet, posture: np.ndarray,
-                            arm: ArmModel | None = None, centre=None):
-    """One control tick of the arm alone under its impedance controller, as a
-    CasADi function ``(x, p_d, ẋ_d, ẍ_d, τ_ext, x⃛_d, x⃜_d) → (x⁺, τ_m, x̃, p_E)``
-    (the command's jerk and snap [m/s³, m/s⁴ …] feed the joints' deflection
-    rates, :func:`controllers.impedance.impedance_torque`): the
-    same laws as the closed loop, without the ball and its observer, the
-    commanded orientation that of ``posture``. For the controller's tests and
-    its linearisation (:func:`analysis.robot_control.closed_loop_poles`).
-
-    Parameters
-    ----------
-    params : the parameter set.
-    posture : (n,) q_ref, the null-space posture and the design pose of D_x [rad].
-    arm : the rigid-body model (default: the shipped LWR 4).
-    centre : (3,) the compliance centre c in {H}'s axes [m] (default: the
-        {EE} origin); the command p_d stays that of the {EE} origin.
-    """
-    import casadi as ca
-
-    from controllers.impedance import impedance_torque
-    from sim.robot.joints import arm_step, joint_sensors, motor_friction
-
-    arm = arm or arm_model()
-    h0, g = params.robot.base_height, params.gravity
-    joints = joint_parameters(params)
-    gains = impedance_gains(params, posture, arm, centre)
-    _, rotation, _ = arm.functions["kinematics"](posture, h0)
-    x = ca.SX.sym("x", ARM_STATE_SIZE)
-    p_d, v_d, a_d = ca.SX.sym("p_d", 3), ca.SX.sym("v_d", 6), ca.SX.sym("a_d", 6)
-    tau_ext = ca.SX.sym("tau_ext", JOINTS)
-    sensed = joint_sensors(x, ca.DM(joints.stiffness), ca.DM(joints.damping))
-    j_d, s_d = ca.SX.sym("j_d", 6), ca.SX.sym("s_d", 6)
-    command = {"position": p_d, "rotation": ca.DM(rotation), "velocity": v_d, "acceleration": a_d,
-               "jerk": j_d, "snap": s_d}
-    law = impedance_torque(arm, sensed, command, ca.DM(gains.vector()),
-                           ca.DM(controller_stiffness(params)), ca.DM(joints.motor_inertia),
-                           ca.DM(posture), ca.DM(arm.limits.torque), h0, g,
-                           None if centre is None else ca.DM(centre),
-                           lambda rate: motor_friction(rate, ca.DM(joints.viscous_friction),
-                                                       ca.DM(joints.coulomb_friction)))
-    x_next = arm_step(arm, x, law["motor_torque"], tau_ext, ca.DM(joints.vector()), h0, g,
-                      1.0 / params.sensor.rate)
-    q = x[0:JOINTS]
-    position = arm.kinematics(q, h0).position
-    return ca.Function("controlled_arm", [x, p_d, v_d, a_d, tau_ext, j_d, s_d],
-                       [x_next, law["motor_torque"], law["pose_error"], position])
