@@ -37,7 +37,8 @@ from analysis.scipy_baseline import ScipyDribbler, brute_force_orbits, touchdown
 from analysis.sweep import run_region, status_counts
 from analysis.validation import orbit_start
 from sim import ParameterSet, VerticalModel
-from sim.robot.interface import Robot, robot_named
+from sim.robot.catalogue import robot_named
+from sim.robot.interface import Robot
 from sim.scenarios import closed_loop_for, simulate
 
 __all__ = ["run_benchmark", "format_benchmark", "run_region_benchmark", "format_region_benchmark",
@@ -446,7 +447,7 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
         one, the cost per tick kind from the chunks of the last one.
     robot : str or Robot
         ``"ideal"`` or ``"lwr"`` (the full robot, target 20× real time), or a
-        robot (:func:`sim.robot.interface.robot_named`).
+        robot (:func:`sim.robot.catalogue.robot_named`).
     """
     robot = robot_named(robot)
     start = orbit_start(params)

@@ -25,7 +25,8 @@ from controllers.lateral import polar_position
 from controllers.ports import Layout
 from controllers.trajectories import SineTrajectory
 from sim.parameters import ParameterSet
-from sim.robot.interface import ALONE_INPUTS, HandStart, Robot, RobotStart, robot_named
+from sim.robot.catalogue import robot_named
+from sim.robot.interface import ALONE_INPUTS, HandStart, Robot, RobotStart
 
 __all__ = ["RobotAlone", "robot_alone", "LinearisedArm", "regulation_hand", "linearised_arm",
            "closed_loop_poles", "joint_modes", "stroke_tracking"]
@@ -117,7 +118,7 @@ def robot_alone(params: ParameterSet, robot: str | Robot = "lwr", hand=None,
     Parameters
     ----------
     params : the parameter set.
-    robot : the robot (:func:`sim.robot.interface.robot_named`).
+    robot : the robot (:func:`sim.robot.catalogue.robot_named`).
     hand : (12,) hand coordinates and rates at the start (default:
         :func:`regulation_hand`); the stroke's height is the finger plane's.
     acceleration : (6,) the hand's acceleration at the start [m/s², rad/s²]

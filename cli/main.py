@@ -321,7 +321,7 @@ def _cmd_simulate(args) -> int:
     from analysis.orbit_search import best_orbit
     from analysis.fixed_points import FixedPointSolver
     from analysis.validation import orbit_start, task_apex
-    from sim.robot.interface import robot_named
+    from sim.robot.catalogue import robot_named
     from sim.scenarios import SCENARIOS, simulate
     params = _resolve_params(args)
     if args.scenario not in SCENARIOS:
@@ -383,7 +383,7 @@ def _cmd_benchmark(args) -> int:
                          "--simulate")
     if args.simulate:
         from analysis.benchmark import format_simulation_benchmark, run_simulation_benchmark
-        from sim.robot.interface import robot_named
+        from sim.robot.catalogue import robot_named
         result = run_simulation_benchmark(params, repeat=args.repeat,
                                           robot=robot_named(args.robot))
         _emit(args, result, format_simulation_benchmark(result))

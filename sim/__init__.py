@@ -72,7 +72,7 @@ _EXPORTS = {
         "VerdictParams", "ParameterSet", "TRAJECTORY_SHAPES", "default_parameters", "load_parameters",
         "parse_assignment"
     ],
-    "lateral_command": ["lateral_command"],
+    "lateral_command": ["hand_command"],
     "results": ["SimulationResult", "contact_events"],
     "scenarios": [
         "SCENARIOS", "Scenario", "simulate", "scenario", "SetpointSchedule", "closed_loop_for",
@@ -83,8 +83,9 @@ _EXPORTS = {
     "robot.arm": ["URDF_PATH", "JOINT_NAMES", "JOINTS", "HAND_FRAME", "JointLimits", "HandBody",
                   "ArmKinematics", "ArmModel", "arm_model", "base_transform"],
     "robot.ideal": ["IdealRobot"],
+    "robot.catalogue": ["robots", "robot_named"],
     "robot.interface": ["Robot", "HandStart", "RobotStart", "TickSignals", "RobotMotion",
-                        "robots", "robot_named", "ALONE_INPUTS"],
+                        "ALONE_INPUTS"],
     "robot.joints": ["ARM_STATE", "ARM_STATE_SIZE", "ARM_SUBSTEPS", "FRICTION_SPEED", "JointParameters", "joint_torque",
                      "motor_friction", "arm_derivatives", "arm_tick", "joint_sensors", "arm_step"],
     "robot.lwr": ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters",

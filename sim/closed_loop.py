@@ -68,9 +68,10 @@ from sim.contact import finger_stiffness, hunt_crossley_force
 from sim.fastcall import BufferedFunction
 from sim.hand import HandPose
 from sim.integrator import FULL_STATE, WRENCH_IMPULSE, BallIntegrator, IntegratorSettings
-from sim.lateral_command import lateral_command
+from sim.lateral_command import hand_command
 from sim.parameters import ParameterSet
-from sim.robot.interface import Robot, RobotStart, TickSignals, robot_named
+from sim.robot.catalogue import robot_named
+from sim.robot.interface import Robot, RobotStart, TickSignals
 from sim.sensor import contact_wrench
 
 __all__ = ["ClosedLoop", "LoopConfig", "LoopLog", "INPUTS", "STROKE_ORDER", "LOG_FIELDS",
@@ -199,7 +200,7 @@ class ClosedLoop:
     settings : IntegratorSettings, optional
         Numerical settings of the ball's tick integrator.
     robot : str or Robot, optional
-        The robot that moves the hand (:func:`sim.robot.interface.robot_named`):
+        The robot that moves the hand (:func:`sim.robot.catalogue.robot_named`):
         ``"ideal"`` (the hand follows the command exactly) or ``"lwr"`` (the
         flexible-joint LWR 4 under Cartesian impedance control), or a robot object.
     """
@@ -353,7 +354,7 @@ class ClosedLoop:
         c = self.config_layout.split(config_sym)
         signals = self._signals(s, u, c)
         measured, carried = self.robot.measure(signals)
-        command = lateral_command(self.observer.symbolic(c["observer"]),
+        command = hand_command(self.observer.symbolic(c["observer"]),
                                   TiltController.symbolic(c["tilt"]), s, u, c, measured)
         motion = self.robot.advance(signals, command["target"], command["target_rate"], carried)
         dt = c["dt"]

@@ -22,12 +22,12 @@ from controllers.lateral import (TiltController, ball_polar, hand_coordinates, r
 from controllers.observer import OBSERVER_OUTPUTS, BallObserver
 from controllers.ports import Layout
 
-__all__ = ["lateral_command"]
+__all__ = ["hand_command"]
 
 _OBSERVER_OUTPUTS = Layout("observer outputs", OBSERVER_OUTPUTS)
 
 
-def lateral_command(observer: BallObserver, tilt: TiltController, state: dict, inputs: dict,
+def hand_command(observer: BallObserver, tilt: TiltController, state: dict, inputs: dict,
                     config: dict, measured) -> dict:
     """The observer and the lateral laws over one tick (SX).
 

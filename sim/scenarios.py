@@ -57,7 +57,8 @@ from sim.closed_loop import INPUTS, STROKE_ORDER, ClosedLoop, LoopConfig, LoopLo
 from sim.integrator import FULL_STATE
 from sim.parameters import ParameterError, ParameterSet
 from sim.results import SimulationResult, contact_events
-from sim.robot.interface import HandStart, Robot, RobotStart, robot_named
+from sim.robot.catalogue import robot_named
+from sim.robot.interface import HandStart, Robot, RobotStart
 from sim.sensor import sensor_noise
 from sim.verdict import Check, judge, lost_reason
 
@@ -197,7 +198,7 @@ def closed_loop_for(params: ParameterSet, robot: str | Robot = "ideal") -> Close
         centre direction; other values (the control rate included) reuse it
         through :meth:`ClosedLoop.with_parameters`.
     robot : str or Robot, optional
-        The robot (:func:`sim.robot.interface.robot_named`).
+        The robot (:func:`sim.robot.catalogue.robot_named`).
     """
     robot = robot_named(robot)
     key = (params.observer.centre_direction, type(robot))
@@ -348,7 +349,7 @@ def loop_start(params: ParameterSet, inputs: LoopInputs, initial_state: tuple[fl
     inputs : the run's inputs (:func:`loop_inputs`).
     initial_state : (z [m], v [m/s]) of the ball at hand phase 0, e.g. the
         1-DoF fixed point (:func:`analysis.validation.orbit_start`).
-    robot : the robot (:func:`sim.robot.interface.robot_named`).
+    robot : the robot (:func:`sim.robot.catalogue.robot_named`).
     oracle : the controllers see the true ball state instead of the estimate.
 
     Raises

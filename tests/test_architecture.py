@@ -242,7 +242,7 @@ def _robot_kind_comparisons(module: str) -> list[str]:
     """Comparisons in a module that ask which robot it is: a robot's name as
     a string on either side, or ``robot``/``robot.name`` compared with
     anything, and ``isinstance`` of a robot class."""
-    from sim.robot.interface import robots
+    from sim.robot.catalogue import robots
 
     names = set(robots())
     tree = ast.parse(MODULES[module].read_text(encoding="utf-8"))

@@ -1,7 +1,8 @@
 """The robots of the closed loop (the interface, and the two robots behind it).
 
 * :mod:`sim.robot.interface` — what a robot offers the loop
-  (:class:`~sim.robot.interface.Robot`), the robots by name;
+  (:class:`~sim.robot.interface.Robot`);
+* :mod:`sim.robot.catalogue` — the shipped robots by name (``--robot``);
 * :mod:`sim.robot.ideal` — the ideal robot: the hand follows its command;
 * :mod:`sim.robot.lwr_robot` — the KUKA LWR 4 in the loop: load
   compensation, command shaper, impedance control and flexible joints over

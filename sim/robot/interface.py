@@ -25,8 +25,9 @@ constant inputs (:attr:`Robot.config`) and the log fields it adds
 (:attr:`Robot.log`) as :class:`~controllers.ports.Layout` objects, gives its
 start (:meth:`Robot.start`) and the numbers of its configuration
 (:meth:`Robot.config_vector`). A new robot (a rigid arm, a variable-stiffness
-one) is a new subclass; the loop does not change. The robots by name are
-:func:`robots`; :func:`robot_named` is the one check of a ``--robot`` value.
+one) is a new subclass; the loop does not change. The shipped robots by
+name are :func:`sim.robot.catalogue.robots`; :func:`sim.robot.catalogue.robot_named` is the one
+check of a ``--robot`` value.
 
 The same three methods also give the robot alone, without the ball
 (:meth:`Robot.alone_function`): the one wiring of its controllers that the
@@ -43,10 +44,9 @@ import numpy as np
 
 from controllers.ports import Layout
 from sim.hand import HandPose
-from sim.parameters import ParameterError, ParameterSet
+from sim.parameters import ParameterSet
 
-__all__ = ["Robot", "HandStart", "RobotStart", "TickSignals", "RobotMotion", "robots",
-           "robot_named", "ALONE_INPUTS"]
+__all__ = ["Robot", "HandStart", "RobotStart", "TickSignals", "RobotMotion", "ALONE_INPUTS"]
 
 
 @dataclass(frozen=True)
@@ -306,33 +306,3 @@ class Robot(ABC):
                             inputs["contact_wrench"] + load, measured, log],
                            ["state", "hand", "sample", "u", "config", "g", "dt"],
                            ["state_next", "hand_next", "sample_next", "wrench", "log"])
-
-
-def robots() -> dict[str, type[Robot]]:
-    """The shipped robots by name (``--robot``), in the order they are offered:
-    ``ideal`` (:class:`sim.robot.ideal.IdealRobot`), ``lwr``
-    (:class:`sim.robot.lwr_robot.LwrRobot`)."""
-    from sim.robot.ideal import IdealRobot
-    from sim.robot.lwr_robot import LwrRobot
-
-    return {cls.name: cls for cls in (IdealRobot, LwrRobot)}
-
-
-def robot_named(robot: "str | Robot") -> Robot:
-    """The robot of a ``--robot`` value (a robot object passes through).
-
-    Parameters
-    ----------
-    robot : a name of :func:`robots` or a :class:`Robot`.
-
-    Raises
-    ------
-    ParameterError
-        For an unknown name (key ``--robot``), naming the robots there are.
-    """
-    if isinstance(robot, Robot):
-        return robot
-    known = robots()
-    if robot not in known:
-        raise ParameterError("--robot", f"got {robot!r}; allowed: {', '.join(known)}")
-    return known[robot]()
