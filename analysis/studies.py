@@ -54,7 +54,8 @@ from analysis.validation import (DecayComparison, OrbitComparison, orbit_start, 
                                  validate_decay, validate_orbit)
 from controllers.trajectory_file import read_trajectory_file
 from sim import IntegrationFailure, ParameterSet
-from sim.scenarios import SCENARIOS, SimulationResult, closed_loop_for, simulate
+from sim.results import SimulationResult
+from sim.scenarios import SCENARIOS, closed_loop_for, simulate
 
 __all__ = ["REGION_MAPS", "REGION_GRID", "QUICK_REGION_GRID", "BIFURCATION", "STIFFNESS_STUDY",
            "NominalOrbit", "RegionMap", "BifurcationDiagram", "Validation", "FilterResponse",

@@ -454,8 +454,8 @@ class ClosedLoop:
 
     @cached_property
     def functions(self) -> dict[str, ca.Function]:
-        """The chunk and the initial-wrench functions, compiled when possible."""
-        names = ["closed_loop_chunk", "initial_wrench"]
+        """The chunk function, compiled when possible."""
+        names = ["closed_loop_chunk"]
         # Everything that shapes the traced graph is part of the recipe.
         sources = source_digest(sim.contact, sim.ball, sim.hand, sim.integrator, sim.events,
                                 sim.sensor, sys.modules[__name__], sys.modules["sim.lateral_command"],
@@ -466,7 +466,7 @@ class ClosedLoop:
                            str(self.chunk), self.observer.settings.centre_direction])
 
         def build():
-            return [self._chunk_function(), self._initial_wrench_function()]
+            return [self._chunk_function()]
 
         compiled = compile_functions(names, build, f"closed-loop-{self.robot.name}", recipe)
         if compiled is not None:
@@ -501,7 +501,11 @@ class ClosedLoop:
             the finger force on the ball in the hand frame (3) [N] and the floor
             force on the ball (3) [N] (:func:`sim.sensor.contact_wrench`).
         """
-        out = self.functions["initial_wrench"](y, mode, hand, p)
+        # Traced alone (no compilation): a run's bad start is found before
+        # the loop is built.
+        if getattr(self, "_initial_wrench", None) is None:
+            self._initial_wrench = self._initial_wrench_function()
+        out = self._initial_wrench(y, mode, hand, p)
         return [np.array(o).ravel() for o in out]
 
     def run(self, state0: np.ndarray, inputs: np.ndarray, config: np.ndarray,

@@ -231,11 +231,13 @@ class SimulationResult:
                    "reason": self.reason or "", "control_period": 1.0 / self.params.sensor.rate,
                    "description": self.scenario.description},
         )
+        # The robot's own series (the arm's joints, torques and load).
         extra = self.robot.dataset_variables(log)
-        if extra:
-            ds = ds.assign(extra)
-            if any("joint" in dims for dims, _, _ in extra.values()):
-                ds = ds.assign_coords(joint=[f"q{i}" for i in range(1, log["joint_positions"].shape[1] + 1)])
+        ds = ds.assign(extra)
+        joints = [np.shape(values)[dims.index("joint")] for dims, values, _ in extra.values()
+                  if "joint" in dims]
+        if joints:
+            ds = ds.assign_coords(joint=[f"q{i}" for i in range(1, joints[0] + 1)])
         return ds
 
 

@@ -253,3 +253,23 @@ def test_the_simulation_benchmark_times_the_arm():
     text = format_simulation_benchmark(result)
     assert "robot lwr" in text and "flight" in text
     assert result["realtime_factor"] > 1.0
+
+
+def test_the_paper_strokes_joins_ask_the_motors_no_spike():
+    """The paper's stroke has jerk jumps at τ = 0 and 4T/5, and at 1 kHz the
+    ticks land on them. With the stroke's exact one-sided derivatives the
+    motor-torque demand at those ticks stays within 1.5× of the neighbouring
+    ticks' (the nested central differences of before asked 9-10× the limit
+    there: a snap of 1.4e7 m/s⁴ against a true 1.2e5)."""
+    params = default_parameters()
+    run = simulate(params, "regulation", orbit_start(params), duration=1.2, robot="lwr",
+                   progress=False)
+    assert run.duration == pytest.approx(1.2)
+    limits = np.array([176, 176, 100, 100, 100, 38, 38.0])
+    share = np.max(np.abs(run.log["torque_demand"]) / limits, axis=1)
+    period, rate = params.trajectory.period, params.sensor.rate
+    joins = sorted({int(round((k + f) * period * rate)) for k in range(4) for f in (0.0, 0.8)})
+    joins = [j for j in joins if 2 <= j < share.size - 1]
+    assert len(joins) >= 4
+    ratios = [share[j] / max(share[j - 1], share[j + 1]) for j in joins]
+    assert max(ratios) < 1.5, dict(zip(joins, np.round(ratios, 3)))

@@ -14,6 +14,7 @@ from controllers.hand_pose import euler_rotation
 from controllers.observer import solidify
 from sim.ball import STATE_SIZE, ball_parameter_vector, ball_symbols, contact_forces
 from sim.closed_loop import _observer_for
+from sim.robot.ideal import IdealRobot
 from sim.hand import HandPose
 from sim.sensor import wrench_on_hand
 
@@ -47,7 +48,7 @@ def synthetic_contact(params, l, across, depth, slip, angles, origin):
                                                (0.06, 0.02, (0.5, 0.08, -0.04)),
                                                (0.145, -0.03, (-1.2, -0.05, 0.1))])
 def test_solidification_recovers_the_contact_point_and_the_ball(params, l, across, angles):
-    obs = _observer_for(params, 1e-3)
+    obs = _observer_for(params, 1e-3, IdealRobot())
     origin = np.array([0.1, 0.45, 0.6])
     rot = Rotation.from_euler("ZXY", angles).as_matrix()
     np.testing.assert_allclose(np.array(euler_rotation(*angles)), rot, atol=1e-15)
@@ -108,7 +109,7 @@ def test_the_filters_are_the_designed_transfer_functions(params):
 
 def test_the_flight_prediction_is_the_exact_parabola(params):
     """No force measured: the estimate flies ballistically (to round-off)."""
-    obs = _observer_for(params, 1e-3)
+    obs = _observer_for(params, 1e-3, IdealRobot())
     state = ca.SX.sym("s", obs.state_size)
     wrench = ca.SX.sym("w", 6)
     hand = ca.SX.sym("h", 6)
