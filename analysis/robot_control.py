@@ -67,7 +67,7 @@ class RobotAlone:
     config: np.ndarray
     """The numbers of its configuration (:attr:`sim.robot.interface.Robot.config`)."""
     function: ca.Function
-    """:meth:`sim.robot.interface.Robot.alone_function`."""
+    """:meth:`sim.robot.interface.Robot.alone_function`, compiled when possible."""
     state: np.ndarray
     """(robot state + 12 + 6,) the state of the robot alone: its own, the
     hand coordinates and rates, the wrist sensor's sample."""
@@ -131,7 +131,7 @@ def robot_alone(params: ParameterSet, robot: str | Robot = "lwr", hand=None,
         hand, np.zeros(6) if acceleration is None else np.asarray(acceleration, dtype=float),
         float(hand[2] - params.hand.plane_offset), along, np.zeros(6)))
     alone = RobotAlone(robot, params, start, robot.config_vector(params, start.setup),
-                       robot.alone_function(), np.zeros(0))
+                       robot.alone_function(compiled=True), np.zeros(0))
     alone.state = alone.layout.pack(robot=start.state, hand=hand, sample=start.load)
     return alone
 
@@ -183,8 +183,9 @@ def linearised_arm(params: ParameterSet, hand: np.ndarray | None = None,
     parts = layout.split(x)
     u = ALONE_INPUTS.pack(command=ca.vertcat(p_d, command[3:6]), command_rate=rate,
                           stroke=stroke, contact_wrench=np.zeros(6), noise=np.zeros(6))
-    out = alone.function(parts["robot"], parts["hand"], parts["sample"], u, alone.config,
-                         params.gravity, 1.0 / params.sensor.rate)
+    out = alone.robot.alone_function(compiled=False)(
+        parts["robot"], parts["hand"], parts["sample"], u, alone.config, params.gravity,
+        1.0 / params.sensor.rate)
     x_next = layout.pack(robot=out[0], hand=out[1], sample=out[2])
     position = parts["hand"][0:3]
     jacobians = ca.Function("jacobians", [x, p_d], [ca.jacobian(x_next, x),

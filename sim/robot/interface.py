@@ -36,13 +36,17 @@ linearised poles and the stroke study of :mod:`analysis.robot_control` use.
 
 from __future__ import annotations
 
+import sys
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
+import sim.hand
+import sim.sensor
 from controllers.ports import Layout
+from sim.compiled import compile_functions, source_digest
 from sim.hand import HandPose
 from sim.parameters import ParameterSet
 
@@ -197,8 +201,9 @@ class Robot(ABC):
 
     def graph_sources(self) -> str:
         """What shapes this robot's share of the traced graph (module sources,
-        data files), for the compiled loop's cache key."""
-        return self.name
+        data files), for the compiled loop's cache key: here its name and its
+        class's module."""
+        return f"{self.name}|{source_digest(sys.modules[type(self).__module__])}"
 
     def metrics(self, log) -> dict:
         """The robot's own metrics of a run (none here).
@@ -275,10 +280,16 @@ class Robot(ABC):
 
     # --- the robot alone ---------------------------------------------------------
 
-    def alone_function(self) -> ca.Function:
+    def alone_function(self, compiled: bool = True) -> ca.Function:
         """The robot alone over one tick, without the ball and its observer:
         the same :meth:`measure`, :meth:`advance` and :meth:`sensor_load` as in
         the closed loop, the ball's wrench an input.
+
+        Parameters
+        ----------
+        compiled : compiled to C and cached (:mod:`sim.compiled`) when
+            possible, for stepping; False gives the symbolic function (SX),
+            which can be differentiated.
 
         ``(state, hand, sample, u, config, g, Δt) → (state⁺, hand⁺, sample⁺, wrench, log)``
         with ``state`` the robot's state (:attr:`state`), ``hand`` the hand
@@ -287,6 +298,14 @@ class Robot(ABC):
         :attr:`config`; ``wrench`` is the measured wrench and ``log`` the
         fields of :attr:`log`.
         """
+        name = f"{self.name}_alone"
+        if compiled:
+            recipe = "|".join([source_digest(sys.modules[__name__], sim.hand, sim.sensor),
+                               self.graph_sources()])
+            out = compile_functions([name], lambda: [self.alone_function(False)],
+                                    f"robot-alone-{self.name}", recipe)
+            if out is not None:
+                return out[name]
         state, hand, sample = self.state.symbol(), ca.SX.sym("hand", 12), ca.SX.sym("sample", 6)
         u, config = ALONE_INPUTS.symbol(), self.config.symbol()
         gravity, dt = ca.SX.sym("g"), ca.SX.sym("dt")
@@ -300,7 +319,7 @@ class Robot(ABC):
         end = HandPose.from_coordinates(motion.hand, motion.hand_rate)
         load, late_log = self.sensor_load(signals, start, end)
         log = self.log.pack({**motion.log, **late_log})
-        return ca.Function(f"{self.name}_alone",
+        return ca.Function(name,
                            [state, hand, sample, u, config, gravity, dt],
                            [self.state.pack(motion.state), ca.vertcat(motion.hand, motion.hand_rate),
                             inputs["contact_wrench"] + load, measured, log],
