@@ -11,7 +11,8 @@ the wrist sensor, the closed loop and the scenarios. It uses
 :mod:`controllers` for the hand motion and, in :mod:`sim.closed_loop`, for
 the control laws it runs in its loop; it knows nothing of :mod:`analysis`.
 
-* :mod:`sim.parameters` — typed parameter sets (TOML), validation;
+* :mod:`sim.parameters` — typed parameter sets (TOML), validation
+  (``fields``, ``groups``, ``parameter_set``, ``loading``);
 * :mod:`sim.contact` — Hunt-Crossley floor, cantilever fingers, LuGre
   friction: each law once, for both models; :mod:`sim.contact_metrics` —
   the orbit metrics of a contact step (peaks, work, dissipation), for the
@@ -66,13 +67,15 @@ _EXPORTS = {
         "IntegratorSettings", "BallIntegrator", "HAND_COORDINATES", "HAND_COEFFICIENTS",
         "FULL_STATE", "WRENCH_IMPULSE", "TICK_STATUS", "EVENT_NAMES", "hand_coordinates_at"
     ],
-    "parameters": [
-        "ParameterError", "FrictionParams", "BallParams", "FloorParams", "HandParams",
-        "TrajectoryParams", "RobotParams", "ImpedanceParams", "SensorParams", "ObserverParams", "LateralParams",
-        "VerdictParams", "ParameterSet", "TRAJECTORY_SHAPES", "default_parameters", "load_parameters",
-        "parse_assignment"
-    ],
     "lateral_command": ["hand_command"],
+    "parameters.fields": ["ParameterError"],
+    "parameters.groups": [
+        "TRAJECTORY_SHAPES", "FrictionParams", "BallParams", "FloorParams", "HandParams",
+        "TrajectoryParams", "RobotParams", "ImpedanceParams", "SensorParams", "ObserverParams",
+        "LateralParams", "VerdictParams"
+    ],
+    "parameters.loading": ["default_parameters", "load_parameters", "parse_assignment"],
+    "parameters.parameter_set": ["ParameterSet"],
     "results": ["SimulationResult", "contact_events"],
     "scenarios": [
         "SCENARIOS", "Scenario", "simulate", "scenario", "SetpointSchedule", "closed_loop_for",
