@@ -3,7 +3,8 @@
 * :mod:`analysis.return_maps` — stroboscopic and floor-touchdown maps, exact Jacobians;
 * :mod:`analysis.fixed_points` — Newton's method from a guess, multipliers,
   classification; :mod:`analysis.orbit_search` — every orbit of a parameter
-  point in a stated box (:func:`search_orbits`, :func:`best_orbit`);
+  point in a stated box (:func:`search_orbits`, :func:`best_orbit`), and the
+  orbit that the 6-DoF runs start on (:func:`dribbling_orbit`);
 * :mod:`analysis.metrics` — orbit metrics;
 * :mod:`analysis.continuation` — orbits followed from one parameter value to
   the next, for :mod:`analysis.regions` (region maps, run by
@@ -38,8 +39,8 @@ _EXPORTS = {
     "robot_control": ["RobotAlone", "robot_alone", "LinearisedArm", "regulation_hand", "linearised_arm", "closed_loop_poles",
                       "joint_modes", "stroke_tracking"],
     "full_robot": ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
-                   "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun", "trajectories_on_arm",
-                   "ArmCase", "arm_robustness"],
+                   "CHANGE_KINDS", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
+                   "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness"],
     "closed_loop_robustness": [
         "MODEL_SCALE_KEYS", "MismatchCase", "TrackingRun", "noise_sweep", "mismatch_sweep",
         "mismatched_plant", "mismatch_cases", "tracking_comparison", "touchdown_restitution"
@@ -73,7 +74,7 @@ _EXPORTS = {
     ],
     "orbit_search": [
         "SearchBox", "SearchResult", "search_box", "search_orbits", "best_orbit",
-        "SPEED_MARGIN", "PREDICTION_REACH", "floor_restitution", "hand_reach_speed"
+        "NoOrbitError", "dribbling_orbit", "SPEED_MARGIN", "PREDICTION_REACH", "floor_restitution", "hand_reach_speed"
     ],
     "regions": [
         "GridError", "Axis", "RegionSpec", "METRIC_NAMES", "solve_point", "solve_row",
@@ -93,8 +94,7 @@ _EXPORTS = {
     ],
     "validation": [
         "TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "task_apex",
-        "validate_orbit",
-        "validate_decay"
+        "validate_orbit", "validate_decay", "vertical_state_at"
     ],
 }
 

@@ -30,7 +30,7 @@ import numpy as np
 import xarray as xr
 
 from analysis.fixed_points import FixedPointSolver, Orbit
-from analysis.orbit_search import best_orbit, floor_restitution
+from analysis.orbit_search import NoOrbitError, best_orbit, dribbling_orbit, floor_restitution
 from analysis.validation import orbit_start, task_apex
 from controllers.observer import OBSERVER_METHODS
 from sim.parameters import ParameterError, ParameterSet
@@ -76,9 +76,10 @@ def _run(params: ParameterSet, scenario: str, orbit: Orbit | None = None,
          **kwargs) -> SimulationResult | str:
     """A judged run from the plant's own orbit (solved unless given; the
     observer's settings do not change it), or the reason there is none."""
-    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
-    if not orbit.is_orbit:
-        return f"no 1-DoF orbit: {orbit.reason}"
+    try:
+        orbit = dribbling_orbit(params, orbit)
+    except NoOrbitError as exc:
+        return exc.message
     return simulate(params, scenario, orbit_start(params, orbit), progress=False,
                     task_apex=task_apex(params, orbit), **kwargs)
 
@@ -151,9 +152,7 @@ def noise_sweep(params: ParameterSet, noises, methods=OBSERVER_METHODS, seeds=(1
     noises = [float(n) for n in noises]
     if not noises or any(not (n >= 0 and math.isfinite(n)) for n in noises):
         raise ParameterError("noises", f"got {noises!r}; allowed: numbers >= 0 N")
-    orbit = best_orbit(FixedPointSolver(params))
-    if not orbit.is_orbit:
-        raise ParameterError("trajectory", f"no 1-DoF orbit to start from: {orbit.reason}")
+    orbit = dribbling_orbit(params)
     start, apex = orbit_start(params, orbit), task_apex(params, orbit)
     records = np.empty((len(methods), len(noises), len(seeds)), dtype=object)
     for i, method in enumerate(methods):
@@ -304,15 +303,20 @@ def tracking_comparison(params: ParameterSet, ramp_times=(4.0, 2.0)) -> list[Tra
         The parameter set.
     ramp_times : sequence of float
         The ramp durations [s] (the paper's plot does not give it).
+
+    Raises
+    ------
+    analysis.orbit_search.NoOrbitError
+        When ``params`` has no 1-DoF orbit to start from.
     """
     gain = params.lateral.tilt_per_speed or 0.5
+    # One orbit for every run: the feed-forward does not act on the 1-DoF model.
+    orbit = dribbling_orbit(params)
     out = []
     for ramp in ramp_times:
         for on in (False, True):
             p = params.replace(**{"lateral.tilt_per_speed": gain if on else 0.0})
-            result = _run(p, "tracking", ramp_time=float(ramp))
-            if isinstance(result, str):
-                raise ParameterError("trajectory", result)
+            result = _run(p, "tracking", orbit, ramp_time=float(ramp))
             label = f"{'feed-forward' if on else 'PID alone'}, {ramp:g} s ramp"
             out.append(TrackingRun(label, on, float(ramp), result, tracking_metrics(result)))
     return out

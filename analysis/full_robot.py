@@ -27,17 +27,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from analysis.closed_loop_robustness import mismatched_plant
+from analysis.closed_loop_robustness import MODEL_SCALE_KEYS, mismatched_plant
 from analysis.fixed_points import FixedPointSolver, Orbit
-from analysis.orbit_search import best_orbit
+from analysis.orbit_search import dribbling_orbit
 from analysis.validation import orbit_start, task_apex
-from sim.parameters import ParameterError, ParameterSet
+from sim.parameters import ParameterError, ParameterSet, field_metadata
 from sim.results import SimulationResult
 from sim.scenarios import simulate
 
 __all__ = ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
-           "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun", "trajectories_on_arm",
-           "ArmCase", "arm_robustness"]
+           "CHANGE_KINDS", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
+           "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness"]
 
 #: metric of the three columns → (unit, label).
 COLUMN_METRICS = {
@@ -56,16 +56,28 @@ DECAY_CYCLES = 6
 #: The push of :data:`ROBUSTNESS_CASES`: at t [s], Δv [m/s] radially outward
 #: (along +y at the set-point's azimuth 0), at hand phase 0, the ball in flight.
 PUSH = (5.0, (0.0, 0.1, 0.0))
-#: The robustness cases: (label, {key: factor} of the plant or the model, push or None).
+#: How a robustness case changes a key (:func:`disturbed_parameters`):
+#: ``"scale"`` multiplies the parameter by the value (where the observer's
+#: model is relative to the parameter, it follows), ``"set"`` sets the
+#: parameter to the value, ``"plant"`` multiplies the plant's value only and
+#: keeps the observer's model nominal
+#: (:func:`analysis.closed_loop_robustness.mismatched_plant`).
+CHANGE_KINDS = ("scale", "set", "plant")
+#: The robustness cases: (label, {key: (kind of :data:`CHANGE_KINDS`, value)}, push or None).
 ROBUSTNESS_CASES = (
     ("nominal", {}, None),
     ("push in flight: 0.1 m/s outward at 5 s", {}, PUSH),
-    ("ball 20 % heavier than the observer assumes", {"ball.mass": 1.2}, None),
-    ("sensor noise ×3", {"sensor.force_noise": 3.0, "sensor.torque_noise": 3.0}, None),
-    ("controller's joint stiffness −30 %", {"robot.joint_stiffness_model_scale": 0.7}, None),
-    ("controller's joint stiffness −15 %", {"robot.joint_stiffness_model_scale": 0.85}, None),
-    ("controller's joint stiffness +15 %", {"robot.joint_stiffness_model_scale": 1.15}, None),
-    ("controller's joint stiffness +30 %", {"robot.joint_stiffness_model_scale": 1.3}, None),
+    ("ball 20 % heavier than the observer assumes", {"ball.mass": ("plant", 1.2)}, None),
+    ("sensor noise ×3", {"sensor.force_noise": ("scale", 3.0),
+                         "sensor.torque_noise": ("scale", 3.0)}, None),
+    ("controller's joint stiffness −30 %", {"robot.joint_stiffness_model_scale": ("set", 0.7)},
+     None),
+    ("controller's joint stiffness −15 %", {"robot.joint_stiffness_model_scale": ("set", 0.85)},
+     None),
+    ("controller's joint stiffness +15 %", {"robot.joint_stiffness_model_scale": ("set", 1.15)},
+     None),
+    ("controller's joint stiffness +30 %", {"robot.joint_stiffness_model_scale": ("set", 1.3)},
+     None),
 )
 
 
@@ -130,13 +142,6 @@ def one_dof_decay(params: ParameterSet, orbit: Orbit, perturbation: float = DECA
     return _fitted_rate(delta), delta
 
 
-def _orbit(params: ParameterSet, orbit: Orbit | None) -> Orbit:
-    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
-    if not orbit.is_orbit:
-        raise ParameterError("trajectory", f"no 1-DoF orbit: {orbit.reason}")
-    return orbit
-
-
 def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
     """The 1-DoF orbit, the ideal robot's ``regulation`` and the arm's, metric
     by metric (6-DoF: means over the last five cycles), and the decay of a
@@ -156,7 +161,7 @@ def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
     ``hand_yield`` the arm's largest hand height error [m], ``orbit``,
     ``statuses`` {``ideal``, ``arm``: the verdicts}.
     """
-    orbit = _orbit(params, orbit)
+    orbit = dribbling_orbit(params, orbit)
     start, apex = orbit_start(params, orbit), task_apex(params, orbit)
     ref = orbit.metrics.to_dict()
     ref["period"] = FixedPointSolver(params).period
@@ -259,31 +264,70 @@ class ArmCase:
     floor) when the push acted; None without a push."""
 
 
+def disturbed_parameters(params: ParameterSet, changes) -> ParameterSet:
+    """The parameter set of a robustness case: each key changed as its case says.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The nominal parameter set.
+    changes : mapping of str to (str, value)
+        Dotted key → (kind, value), applied in order: kind ``"scale"``
+        multiplies the parameter by the value, ``"set"`` sets it to the value,
+        ``"plant"`` multiplies the plant's value and keeps the observer's model
+        nominal (keys of :data:`analysis.closed_loop_robustness.MODEL_SCALE_KEYS`);
+        :data:`CHANGE_KINDS`.
+
+    Raises
+    ------
+    sim.ParameterError
+        Naming the key: for a change that is not a (kind, value) pair, a kind
+        not in :data:`CHANGE_KINDS`, a ``"scale"`` or ``"plant"`` change of a
+        key it does not apply to or by a value that is not a number, and for a
+        value the key does not allow.
+    """
+    case = params
+    for key, change in changes.items():
+        if not (isinstance(change, (tuple, list)) and len(change) == 2):
+            raise ParameterError(key, f"got {change!r}; allowed: (kind, value) with kind one of "
+                                      f"{', '.join(CHANGE_KINDS)}")
+        kind, value = change
+        if kind not in CHANGE_KINDS:
+            raise ParameterError(key, f"change kind {kind!r}; allowed: {', '.join(CHANGE_KINDS)}")
+        if kind == "set":
+            case = case.replace(**{key: value})
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(key, f"{kind} by {value!r}; allowed: a number")
+        if kind == "plant":
+            if key not in MODEL_SCALE_KEYS:
+                raise ParameterError(key, f"a 'plant' change needs a key the observer models; "
+                                          f"allowed: {', '.join(MODEL_SCALE_KEYS)}")
+            case = mismatched_plant(case, key, value)
+        elif field_metadata(key)["kind"] is str:
+            raise ParameterError(key, "a 'scale' change needs a numeric key; use 'set'")
+        else:
+            case = case.replace(**{key: case.get(key) * value})
+    return case
+
+
 def arm_robustness(params: ParameterSet, cases=ROBUSTNESS_CASES,
                    orbit: Orbit | None = None) -> list[ArmCase]:
-    """The arm's ``regulation`` under each case of :data:`ROBUSTNESS_CASES`
-    (a ball key is changed in the plant only, the observer kept nominal; a
-    ``sensor`` key is multiplied; the joint-stiffness model scale is set).
+    """The arm's ``regulation`` under each case of :data:`ROBUSTNESS_CASES`,
+    its keys changed as the case says (:func:`disturbed_parameters`).
 
     Parameters
     ----------
     params : a parameter set the arm can dribble.
-    cases : (label, {key: factor}, push or None) each.
+    cases : (label, {key: (kind, value)}, push or None) each.
     orbit : the 1-DoF orbit of ``params``, if already solved.
     """
-    orbit = _orbit(params, orbit)
+    orbit = dribbling_orbit(params, orbit)
     start, apex = orbit_start(params, orbit), task_apex(params, orbit)
     tolerance = params.verdict.lateral_tolerance
     out = []
     for label, changes, push in cases:
-        case = params
-        for key, factor in changes.items():
-            if key == "ball.mass":
-                case = mismatched_plant(case, key, factor)
-            elif key.startswith("sensor."):
-                case = case.replace(**{key: case.get(key) * factor})
-            else:
-                case = case.replace(**{key: factor})
+        case = disturbed_parameters(params, changes)
         result = simulate(case, "regulation", start, robot="lwr", progress=False,
                           task_apex=apex, push=push)
         recovery, in_flight = None, None

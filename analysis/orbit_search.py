@@ -32,7 +32,9 @@ fails to integrate is reported, not hidden.
 
 :func:`search_orbits` returns every orbit found (``dribble fixed-point --all``);
 :func:`best_orbit` the one with the smallest spectral radius, or why there is
-none (``dribble fixed-point``), trying Newton's method from a guess first.
+none (``dribble fixed-point``), trying Newton's method from a guess first;
+:func:`dribbling_orbit` the period-1 one that the 6-DoF runs start on, or a
+:class:`NoOrbitError` with the reason.
 """
 
 from __future__ import annotations
@@ -44,10 +46,10 @@ import numpy as np
 
 from analysis.fixed_points import (FixedPointSolver, NewtonFailure, Orbit, same_orbit)
 from analysis.return_maps import SectionError
-from sim import MODEL_KEYS, IntegrationFailure
+from sim import MODEL_KEYS, IntegrationFailure, ParameterError, ParameterSet
 
 __all__ = ["SearchBox", "SearchResult", "search_box", "search_orbits", "best_orbit",
-           "SPEED_MARGIN", "PREDICTION_REACH", "floor_restitution", "hand_reach_speed"]
+           "NoOrbitError", "dribbling_orbit", "SPEED_MARGIN", "PREDICTION_REACH", "floor_restitution", "hand_reach_speed"]
 
 #: s_high = SPEED_MARGIN · s* (see the module documentation).
 SPEED_MARGIN = 1.5
@@ -321,6 +323,58 @@ def best_orbit(solver: FixedPointSolver, guess=None) -> Orbit:
             return orbit
     result = _search(solver, None)
     return result.orbits[0] if result.orbits else result.explanation
+
+
+class NoOrbitError(ParameterError):
+    """A parameter set without the 1-DoF dribbling orbit that a 6-DoF run
+    starts on (:func:`dribbling_orbit`): a :class:`sim.ParameterError` naming
+    ``trajectory``, with the message ``"no 1-DoF orbit: {reason}"``.
+
+    Parameters
+    ----------
+    orbit : Orbit
+        The answer without an orbit (status ``no-orbit`` or ``failed``), whose
+        reason the message gives.
+
+    Attributes
+    ----------
+    orbit : Orbit
+        The ``orbit`` given.
+    """
+
+    def __init__(self, orbit: Orbit):
+        self.orbit = orbit
+        super().__init__("trajectory", f"no 1-DoF orbit: {orbit.reason}")
+
+
+def dribbling_orbit(params: ParameterSet, orbit: Orbit | None = None) -> Orbit:
+    """The 1-DoF orbit that the 6-DoF runs of a parameter set start on and are
+    judged against: its period-1 strobe orbit of smallest spectral radius
+    (:func:`best_orbit`), solved unless given.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter set.
+    orbit : Orbit, optional
+        An orbit of ``params`` already solved (any section and period
+        multiple); it is only checked.
+
+    Returns
+    -------
+    Orbit
+        A dribbling orbit (:attr:`Orbit.is_orbit`).
+
+    Raises
+    ------
+    NoOrbitError
+        When there is none (or ``orbit`` is none), with the search's reason.
+    """
+    if orbit is None:
+        orbit = best_orbit(FixedPointSolver(params))
+    if not orbit.is_orbit:
+        raise NoOrbitError(orbit)
+    return orbit
 
 
 def _search(solver: FixedPointSolver, box: SearchBox | None) -> SearchResult:

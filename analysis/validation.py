@@ -11,9 +11,12 @@ and Taylor series of order 24-32 in :mod:`sim.vertical`; RK4 substeps in
   height, period, contact times, peak forces and energies
   (:func:`validate_orbit`);
 * started off it, the deviation from the fixed point at the strobe times
-  kT must follow the 1-DoF return map (its iterates, and to first order
-  ``M^k·δ`` with the monodromy matrix M), so that it decays per period at the
-  rate the multipliers predict (:func:`validate_decay`).
+  n·kT of a period-k orbit must follow the 1-DoF return map ``P^k`` (its
+  iterates, and to first order ``M^n·δ`` with the monodromy matrix M), so
+  that it decays per period at the rate the multipliers predict
+  (:func:`validate_decay`); the 6-DoF state at those times is interpolated
+  between the loop's ticks (cubic Hermite in z with its rate v: exact in
+  flight).
 
 Tolerances, and why (:data:`TOLERANCES`): both integrators hold the state to
 about 1e-10 over a cycle, and the robot's cubic interpolation of the hand
@@ -26,18 +29,18 @@ the energies are quadratures integrated with the state.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from analysis.fixed_points import FixedPointSolver, Orbit
-from analysis.orbit_search import best_orbit
+from analysis.orbit_search import dribbling_orbit
 from sim.parameters import ParameterError, ParameterSet
 from sim.scenarios import SimulationResult, simulate
 
 __all__ = ["TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "task_apex",
-           "validate_orbit",
-           "validate_decay"]
+           "validate_orbit", "validate_decay", "vertical_state_at"]
 
 #: metric → (tolerance, "abs" or "rel", why)
 TOLERANCES = {
@@ -76,24 +79,25 @@ class OrbitComparison:
 
 @dataclass
 class DecayComparison:
-    """Deviations from the fixed point at the strobe times kT."""
+    """Deviations from a period-k fixed point at the strobe times n·kT."""
 
     periods: np.ndarray
-    """(K + 1,) the strobe indices k = 0, …, K, at the times kT."""
+    """(K + 1,) the return indices n = 0, …, K of the orbit's map P^k, at the
+    times n·kT."""
     simulated: np.ndarray
-    """(K + 1, 2) 6-DoF deviations (z, v) from the fixed point [m, m/s], at the
-    logged samples nearest to kT."""
+    """(K + 1, 2) 6-DoF deviations (z, v) from the fixed point [m, m/s] at the
+    times n·kT, interpolated between the loop's ticks."""
     iterated: np.ndarray
-    """(K + 1, 2) deviations of the 1-DoF map's iterates P^k(x* + δ)."""
+    """(K + 1, 2) deviations of the 1-DoF map's iterates (P^k)^n(x* + δ) [m, m/s]."""
     linear: np.ndarray
-    """(K + 1, 2) first-order prediction M^k·δ."""
+    """(K + 1, 2) first-order prediction M^n·δ [m, m/s]."""
     spectral_radius: float
     """ρ, the largest multiplier modulus of the 1-DoF orbit [-]: the decay per
-    period that the analysis predicts."""
+    period kT that the analysis predicts."""
     fitted_rate: float
-    """exp of the least-squares slope over k of the log of the 6-DoF
+    """exp of the least-squares slope over n of the log of the 6-DoF
     deviation's amplitude along the slowest eigenvector of M: the decay per
-    period that the simulation shows, to compare with ρ [-]."""
+    period kT that the simulation shows, to compare with ρ [-]."""
     map_error: float
     """max |6-DoF − 1-DoF iterates| [m or m/s]."""
     modal_amplitude: np.ndarray
@@ -104,7 +108,7 @@ class DecayComparison:
 
 def orbit_start(params: ParameterSet, orbit: Orbit | None = None) -> tuple[float, float]:
     """The ball's state (z [m], v [m/s]) at hand phase 0 on the 1-DoF orbit
-    (:func:`analysis.orbit_search.best_orbit`, unless given): where the
+    (:func:`analysis.orbit_search.dribbling_orbit`, unless given): where the
     scenarios of :mod:`sim.scenarios` start.
 
     Parameters
@@ -116,10 +120,11 @@ def orbit_start(params: ParameterSet, orbit: Orbit | None = None) -> tuple[float
 
     Raises
     ------
-    sim.ParameterError
-        Naming ``trajectory`` when there is no orbit to start from.
+    analysis.orbit_search.NoOrbitError
+        A :class:`sim.ParameterError` naming ``trajectory`` when there is no
+        orbit to start from.
     """
-    return tuple(float(c) for c in _dribbling_orbit(params, orbit).strobe_state)
+    return tuple(float(c) for c in dribbling_orbit(params, orbit).strobe_state)
 
 
 def task_apex(params: ParameterSet, orbit: Orbit | None = None) -> float:
@@ -136,35 +141,19 @@ def task_apex(params: ParameterSet, orbit: Orbit | None = None) -> float:
     Raises
     ------
     sim.ParameterError
-        Naming ``trajectory`` when there is no orbit.
+        Naming ``trajectory`` when there is no orbit
+        (:class:`~analysis.orbit_search.NoOrbitError`) or it has no metrics.
     """
-    orbit = _dribbling_orbit(params, orbit)
+    orbit = dribbling_orbit(params, orbit)
     if orbit.metrics is None:
         raise ParameterError("trajectory", "the 1-DoF orbit has no metrics")
     return float(orbit.metrics.apex_height)
 
 
-def _dribbling_orbit(params: ParameterSet, orbit: Orbit | None) -> Orbit:
-    """The given orbit or the best one of ``params``; ParameterError without one."""
-    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
-    if not orbit.is_orbit:
-        raise ParameterError("trajectory", f"no 1-DoF dribbling orbit to start from: "
-                                           f"{orbit.reason}")
-    return orbit
-
-
-def _nominal(params: ParameterSet, orbit: Orbit | None) -> tuple[FixedPointSolver, Orbit]:
-    solver = FixedPointSolver(params)
-    orbit = orbit if orbit is not None else best_orbit(solver)
-    if not orbit.is_orbit:
-        raise ValueError(f"no 1-DoF orbit to validate: {orbit.reason}")
-    return solver, orbit
-
-
 def validate_orbit(params: ParameterSet, cycles: int = 5,
                    orbit: Orbit | None = None) -> OrbitComparison:
     """The ``vertical`` scenario from the 1-DoF fixed point against that orbit
-    (the least unstable one, :func:`analysis.orbit_search.best_orbit`, unless given).
+    (:func:`analysis.orbit_search.dribbling_orbit`: the least unstable one, unless given).
 
     Parameters
     ----------
@@ -180,11 +169,12 @@ def validate_orbit(params: ParameterSet, cycles: int = 5,
 
     Raises
     ------
-    ValueError
-        If there is no 1-DoF orbit.
+    analysis.orbit_search.NoOrbitError
+        If there is no 1-DoF orbit (a :class:`sim.ParameterError`, hence a
+        ``ValueError``).
     """
-    solver, orbit = _nominal(params, orbit)
-    period = solver.period
+    orbit = dribbling_orbit(params, orbit)
+    period = FixedPointSolver(params).period
     result = simulate(params, "vertical", orbit_start(params, orbit),
                       duration=(cycles + 1) * period, progress=False)
     sim_cycles = result.cycle_metrics()[-cycles:]
@@ -204,9 +194,9 @@ def validate_orbit(params: ParameterSet, cycles: int = 5,
 
 def validate_decay(params: ParameterSet, perturbation=(0.005, 0.0), periods: int = 8,
                    orbit: Orbit | None = None) -> DecayComparison:
-    """A vertical perturbation δ = (δz [m], δv [m/s]) of the fixed point,
-    followed for ``periods`` periods in the 6-DoF ``vertical`` scenario and
-    by the 1-DoF return map.
+    """A vertical perturbation δ = (δz [m], δv [m/s]) of a period-k fixed
+    point, followed for ``periods`` periods kT in the 6-DoF ``vertical``
+    scenario and by the 1-DoF return map P^k.
 
     Parameters
     ----------
@@ -215,42 +205,96 @@ def validate_decay(params: ParameterSet, perturbation=(0.005, 0.0), periods: int
     perturbation : (float, float)
         δ = (δz [m], δv [m/s]), added to the fixed point's strobe state.
     periods : int
-        Hand periods K followed [-].
+        Periods K of the orbit followed [-]: K returns of P^k, K·k·T of
+        simulated time.
     orbit : Orbit, optional
-        The period-1 strobe orbit of ``params``, if already solved; its Jacobian
-        is the monodromy matrix M.
+        A strobe orbit of ``params`` of any period multiple k (default: the
+        period-1 one, :func:`analysis.orbit_search.dribbling_orbit`); its
+        Jacobian is the monodromy matrix M of P^k.
+
+    Raises
+    ------
+    analysis.orbit_search.NoOrbitError
+        If there is no 1-DoF orbit (a :class:`sim.ParameterError`, hence a
+        ``ValueError``).
+    ValueError
+        For an orbit on another section than the strobe one, or a 6-DoF run
+        that ended before K·k·T.
+    """
+    orbit = dribbling_orbit(params, orbit)
+    if orbit.section != "strobe":
+        raise ValueError(f"orbit: on the {orbit.section!r} section; allowed: an orbit on the "
+                         f"'strobe' section (its Jacobian is the monodromy matrix in (z, v))")
+    k = orbit.period_multiple
+    solver = FixedPointSolver(params, "strobe", k)
+    period = k * solver.period
+    x_star = np.asarray(orbit.strobe_state)
+    delta = np.asarray(perturbation, dtype=float)
+    start = x_star + delta
+    # Whole ticks that reach the last strobe time (the loop runs whole ticks).
+    dt = 1.0 / params.sensor.rate
+    ticks = math.ceil(periods * period / dt - 1e-9)
+    result = simulate(params, "vertical", tuple(start), duration=ticks * dt, progress=False)
+    ns = np.arange(periods + 1)
+    simulated = vertical_state_at(result, ns * period) - x_star
+    iterated = [start - x_star]
+    x = start.copy()
+    for _ in range(periods):
+        x = solver.model.integrate(x, 0.0, solver.p, periods=k).x_end
+        iterated.append(x - x_star)
+    iterated = np.array(iterated)
+    jac = np.asarray(orbit.jacobian)
+    linear = np.array([np.linalg.matrix_power(jac, n) @ delta for n in ns])
+    # In the eigen-coordinates of M a deviation's modal amplitudes decay
+    # exactly like |λ|^n (to first order): fit the slowest one.
+    values, vectors = np.linalg.eig(jac)
+    modal = np.abs(np.linalg.solve(vectors, simulated.T.astype(complex))).T
+    slowest = int(np.argmax(np.abs(values)))
+    slope = np.polyfit(ns, np.log(modal[:, slowest]), 1)[0]
+    return DecayComparison(ns, simulated, iterated, linear, orbit.spectral_radius,
+                           float(np.exp(slope)), float(np.max(np.abs(simulated - iterated))),
+                           modal[:, slowest], result)
+
+
+def vertical_state_at(result: SimulationResult, times) -> np.ndarray:
+    """The ball's height and vertical velocity (z [m], v [m/s]) of a 6-DoF run
+    at given times, between its logged ticks.
+
+    Cubic Hermite interpolation of z from z and its rate v at the two ticks
+    around each time, and v its derivative: exact in flight (z quadratic in
+    t), within Δt⁴·max|d⁴z/dt⁴|/384 in z in a contact (Δt the tick); at a
+    tick's own time it is that tick's state.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run (its log's ``ball_state`` at the times ``log.time``).
+    times : array_like
+        The times [s], within the run.
+
+    Returns
+    -------
+    numpy.ndarray
+        (len(times), 2) the states (z, v) at ``times``.
 
     Raises
     ------
     ValueError
-        If there is no 1-DoF orbit.
+        For a time outside the run (one that ended early, say).
     """
-    solver, orbit = _nominal(params, orbit)
-    x_star = np.asarray(orbit.strobe_state)
-    delta = np.asarray(perturbation, dtype=float)
-    start = x_star + delta
-    period = solver.period
-    result = simulate(params, "vertical", tuple(start), duration=periods * period,
-                      progress=False)
     t = result.log.time
     ball = result.log["ball_state"]
-    ks = np.arange(periods + 1)
-    rows = [int(np.argmin(np.abs(t - k * period))) for k in ks]
-    simulated = np.column_stack([ball[rows, 2], ball[rows, 5]]) - x_star
-    iterated = [start - x_star]
-    x = start.copy()
-    for _ in range(periods):
-        x = solver.model.integrate(x, 0.0, solver.p, periods=1).x_end
-        iterated.append(x - x_star)
-    iterated = np.array(iterated)
-    jac = np.asarray(orbit.jacobian)
-    linear = np.array([np.linalg.matrix_power(jac, k) @ delta for k in ks])
-    # In the eigen-coordinates of M a deviation's modal amplitudes decay
-    # exactly like |λ|^k (to first order): fit the slowest one.
-    values, vectors = np.linalg.eig(jac)
-    modal = np.abs(np.linalg.solve(vectors, simulated.T.astype(complex))).T
-    slowest = int(np.argmax(np.abs(values)))
-    slope = np.polyfit(ks, np.log(modal[:, slowest]), 1)[0]
-    return DecayComparison(ks, simulated, iterated, linear, orbit.spectral_radius,
-                           float(np.exp(slope)), float(np.max(np.abs(simulated - iterated))),
-                           modal[:, slowest], result)
+    times = np.asarray(times, dtype=float)
+    slack = 1e-9 * (t[-1] - t[0]) / max(len(t) - 1, 1)
+    if np.any(times < t[0] - slack) or np.any(times > t[-1] + slack):
+        raise ValueError(f"times: {times.min():.6g} to {times.max():.6g} s; allowed: within "
+                         f"the run, {t[0]:.6g} to {t[-1]:.6g} s")
+    i = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 2)
+    h = t[i + 1] - t[i]
+    s = (times - t[i]) / h
+    z0, v0, z1, v1 = ball[i, 2], ball[i, 5], ball[i + 1, 2], ball[i + 1, 5]
+    z = ((2 * s**3 - 3 * s**2 + 1) * z0 + (s**3 - 2 * s**2 + s) * h * v0
+         + (3 * s**2 - 2 * s**3) * z1 + (s**3 - s**2) * h * v1)
+    v = ((6 * s**2 - 6 * s) * z0 / h + (3 * s**2 - 4 * s + 1) * v0
+         + (6 * s - 6 * s**2) * z1 / h + (3 * s**2 - 2 * s) * v1)
+    return np.column_stack([z, v])

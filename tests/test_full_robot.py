@@ -253,3 +253,49 @@ def test_the_simulation_benchmark_times_the_arm():
     text = format_simulation_benchmark(result)
     assert "robot lwr" in text and "flight" in text
     assert result["realtime_factor"] > 1.0
+
+
+def test_each_disturbance_says_whether_it_scales_or_sets():
+    """A scaled floor damping multiplies D_F (it used to be set to the factor,
+    D_F = 1.2 N·s/m²); a set key takes the value; a plant change leaves the
+    observer's model nominal; the shipped cases mean what they meant."""
+    from analysis.closed_loop_robustness import mismatched_plant
+    from analysis.full_robot import ROBUSTNESS_CASES, disturbed_parameters
+
+    params = load_parameters(LWR_TASK)
+    scaled = disturbed_parameters(params, {"floor.damping": ("scale", 1.2)})
+    assert scaled.floor.damping == pytest.approx(1.2 * params.floor.damping, rel=1e-15)
+    assert scaled.observer.model_floor_damping_scale == params.observer.model_floor_damping_scale
+    assert disturbed_parameters(params, {"floor.damping": ("set", 1.2)}).floor.damping == 1.2
+    plant = disturbed_parameters(params, {"floor.damping": ("plant", 1.2)})
+    assert plant == mismatched_plant(params, "floor.damping", 1.2)
+    assert plant.floor.damping * plant.observer.model_floor_damping_scale == \
+        pytest.approx(params.floor.damping * params.observer.model_floor_damping_scale)
+    cases = {label: disturbed_parameters(params, changes) for label, changes, _ in ROBUSTNESS_CASES}
+    assert cases["nominal"] == params
+    assert cases["ball 20 % heavier than the observer assumes"] == \
+        mismatched_plant(params, "ball.mass", 1.2)
+    noisy = cases["sensor noise ×3"]
+    assert noisy == params.replace(**{"sensor.force_noise": 3.0 * params.sensor.force_noise,
+                                      "sensor.torque_noise": 3.0 * params.sensor.torque_noise})
+    for label, value in (("−30", 0.7), ("−15", 0.85), ("+15", 1.15), ("+30", 1.3)):
+        assert cases[f"controller's joint stiffness {label} %"] == \
+            params.replace(**{"robot.joint_stiffness_model_scale": value})
+
+
+@pytest.mark.parametrize("changes, allowed", [
+    ({"floor.damping": 1.2}, "(kind, value)"),
+    ({"floor.damping": ("multiply", 1.2)}, "allowed: scale, set, plant"),
+    ({"sensor.force_noise": ("plant", 3.0)}, "allowed: ball.mass"),
+    ({"trajectory.shape": ("scale", 2.0)}, "use 'set'"),
+    ({"floor.damping": ("scale", "twice")}, "a number"),
+    ({"floor.dampening": ("set", 1.0)}, "unknown key"),
+])
+def test_a_disturbance_of_a_wrong_kind_is_bad_input(changes, allowed):
+    from analysis.full_robot import disturbed_parameters
+    from sim.parameters import ParameterError
+
+    with pytest.raises(ParameterError) as info:
+        disturbed_parameters(default_parameters(), changes)
+    assert info.value.key == next(iter(changes))
+    assert allowed in str(info.value)

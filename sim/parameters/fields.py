@@ -33,10 +33,13 @@ class ParameterError(ValueError):
     ----------
     key : str
         The ``key`` given.
+    message : str
+        The ``message`` given (the text without the key).
     """
 
     def __init__(self, key: str, message: str):
         self.key = key
+        self.message = message
         super().__init__(f"{key}: {message}")
 
 
