@@ -44,7 +44,7 @@ from sim.scenarios import closed_loop_for, simulate
 __all__ = ["run_benchmark", "format_benchmark", "run_region_benchmark", "format_region_benchmark",
            "run_map_benchmark", "format_map_benchmark", "run_optimize_benchmark",
            "format_optimize_benchmark", "run_simulation_benchmark", "format_simulation_benchmark",
-           "generic_start"]
+           "TICK_KINDS", "tick_costs", "generic_start"]
 
 #: Relative change of the amplitude for the warm-start neighbour.
 NEIGHBOUR_STEP = 0.01
@@ -476,27 +476,7 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
             walls.append(result.wall_seconds)
     finally:
         loop_class.run = original
-    mode = result.log["mode"][1:, 0]
-    kinds = {"floor": [0, 0.0], "fingers": [0, 0.0], "flight": [0, 0.0]}
-    for (d0, t_a), (d1, t_b) in zip(stamps[:-1], stamps[1:]):
-        m = mode[d0:d1]
-        kind = "floor" if np.any((m == 1) | (m == 3)) else (
-            "fingers" if np.any(m == 2) else "flight")
-        kinds[kind][0] += d1 - d0
-        kinds[kind][1] += t_b - t_a
-    ticks = {"floor": int(np.sum((mode == 1) | (mode == 3))), "fingers": int(np.sum(mode == 2)),
-             "flight": int(np.sum(mode == 0))}
-    flight_per_tick = kinds["flight"][1] / max(kinds["flight"][0], 1)
-    per_tick = {"flight": flight_per_tick}
-    for kind in ("floor", "fingers"):
-        # Chunks with a contact also hold flight ticks: take those out at the
-        # flight-only rate.
-        n_chunk, t_chunk = kinds[kind]
-        contact_ticks = int(np.sum([(mode[d0:d1] == (1 if kind == "floor" else 2)).sum()
-                                    for (d0, _), (d1, _) in zip(stamps[:-1], stamps[1:])
-                                    if _chunk_kind(mode[d0:d1]) == kind]))
-        per_tick[kind] = (t_chunk - (n_chunk - contact_ticks) * flight_per_tick) / \
-            max(contact_ticks, 1)
+    ticks, per_tick = tick_costs(result.log["mode"][1:, 0], stamps)
     best = min(walls)
     done = result.log.time[-1]
     return {"scenario": "regulation", "robot": robot.name, "duration": duration,
@@ -509,10 +489,55 @@ def run_simulation_benchmark(params: ParameterSet, duration: float = 10.0,
             "target_realtime_factor": SIMULATION_TARGETS.get(robot.name)}
 
 
-def _chunk_kind(m: np.ndarray) -> str:
-    if np.any((m == 1) | (m == 3)):
-        return "floor"
-    return "fingers" if np.any(m == 2) else "flight"
+#: The kind of a tick by its contact mode: both contacts at once (mode 3)
+#: count as a floor tick, the dearer contact.
+TICK_KINDS = {0: "flight", 1: "floor", 2: "fingers", 3: "floor"}
+#: The kinds, cheapest first: a chunk of ticks is of its dearest tick's kind.
+_KIND_ORDER = ("flight", "fingers", "floor")
+
+
+def tick_costs(mode: np.ndarray, stamps) -> tuple[dict, dict]:
+    """Ticks of each kind and the wall time per tick of each kind, from timed
+    chunks of ticks.
+
+    Each tick is of the kind :data:`TICK_KINDS` gives its mode, in the counts
+    and in its chunk alike. The flight rate comes from the chunks of flight
+    ticks only; the fingers' from the chunks whose dearest tick is a finger
+    contact, less their flight ticks at the flight rate; the floor's from the
+    other chunks, less their flight and finger ticks at those rates.
+
+    Parameters
+    ----------
+    mode : numpy.ndarray
+        (ticks,) the contact mode of each tick (0 flight, 1 floor, 2 fingers,
+        3 floor and fingers at once).
+    stamps : sequence of (int, float)
+        (ticks done, wall-clock time [s]) at the start and after each chunk.
+
+    Returns
+    -------
+    (ticks, seconds_per_tick)
+        {``"floor"``, ``"fingers"``, ``"flight"``: ticks} and the same keys →
+        wall time per tick [s].
+    """
+    kinds = np.array([TICK_KINDS[int(m)] for m in mode], dtype=object)
+    ticks = {kind: int(np.sum(kinds == kind)) for kind in ("floor", "fingers", "flight")}
+    # Per chunk kind: the ticks of each kind in those chunks, and their time.
+    chunks = {kind: [{k: 0 for k in _KIND_ORDER}, 0.0] for kind in _KIND_ORDER}
+    for (d0, t_a), (d1, t_b) in zip(stamps[:-1], stamps[1:]):
+        inside = {k: int(np.sum(kinds[d0:d1] == k)) for k in _KIND_ORDER}
+        dearest = max((k for k in _KIND_ORDER if inside[k]), key=_KIND_ORDER.index,
+                      default="flight")
+        for k in _KIND_ORDER:
+            chunks[dearest][0][k] += inside[k]
+        chunks[dearest][1] += t_b - t_a
+    per_tick: dict[str, float] = {}
+    for kind in _KIND_ORDER:
+        counts, seconds = chunks[kind]
+        # The cheaper ticks of these chunks, at the rates found before.
+        seconds -= sum(counts[k] * per_tick[k] for k in per_tick)
+        per_tick[kind] = seconds / max(counts[kind], 1)
+    return ticks, {kind: per_tick[kind] for kind in ("flight", "floor", "fingers")}
 
 
 def format_simulation_benchmark(r: dict) -> str:

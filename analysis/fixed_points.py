@@ -14,6 +14,7 @@ and :func:`~analysis.orbit_search.best_orbit` for the least unstable one).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -184,7 +185,10 @@ class FixedPointSolver:
             The fixed point (floor phase in [0, T)); the :class:`MapEvaluation`
             with its Jacobian at the last point evaluated, which is the fixed
             point itself or, when the step criterion stopped the iteration,
-            within :attr:`step_tolerance` of it; the Newton steps taken.
+            within :attr:`step_tolerance` of it (on the floor section it was
+            evaluated at the unwrapped phase, a multiple of T away: its
+            trajectory's times are those); the Newton steps taken. Each point
+            is evaluated once.
 
         Raises
         ------
@@ -226,9 +230,11 @@ class FixedPointSolver:
                 raise NewtonFailure(f"no decrease of the residual {norm:.3g}")
             y, ev, norm = trial, ev_trial, norm_trial
             if self.section == "floor":
-                # Keep the phase in [0, T) (the residual is lifted, so this is exact).
+                # Keep the phase in [0, T). The model is T-periodic and the
+                # residual lifted, so the trial's evaluation is the wrapped
+                # point's: kept, not repeated.
                 y = np.array([y[0] % self.period, y[1]])
-                ev = self.map.evaluate(y, jacobian=True)
+                ev = dataclasses.replace(ev, point=y)
         if norm < self.tolerance:
             return y, ev, max_iterations
         raise NewtonFailure(f"residual {norm:.3g} after {max_iterations} iterations")

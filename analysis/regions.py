@@ -374,8 +374,8 @@ def augment_from_neighbours(spec: RegionSpec, rows: list[list[dict]], passes: in
     Rows are swept independently, so an orbit branch found in one row may be
     missed in the next. Wherever the best statuses of two neighbouring points
     differ, Newton is started at one point from each orbit of the other; new
-    orbits are added (in place, deterministically, in grid order). Returns the
-    number of orbits added.
+    orbits are added (in place, deterministically, in grid order) where the
+    record keeps them. Returns the number of orbits added to the records.
 
     Parameters
     ----------
@@ -411,12 +411,18 @@ def augment_from_neighbours(spec: RegionSpec, rows: list[list[dict]], passes: in
                         if found.is_orbit and not any(same_orbit(k, found.state, solver)
                                                       for k in known + new):
                             new.append(found)
-                if new:
-                    merged = point_record(i, known + new, None)
+                if not new:
+                    continue
+                merged = point_record(i, known + new, None)
+                # Only the new orbits that the record keeps (MAX_ORBITS of
+                # smallest spectral radius) are added.
+                states = [r["state"] for r in merged["orbits"]]
+                kept = sum(_orbit_record(o)["state"] in states for o in new)
+                if kept:
                     merged["cold"] = rec.get("cold", False)
                     merged["augmented"] = True
                     rows[j][i] = merged
-                    changed += len(new)
+                    changed += kept
         added += changed
         if not changed:
             break

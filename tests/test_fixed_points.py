@@ -162,3 +162,32 @@ def test_benchmark_command_runs_and_its_baseline_agrees(params):
     assert result["cross_check_state_error"] < 1e-7
     assert result["cross_check_multiplier_error"] < 1e-5
     assert "speed-up" in format_benchmark(result)
+
+
+@pytest.mark.parametrize("shift", [0.0, 1.0], ids=["in [0, T)", "a period on"])
+def test_newton_on_the_floor_section_evaluates_each_point_once(params, shift):
+    """Every accepted step on the touchdown section keeps the phase in [0, T);
+    the trial's evaluation serves the wrapped point (it used to be evaluated
+    again after every step: 2n + 1 evaluations for n steps, now n + 1)."""
+    solver = FixedPointSolver(params, "floor")
+    orbit = best_orbit(solver)
+    solver.step_tolerance = 0.0     # converged on the residual: at the last point evaluated
+    calls = []
+    evaluate = solver.map.evaluate
+
+    def counted(point, *args, **kwargs):
+        calls.append(np.array(point, dtype=float))
+        return evaluate(point, *args, **kwargs)
+
+    solver.map.evaluate = counted
+    guess = orbit.state + [shift * solver.period + 2e-3, 0.02]
+    y, ev, steps = solver.newton(guess)
+    solver.map.evaluate = evaluate
+    assert 2 <= steps and len(calls) <= steps + 1
+    np.testing.assert_allclose(y, orbit.state, atol=1e-7)
+    assert 0 <= y[0] < solver.period
+    # The evaluation returned is the fixed point's.
+    np.testing.assert_array_equal(ev.point, y)
+    fresh = solver.map.evaluate(y, jacobian=True)
+    np.testing.assert_allclose(ev.residual, fresh.residual, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ev.jacobian, fresh.jacobian, rtol=1e-9, atol=1e-12)

@@ -3,6 +3,7 @@ they are computed, resume after kill -9, and bad grid options."""
 
 from __future__ import annotations
 
+import copy
 import os
 import signal
 import subprocess
@@ -14,9 +15,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis import FixedPointSolver, best_orbit
+from analysis import FixedPointSolver, Orbit, best_orbit
 from analysis.boundaries import BOUNDARY_TYPES, boundary_segments
-from analysis.regions import Axis, RegionSpec, read_row_log, row_log_path
+from analysis.regions import (MAX_ORBITS, Axis, RegionSpec, augment_from_neighbours, point_record,
+                              read_row_log, row_log_path)
 from analysis.sweep import DATASET_NAME, boundary_points, run_region, sweep_in_memory
 from tests.command_line import REPO, run_cli
 
@@ -225,3 +227,33 @@ def test_resumed_boundary_tracing_reuses_logged_edges(params, tmp_path):
     again = run_region(spec, tmp_path / "r", resume=True, progress=False)
     assert {p: p.stat().st_mtime_ns for p in logs} == stamps  # not traced again
     assert_same_dataset(first, again)
+
+
+def _points_with_orbits(params, nominal_orbit, first_point_orbits):
+    """A 2×2 grid over two keys the 1-DoF model does not read (so every point
+    has the nominal orbit), rows[j][i]; point (0, 0) holds the given orbits,
+    the others the nominal orbit."""
+    spec = small_spec(params, "verdict.apex_tolerance=0.01:0.02:2",
+                      "verdict.period_tolerance=0.004:0.005:2")
+    rows = [[point_record(i, [nominal_orbit], None) for i in range(2)] for _ in range(2)]
+    rows[0][0] = point_record(0, first_point_orbits, None)
+    return spec, rows
+
+
+def test_sharing_orbits_between_rows_counts_the_orbits_it_added(params, nominal_orbit):
+    """A point without orbits gets its neighbours' orbit: one added. A point
+    whose MAX_ORBITS slots hold orbits of smaller spectral radius keeps them:
+    the neighbours' orbit found there is not added, and not counted (the
+    count used to include it, once per pass)."""
+    spec, rows = _points_with_orbits(params, nominal_orbit, [])
+    assert augment_from_neighbours(spec, rows) == 1
+    assert np.allclose(rows[0][0]["orbits"][0]["state"], nominal_orbit.state)
+    # Three records as stable as can be, 1 mm beside the nominal orbit, whose
+    # status ("flip" here) differs from the neighbours'.
+    full = [Orbit("flip", None, "strobe", 1, nominal_orbit.state + [1e-3 * (n + 1), 0.0],
+                  np.array([0.01, 0.005], dtype=complex), None, None, nominal_orbit.metrics)
+            for n in range(MAX_ORBITS)]
+    spec, rows = _points_with_orbits(params, nominal_orbit, full)
+    before = copy.deepcopy(rows)
+    assert augment_from_neighbours(spec, rows) == 0
+    assert rows == before
