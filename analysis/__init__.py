@@ -74,7 +74,8 @@ _EXPORTS = {
     ],
     "orbit_search": [
         "SearchBox", "SearchResult", "search_box", "search_orbits", "best_orbit",
-        "NoOrbitError", "dribbling_orbit", "SPEED_MARGIN", "PREDICTION_REACH", "floor_restitution", "hand_reach_speed"
+        "NoOrbitError", "dribbling_orbit", "SPEED_MARGIN", "PREDICTION_REACH",
+        "floor_restitution", "hand_reach_speed"
     ],
     "regions": [
         "GridError", "Axis", "RegionSpec", "METRIC_NAMES", "solve_point", "solve_row",

@@ -68,14 +68,15 @@ _EXPORTS = {
         "FULL_STATE", "WRENCH_IMPULSE", "TICK_STATUS", "EVENT_NAMES", "hand_coordinates_at"
     ],
     "lateral_command": ["hand_command"],
-    "parameters.fields": ["ParameterError"],
-    "parameters.groups": [
-        "TRAJECTORY_SHAPES", "FrictionParams", "BallParams", "FloorParams", "HandParams",
+    # The package's own re-exports of its modules (fields, groups,
+    # parameter_set, loading), so that sim.parameters.NAME stays the name's
+    # module-qualified spelling.
+    "parameters": [
+        "ParameterError", "FrictionParams", "BallParams", "FloorParams", "HandParams",
         "TrajectoryParams", "RobotParams", "ImpedanceParams", "SensorParams", "ObserverParams",
-        "LateralParams", "VerdictParams"
+        "LateralParams", "VerdictParams", "ParameterSet", "TRAJECTORY_SHAPES",
+        "default_parameters", "load_parameters", "parse_assignment"
     ],
-    "parameters.loading": ["default_parameters", "load_parameters", "parse_assignment"],
-    "parameters.parameter_set": ["ParameterSet"],
     "results": ["SimulationResult", "contact_events"],
     "scenarios": [
         "SCENARIOS", "Scenario", "simulate", "scenario", "SetpointSchedule", "closed_loop_for",
