@@ -30,7 +30,7 @@ import numpy as np
 from analysis.closed_loop_robustness import MODEL_SCALE_KEYS, mismatched_plant
 from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.orbit_search import dribbling_orbit
-from analysis.validation import orbit_start, task_apex
+from analysis.validation import orbit_start, task_apex, vertical_state_at
 from sim.parameters import ParameterError, ParameterSet, field_metadata
 from sim.results import SimulationResult
 from sim.scenarios import simulate
@@ -108,13 +108,14 @@ def decay_rate(nominal: SimulationResult, perturbed: SimulationResult,
     either run ended before K·T.
     """
     period = nominal.period
+    strobe = period * np.arange(periods + 1)
     out = []
     for run in (nominal, perturbed):
-        t = run.log.time
-        rows = [int(np.argmin(np.abs(t - k * period))) for k in range(periods + 1)]
-        if t[-1] < periods * period - 1e-9:
+        if run.log.time[-1] < strobe[-1] - 1e-9:
             return math.nan, np.array([])
-        out.append(run.log["ball_state"][rows, 2])
+        # At the strobe times themselves, between ticks when T is not a
+        # multiple of the control period.
+        out.append(vertical_state_at(run, np.minimum(strobe, run.log.time[-1]))[:, 0])
     delta = out[1] - out[0]
     return _fitted_rate(delta), delta
 

@@ -318,8 +318,7 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from analysis.orbit_search import best_orbit
-    from analysis.fixed_points import FixedPointSolver
+    from analysis.orbit_search import dribbling_orbit
     from analysis.validation import orbit_start, task_apex
     from sim.robot.catalogue import robot_named
     from sim.scenarios import SCENARIOS, simulate
@@ -327,7 +326,7 @@ def _cmd_simulate(args) -> int:
     if args.scenario not in SCENARIOS:
         raise UsageError(f"--scenario: got {args.scenario!r}; allowed: {', '.join(SCENARIOS)}")
     robot = robot_named(args.robot)
-    orbit = best_orbit(FixedPointSolver(params))
+    orbit = dribbling_orbit(params)
     result = simulate(params, args.scenario, orbit_start(params, orbit), duration=args.duration,
                       robot=robot, oracle=args.oracle, task_apex=task_apex(params, orbit),
                       ramp_time=args.ramp_time)
