@@ -10,19 +10,30 @@ data; they compute nothing themselves.
 * :mod:`reports.tables`, :mod:`reports.html` — the tables and the page;
 * :mod:`reports.figures`, :mod:`reports.region_plots`,
   :mod:`reports.bifurcation_plots`, :mod:`reports.stiffness_plots`,
-  :mod:`reports.optimal_plots`, :mod:`reports.simulation_plots`,
-  :mod:`reports.closed_loop_plots`, :mod:`reports.robot_plots` — drawing:
-  results in, matplotlib figures out; :mod:`reports.optimal_figures` and
-  :mod:`reports.simulation_figures` write a study's figures to files.
+  :mod:`reports.optimal_plots`, :mod:`reports.closed_loop_plots`,
+  :mod:`reports.robot_plots` — drawing: results in, matplotlib figures out;
+* :mod:`reports.run_plots` (a closed-loop run over time),
+  :mod:`reports.animation` (its GIF), :mod:`reports.filter_plots` (the
+  observer's filters), :mod:`reports.decay_plots` (the decay against the
+  1-DoF analysis) — the figures of the 6-DoF simulation, reading a run's log
+  through :mod:`reports.run_log`;
+* :mod:`reports.canvas` — every figure's factory (:func:`new_figure`), the
+  fixed-inch grids and the look of the run figures;
+* :mod:`reports.optimal_figures` and :mod:`reports.simulation_figures` write
+  a study's figures to files.
 """
 
 import lazy_loader
 
 _EXPORTS = {
     "bifurcation_plots": ["plot_bifurcation", "BIFURCATION_SIZE"],
+    "canvas": ["new_figure", "grid_kw", "fixed_grid", "BALL_COLOUR", "HAND_COLOUR",
+               "FINGER_COLOUR", "ESTIMATE_COLOUR", "SETPOINT_COLOUR", "FINGER_SHADE",
+               "FLOOR_SHADE", "AXES_TITLE", "legend_right", "shade_spans", "ensure_span",
+               "top_view_limits", "equal_axes"],
     "builder": ["build_report"],
     "closed_loop_plots": ["STATUS_COLOURS", "noise_figure", "mismatch_figure", "tracking_figure"],
-    "robot_plots": ["poles_figure", "stroke_figure"],
+    "robot_plots": ["poles_figure", "stroke_figure", "arm_figure"],
     "figures": ["plot_orbit_time_series", "plot_multipliers", "plot_message", "save_figure"],
     "html": ["render_index"],
     "optimal_figures": ["COMPARISON_FIGURES", "save_comparison_figures"],
@@ -33,11 +44,14 @@ _EXPORTS = {
     "region_plots": ["plot_region", "BOUNDARY_STYLE", "axis_label"],
     "simulation_figures": ["TIMESERIES_FILE", "save_simulation", "SIMULATION_FIGURES",
                            "run_figures"],
-    "simulation_plots": [
-        "time_series_figure", "lateral_figure", "forces_figure", "observer_error_figure",
-        "arm_figure",
-        "bode_figure", "decay_figure", "animate", "contact_window", "animation_figure"
-    ],
+    "run_plots": ["time_series_figure", "lateral_figure", "forces_figure",
+                  "observer_error_figure"],
+    "run_log": ["hand_rotations", "HandPoints", "hand_points", "plane_height",
+                "polar_coordinates", "setpoint_xy", "FLOOR_CONTACT", "FINGER_CONTACT",
+                "contact_intervals", "window_rows", "thinned_rows", "contact_window"],
+    "animation": ["animation_figure", "frame_rows", "animate"],
+    "filter_plots": ["bode_figure"],
+    "decay_plots": ["decay_figure"],
     "stiffness_plots": ["plot_stiffness_regions", "plot_stiffness_trends", "format_stiffness"],
     "tables": [
         "METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",

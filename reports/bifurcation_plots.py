@@ -1,9 +1,9 @@
 """Plot of a bifurcation diagram (:func:`analysis.bifurcation.bifurcation_diagram`).
 
 Only draws what the dataset holds; nothing is solved here. The figure is
-created with :class:`~matplotlib.figure.Figure` on an explicit Agg canvas
-(no :mod:`matplotlib.pyplot`, no window, no global state), like
-:mod:`reports.figures`.
+made by :func:`reports.canvas.new_figure`: a :class:`~matplotlib.figure.Figure`
+on its own Agg canvas (no :mod:`matplotlib.pyplot`, no window, no global
+state).
 
 Symbols follow the paper: z_B ball centre height, λ multipliers of the return
 map DP_S^k, T hand period. All quantities are in SI units.
@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import numpy as np
 import xarray as xr
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from analysis.bifurcation import flip_values
 from analysis.fixed_points import STATUSES
+from reports.canvas import new_figure
 
 __all__ = ["plot_bifurcation", "BIFURCATION_SIZE"]
 
@@ -90,8 +90,7 @@ def plot_bifurcation(ds: xr.Dataset) -> Figure:
         Dotted vertical lines mark the flips (a real multiplier crossing −1)
         of the branches, where period-2k orbits are born.
     """
-    fig = Figure(figsize=BIFURCATION_SIZE, layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure(BIFURCATION_SIZE)
     ax_z, ax_l = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
     x = np.asarray(ds["value"].values, dtype=float)
     ks = [int(k) for k in ds["period_multiple"].values]

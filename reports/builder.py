@@ -17,14 +17,16 @@ from pathlib import Path
 
 from analysis import studies
 from reports import figures, layout
-from reports import simulation_plots as sp
 from reports import tables
 from reports.bifurcation_plots import plot_bifurcation
 from reports.closed_loop_plots import mismatch_figure, noise_figure, tracking_figure
+from reports.decay_plots import decay_figure
+from reports.filter_plots import bode_figure
 from reports.html import render_index
 from reports.optimal_figures import CODESIGN_FIGURE, COMPARISON_FIGURES, save_comparison_figures
 from reports.region_plots import plot_region
 from reports.robot_plots import poles_figure, stroke_figure
+from reports.run_plots import observer_error_figure
 from reports.simulation_figures import save_simulation
 from reports.stiffness_plots import plot_stiffness_regions, plot_stiffness_trends
 from sim import ParameterSet
@@ -128,7 +130,7 @@ def _comparison_figures(comparison, params: ParameterSet, out: Path, study, dpi:
 def _simulation_figures(validation: studies.Validation, results, filters, out: Path,
                         quick: bool, dpi: int) -> list[tuple]:
     decay = validation.decay
-    figs = [("validation_decay.png", sp.decay_figure(decay), "decay of a vertical perturbation",
+    figs = [("validation_decay.png", decay_figure(decay), "decay of a vertical perturbation",
              f"A 5 mm height perturbation of the fixed point, per period: the 6-DoF "
              f"simulation, the 1-DoF return map's iterates (largest difference "
              f"{decay.map_error:.1e}) and the linear prediction; right: the decay against "
@@ -142,10 +144,10 @@ def _simulation_figures(validation: studies.Validation, results, filters, out: P
             if fname.endswith(".png") and fname != "observer_error.png":
                 figs.append((f"{layout.SIMULATIONS_DIR}/{name}/{fname}", None,
                              f"{name} {fname[:-4]}", f"{name}: {caption}"))
-    figs.append(("observer_error.png", sp.observer_error_figure(results), "observer error",
+    figs.append(("observer_error.png", observer_error_figure(results), "observer error",
                  "Force-only observer: distance between its estimate and the ball in every "
                  "scenario; 5 mm dotted."))
-    figs.append(("observer_filters.png", sp.bode_figure(filters), "observer filters",
+    figs.append(("observer_filters.png", bode_figure(filters), "observer filters",
                  "Bode plots of the PT2 on the wrench and the PT3 on the estimate, continuous "
                  "and discretised (Tustin, pre-warped) at the control rate, from python-control."))
     return figs

@@ -12,9 +12,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+
+from reports.canvas import new_figure
 
 __all__ = ["STATUS_COLOURS", "noise_figure", "mismatch_figure", "tracking_figure"]
 
@@ -22,14 +23,6 @@ __all__ = ["STATUS_COLOURS", "noise_figure", "mismatch_figure", "tracking_figure
 STATUS_COLOURS = {"kept": "#2ca02c", "degraded": "#ff7f0e", "lost": "#d62728", "failed": "k"}
 _METHOD_STYLE = {"kalman": ("C0", "-", "Kalman-weighted"),
                  "sliding_mode": ("C4", "--", "sliding mode (paper)")}
-
-
-def _figure(size) -> Figure:
-    """A figure on its own Agg canvas (no pyplot state), laid out by
-    matplotlib's constrained layout."""
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def _legends(fig, methods):
@@ -90,7 +83,7 @@ def noise_figure(ds, tolerances: dict | None = None) -> Figure:
         ``observer`` and ``lateral`` tolerances [m] drawn dotted.
     """
     tolerances = tolerances or {}
-    fig = _figure((9, 6.4))
+    fig = new_figure((9, 6.4))
     axes = fig.subplots(2, 1, sharex=True)
     x = ds["noise"].values
     worst = _worst_status(ds)
@@ -125,7 +118,7 @@ def mismatch_figure(datasets: dict, tolerance: float | None = None) -> Figure:
     tolerance : float, optional
         The observer tolerance [m], drawn dotted.
     """
-    fig = _figure((9.5, 3.4 * len(datasets)))
+    fig = new_figure((9.5, 3.4 * len(datasets)))
     axes = np.atleast_1d(fig.subplots(len(datasets), 1))
     names = {"ball.mass": "ball mass m_B", "floor.damping": "floor damping D_F",
              "floor.stiffness": "floor stiffness K_F"}
@@ -161,7 +154,7 @@ def tracking_figure(runs, tolerance: float | None = None) -> Figure:
     tolerance : float, optional
         The tracking tolerance [m], drawn dotted.
     """
-    fig = _figure((8.5, 8.5))
+    fig = new_figure((8.5, 8.5))
     axes = fig.subplots(3, 1, sharex=True)
     ramps = sorted({run.ramp_time for run in runs}, reverse=True)
     palette = ["C0", "C3", "C2", "C4"]

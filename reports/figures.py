@@ -2,10 +2,11 @@
 
 Every function here only draws what it is given; nothing is simulated or
 solved (that is the job of :mod:`analysis`, called by :mod:`reports.builder`).
-Figures are created with :class:`~matplotlib.figure.Figure` and an explicit
-Agg canvas rather than :mod:`matplotlib.pyplot`, so that building a report
-never opens a window, never depends on the selected backend and leaves no
-global figure state behind.
+Figures are made by :func:`reports.canvas.new_figure`, a
+:class:`~matplotlib.figure.Figure` on its own Agg canvas rather than
+:mod:`matplotlib.pyplot`, so that building a report never opens a window,
+never depends on the selected backend and leaves no global figure state
+behind.
 
 Symbols follow the paper: z_B ball centre height, r_B ball radius, z_H
 finger-plane height, F_F floor force, F_H hand (finger) force, T hand period.
@@ -15,8 +16,9 @@ All quantities are in SI units.
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from reports.canvas import new_figure
 
 __all__ = ["plot_orbit_time_series", "plot_multipliers", "plot_message", "save_figure"]
 
@@ -28,13 +30,6 @@ MULTIPLIER_SIZE = (5.5, 5.5)
 _BALL = "#0072B2"
 _HAND = "#D55E00"
 _FLOOR = "#009E73"
-
-
-def _new_figure(size) -> Figure:
-    """A figure attached to an Agg canvas (no pyplot, no GUI)."""
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def _intervals(mask: np.ndarray, times: np.ndarray) -> list[tuple[float, float]]:
@@ -82,7 +77,7 @@ def plot_orbit_time_series(times, z, hand_height, floor_force, hand_force, radiu
     f_floor = np.asarray(floor_force, dtype=float)
     f_hand = np.abs(np.asarray(hand_force, dtype=float))  # magnitude: the sign is stated in the label
 
-    fig = _new_figure(TIME_SERIES_SIZE)
+    fig = new_figure(TIME_SERIES_SIZE)
     ax_z, ax_f = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
 
     hand_contact = _intervals(f_hand > 0, t)
@@ -192,7 +187,7 @@ def plot_multipliers(multipliers, status: str) -> Figure:
         if mult.size else zoom
     two_panels = full > 2.0 * zoom
     size = (MULTIPLIER_SIZE[0] * 1.8, MULTIPLIER_SIZE[1] * 0.95) if two_panels else MULTIPLIER_SIZE
-    fig = _new_figure(size)
+    fig = new_figure(size)
     if two_panels:
         ax_zoom, ax_full = fig.subplots(1, 2)
         _draw_multipliers(ax_zoom, mult, zoom, legend=True)
@@ -233,7 +228,7 @@ def plot_message(title: str, message: str, size=TIME_SERIES_SIZE) -> Figure:
     """
     import textwrap
 
-    fig = _new_figure(size)
+    fig = new_figure(size)
     ax = fig.subplots()
     ax.set_axis_off()
     ax.text(0.5, 0.58, title, ha="center", va="center", fontsize="large", weight="bold",

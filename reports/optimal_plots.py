@@ -10,9 +10,10 @@ trajectories share. SI units throughout.
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
+
+from reports.canvas import new_figure
 
 __all__ = ["plot_hand_trajectories", "plot_contact_forces", "plot_hand_power",
            "plot_comparison_multipliers", "plot_basins", "plot_basin_curves", "plot_codesign"]
@@ -21,12 +22,6 @@ __all__ = ["plot_hand_trajectories", "plot_contact_forces", "plot_hand_power",
 _COLOURS = {"paper": "#000000", "sine": "#7F7F7F", "energy": "#0072B2", "peak-power": "#E69F00",
             "peak-force": "#009E73", "stability": "#D55E00"}
 _STYLE = {False: "-", True: "--"}
-
-
-def _figure(width=7.0, height=4.0):
-    fig = Figure(figsize=(width, height), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def _draw(rows, series, key, ax, labels=True, width=None):
@@ -58,7 +53,7 @@ def plot_hand_trajectories(rows, series, limits) -> Figure:
     limits : HandLimits
         The robot's limits (``speed`` [m/s], ``acceleration`` [m/s²]).
     """
-    fig = _figure(7.0, 7.0)
+    fig = new_figure((7.0, 7.0))
     axes = fig.subplots(3, 1, sharex=True)
     _draw(rows, series, "hand_height", axes[0])
     _draw(rows, series, "height", axes[0], labels=False, width=0.7)
@@ -88,7 +83,7 @@ def plot_contact_forces(rows, series) -> Figure:
         Each row's :func:`~analysis.optimal.comparison.cycle_series`, in the
         order of ``rows``; a row with None is left out.
     """
-    fig = _figure(7.0, 5.0)
+    fig = new_figure((7.0, 5.0))
     axes = fig.subplots(2, 1, sharex=True)
     _draw(rows, series, "hand_force", axes[0])
     axes[0].set_ylabel("|F_H| [N]")
@@ -112,7 +107,7 @@ def plot_hand_power(rows, series) -> Figure:
         Each row's :func:`~analysis.optimal.comparison.cycle_series`, in the
         order of ``rows``; a row with None is left out.
     """
-    fig = _figure()
+    fig = new_figure((7.0, 4.0))
     ax = fig.subplots()
     _draw(rows, series, "hand_power", ax)
     ax.set_xlabel("time after the floor touchdown [ms]")
@@ -131,7 +126,7 @@ def plot_comparison_multipliers(rows) -> Figure:
     rows : sequence of ComparisonRow
         The trajectories; a row whose orbit has no multipliers draws none.
     """
-    fig = _figure(5.0, 5.0)
+    fig = new_figure((5.0, 5.0))
     ax = fig.subplots()
     angle = np.linspace(0, 2 * np.pi, 400)
     ax.plot(np.cos(angle), np.sin(angle), color="#999999", lw=0.8)
@@ -165,7 +160,7 @@ def plot_basins(rows) -> Figure:
     shown = [r for r in rows if r.basin is not None]
     cols = min(4, max(1, len(shown)))
     nrows = int(np.ceil(len(shown) / cols)) or 1
-    fig = _figure(2.4 * cols, 2.4 * nrows + 0.4)
+    fig = new_figure((2.4 * cols, 2.4 * nrows + 0.4))
     axes = np.atleast_1d(fig.subplots(nrows, cols, squeeze=False)).ravel()
     cmap = ListedColormap(["#F0F0F0", "#0072B2"])
     for ax, row in zip(axes, shown):
@@ -198,7 +193,7 @@ def plot_basin_curves(rows) -> Figure:
         The trajectories; rows without a basin curve are left out.
     """
     shown = [r for r in rows if r.basin is not None and r.basin.curve]
-    fig = _figure(7.5, 4.6)
+    fig = new_figure((7.5, 4.6))
     ax = fig.subplots()
     # Grey (C7) is the sine's: the other rows take the rest of the cycle and a
     # dark red; robust rows solid with their own markers (their curves can
@@ -252,7 +247,7 @@ def plot_codesign(study, rows) -> Figure:
         The hands to mark (K_H from their parameters, t_H and max |F_H| from
         their orbits); rows without an orbit are left out.
     """
-    fig = _figure(7.0, 6.0)
+    fig = new_figure((7.0, 6.0))
     axes = fig.subplots(3, 1, sharex=True)
     order = np.argsort(study["hand_stiffness"].values, kind="stable")
     k = study["hand_stiffness"].values[order]

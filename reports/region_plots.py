@@ -7,11 +7,12 @@ import json
 
 import numpy as np
 from matplotlib import colors
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+
+from reports.canvas import new_figure
 
 __all__ = ["plot_region", "BOUNDARY_STYLE", "axis_label"]
 
@@ -69,8 +70,7 @@ def plot_region(ds, segments: dict | None = None, title: str | None = None) -> F
     title : str, optional
         The title; by default the period multiple and the grid size.
     """
-    fig = Figure(figsize=(7.0, 5.2), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = new_figure((7.0, 5.2))
     ax = fig.add_subplot()
     names = json.loads(ds.attrs["status_names"])
     status = ds["status"].values

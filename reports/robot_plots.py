@@ -1,23 +1,21 @@
-"""Figures of the full robot's study (:func:`analysis.studies.full_robot`):
-the linearised impedance loop's poles, and the stroke the arm can follow.
+"""Figures of the full robot: the linearised impedance loop's poles and the
+stroke the arm can follow (:func:`analysis.studies.full_robot`), and a run
+on the arm (:func:`arm_figure`: the hand, the motor torques, the wrist
+sensor).
 
-Every function takes the study's objects and returns a
-:class:`matplotlib.figure.Figure` (no pyplot state).
+Every function takes the study's objects or a run and returns a
+:class:`matplotlib.figure.Figure` made by :func:`reports.canvas.new_figure`.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-__all__ = ["poles_figure", "stroke_figure"]
+from reports.canvas import AXES_TITLE, fixed_grid, legend_right, new_figure, shade_spans
+from reports.run_log import FINGER_CONTACT, contact_intervals, contact_window, window_rows
 
-
-def _figure(size) -> Figure:
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
+__all__ = ["poles_figure", "stroke_figure", "arm_figure"]
 
 
 def poles_figure(poles: list[dict]) -> Figure:
@@ -28,7 +26,7 @@ def poles_figure(poles: list[dict]) -> Figure:
     ----------
     poles : :func:`analysis.robot_control.closed_loop_poles` of the loop.
     """
-    fig = _figure((7.0, 4.0))
+    fig = new_figure((7.0, 4.0))
     ax = fig.add_subplot()
     shown = [p for p in poles if p["z"].imag >= 0]
     f = np.array([max(p["natural_frequency"], 1e-3) for p in shown])
@@ -56,7 +54,7 @@ def stroke_figure(stroke: list[dict], limit: float) -> Figure:
     stroke : :func:`analysis.robot_control.stroke_tracking` records.
     limit : the hand acceleration limit the optimiser assumes [m/s²] (marked).
     """
-    fig = _figure((7.0, 5.0))
+    fig = new_figure((7.0, 5.0))
     top, bottom = fig.subplots(2, 1, sharex=True)
     a = np.array([s["acceleration"] for s in stroke])
     top.plot(a, [1e3 * s["tracking_error"] for s in stroke], "o-", color="C0",
@@ -81,4 +79,62 @@ def stroke_figure(stroke: list[dict], limit: float) -> Figure:
         ax.grid(alpha=0.3, which="both")
     top.annotate(f"optimiser's limit {limit:g} m/s²", (limit, 1), xycoords=("data", "axes fraction"),
                  xytext=(3, -12), textcoords="offset points", fontsize=8, color="C3")
+    return fig
+
+
+def arm_figure(result, window: tuple[float, float] | None = None):
+    """The full robot over the last two cycles: the hand's height against the
+    impedance controller's command, the motor torques against their limits,
+    and the wrist sensor's vertical force before and after the hand's own
+    load is taken out (eq. 20-21), with the ball's true contact force.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of robot ``lwr`` (its log carries the arm's fields).
+    window : (float, float), optional
+        The time window [s] (default: :func:`reports.run_log.contact_window`).
+    """
+    from sim.robot.arm import arm_model
+
+    window = contact_window(result) if window is None else window
+    log = result.log
+    rows = window_rows(log.time, window)
+    t = log.time[rows]
+    fig = new_figure((9.0, 8.0), layout=None)
+    axes = fixed_grid(fig, 3, 1, margins=(0.85, 1.7, 0.5, 0.4), gaps=(0, 0.55))
+    ax = fig.add_subplot(axes[0, 0])
+    hand = contact_intervals(result, FINGER_CONTACT)
+    ax.plot(t, log["commanded_hand"][rows, 2], "k:", lw=1.2, label="command")
+    ax.plot(t, log["hand_coordinates"][rows, 2], color="C0", lw=1.0, label="hand")
+    shade_spans(ax, hand, window, "C1")
+    ax.set_ylabel("{EE} height z [m]")
+    ax.set_title("hand against the impedance set-point (finger contacts shaded)", **AXES_TITLE)
+    legend_right(ax)
+    ax.grid(alpha=0.3)
+    ax = fig.add_subplot(axes[1, 0], sharex=ax)
+    limits = arm_model().limits.torque
+    share = log["motor_torque"][rows] / limits
+    for j in range(share.shape[1]):
+        ax.plot(t, share[:, j], lw=0.9, label=f"joint {j + 1} ({limits[j]:g} N·m)")
+    for level in (-1.0, 1.0):
+        ax.axhline(level, color="k", ls="--", lw=0.8)
+    ax.set_ylim(-1.15, 1.15)
+    ax.set_ylabel("τ_m / τ_max [-]")
+    ax.set_title("motor torques against their limits", **AXES_TITLE)
+    legend_right(ax)
+    ax.grid(alpha=0.3)
+    ax = fig.add_subplot(axes[2, 0], sharex=ax)
+    raw = log["wrench"][rows, 2] + log["true_load"][rows, 2]
+    ax.plot(t, raw, color="0.6", lw=1.0, label="sensor")
+    ax.plot(t, log["measured_wrench"][rows, 2], color="C3", lw=1.0,
+            label="compensated")
+    ax.plot(t, log["wrench"][rows, 2], "k:", lw=1.2, label="true contact")
+    shade_spans(ax, hand, window, "C1")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("force f_z in {H} [N]")
+    ax.set_title("wrist sensor: the hand's own load taken out", **AXES_TITLE)
+    legend_right(ax)
+    ax.grid(alpha=0.3)
+    ax.set_xlim(*window)
     return fig

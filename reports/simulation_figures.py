@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
-from reports import simulation_plots as plots
+from reports.animation import animate
+from reports.robot_plots import arm_figure
+from reports.run_plots import (forces_figure, lateral_figure, observer_error_figure,
+                               time_series_figure)
 
 __all__ = ["TIMESERIES_FILE", "save_simulation", "SIMULATION_FIGURES", "run_figures"]
 
@@ -48,13 +49,13 @@ def run_figures(result) -> dict:
         {file name: :class:`matplotlib.figure.Figure`}, the keys of
         :data:`SIMULATION_FIGURES`.
     """
-    figures = {"time_series.png": plots.time_series_figure(result),
-               "forces.png": plots.forces_figure(result),
-               "observer_error.png": plots.observer_error_figure([result])}
+    figures = {"time_series.png": time_series_figure(result),
+               "forces.png": forces_figure(result),
+               "observer_error.png": observer_error_figure([result])}
     if result.scenario.lateral:
-        figures["lateral.png"] = plots.lateral_figure(result)
+        figures["lateral.png"] = lateral_figure(result)
     if "motor_torque" in result.log:
-        figures["arm.png"] = plots.arm_figure(result)
+        figures["arm.png"] = arm_figure(result)
     return figures
 
 
@@ -72,7 +73,7 @@ def save_simulation(result, out_dir, dpi: int = 120, animation: bool = True) -> 
     dpi : int
         Resolution of the PNG figures [dots per inch].
     animation : bool
-        Write the GIF of a ``tracking`` run (:func:`~reports.simulation_plots.animate`).
+        Write the GIF of a ``tracking`` run (:func:`~reports.animation.animate`).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -82,6 +83,6 @@ def save_simulation(result, out_dir, dpi: int = 120, animation: bool = True) -> 
         fig.savefig(out / name, dpi=dpi)
         files[name] = SIMULATION_FIGURES[name]
     if animation and result.scenario.name == "tracking":
-        plots.animate(result, out / "tracking.gif")
+        animate(result, out / "tracking.gif")
         files["tracking.gif"] = _ANIMATION_CAPTION
     return files

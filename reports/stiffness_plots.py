@@ -15,11 +15,12 @@ from __future__ import annotations
 import json
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+
+from reports.canvas import new_figure
 
 __all__ = ["plot_stiffness_regions", "plot_stiffness_trends", "format_stiffness"]
 
@@ -37,13 +38,6 @@ _MAP_LABELS = {
     "az": ("offset", r"offset $z_0$ [m]", r"$(A, z_0)$", "nominal_offset"),
     "at": ("period", r"period $T$ [s]", r"$(A, T)$", "nominal_period"),
 }
-
-
-def _new_figure(size) -> Figure:
-    """A figure attached to an Agg canvas (no pyplot, no GUI)."""
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def format_stiffness(k: float) -> str:
@@ -106,7 +100,7 @@ def plot_stiffness_regions(ds, map: str = "az", ncols: int | None = None,
     n = order.size
     ncols = n if ncols is None else max(1, min(int(ncols), n))
     nrows = int(np.ceil(n / ncols))
-    fig = _new_figure((panel_size[0] * ncols + 1.1, panel_size[1] * nrows + 0.9))
+    fig = new_figure((panel_size[0] * ncols + 1.1, panel_size[1] * nrows + 0.9))
     axes = np.atleast_1d(fig.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False)).ravel()
 
     x = ds["amplitude"].values
@@ -195,7 +189,7 @@ def plot_stiffness_trends(ds) -> Figure:
     nominal = lambda name: ds[f"nominal_{name}"].values[order].astype(float)  # noqa: E731
     all_stable = np.ones(k.size, dtype=bool)
 
-    fig = _new_figure((7.2, 5.6))
+    fig = new_figure((7.2, 5.6))
     (ax_a, ax_t), (ax_f, ax_p) = fig.subplots(2, 2, sharex=True)
     _series(ax_a, k, ds["az_stable_fraction"].values[order], all_stable, _AZ,
             r"$(A, z_0)$ map at fixed $T$")

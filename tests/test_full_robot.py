@@ -157,7 +157,7 @@ def test_the_arm_figure_is_readable(vertical_run):
     no data, ticks that do not collide (:func:`figure_checks.check_readable`)."""
     from figure_checks import check_readable
 
-    from reports.simulation_plots import arm_figure
+    from reports.robot_plots import arm_figure
 
     _, run = vertical_run
     check_readable(arm_figure(run), "arm.png")

@@ -15,7 +15,7 @@ import pytest
 from matplotlib.figure import Figure
 
 from analysis.validation import orbit_start
-from reports import simulation_plots as plots
+from reports import animation, canvas, run_log, run_plots
 from reports.simulation_figures import SIMULATION_FIGURES, run_figures, save_simulation
 from sim import default_parameters
 from sim.scenarios import simulate
@@ -69,7 +69,7 @@ def test_the_top_view_is_to_scale_and_not_a_sliver(figures, scenario):
 @pytest.mark.parametrize("scenario", list(DURATIONS))
 def test_the_forces_are_on_the_hand_over_two_to_three_cycles(runs, figures, scenario):
     result = runs[scenario]
-    window = plots.contact_window(result)
+    window = run_log.contact_window(result)
     assert 2.0 <= (window[1] - window[0]) / result.period <= 3.0
     fig = figures[scenario, "forces.png"]
     normal = [ax for ax in fig.axes if ax.get_ylabel().startswith("fingers on the hand,\nnormal")]
@@ -88,10 +88,10 @@ def test_the_forces_are_on_the_hand_over_two_to_three_cycles(runs, figures, scen
 
 def test_a_given_window_sets_the_detail_of_the_time_series_and_the_forces(runs):
     result = runs["regulation"]
-    fig = plots.time_series_figure(result, window=(0.5, 1.1))
+    fig = run_plots.time_series_figure(result, window=(0.5, 1.1))
     assert fig.axes[0].get_xlim() == pytest.approx((0.5, 1.1))
     assert fig.axes[-1].get_xlim() == pytest.approx((0.0, result.duration))
-    fig = plots.forces_figure(result, window=(0.3, 1.2))
+    fig = run_plots.forces_figure(result, window=(0.3, 1.2))
     assert fig.axes[0].get_xlim() == pytest.approx((0.3, 1.2))
 
 
@@ -99,13 +99,14 @@ def test_the_time_series_shows_the_ball_touching_the_fingers(runs):
     """In a finger contact the ball's top (z + r) is at the finger plane,
     give or take the fingers' bending; in flight it is below."""
     result = runs["regulation"]
-    fig = plots.time_series_figure(result)
+    fig = run_plots.time_series_figure(result)
     z_axes = fig.axes[2]
     assert z_axes.get_ylabel() == "z [m]" and z_axes.get_ylim()[0] < 0.0
     lines = {line.get_color(): line for line in z_axes.get_lines()}
-    plane = lines[plots._HAND].get_ydata()
-    top = [line for line in z_axes.get_lines() if line.get_color() == plots._BALL][0].get_ydata()
-    t = lines[plots._HAND].get_xdata()
+    plane = lines[canvas.HAND_COLOUR].get_ydata()
+    top = [line for line in z_axes.get_lines()
+           if line.get_color() == canvas.BALL_COLOUR][0].get_ydata()
+    t = lines[canvas.HAND_COLOUR].get_xdata()
     mode = np.interp(t, result.log.time, result.log["mode"][:, 0])
     gap = top - plane
     assert np.abs(gap[mode >= 2]).max() < 0.02
@@ -114,7 +115,7 @@ def test_the_time_series_shows_the_ball_touching_the_fingers(runs):
 
 def test_the_animation_frames_are_explained(runs):
     result = runs["tracking"]
-    fig, update = plots.animation_figure(result)
+    fig, update = animation.animation_figure(result)
     assert fig.get_size_inches()[0] * fig.dpi >= 900
     for k in (0, result.log.time.size // 2, result.log.time.size - 1):
         moved = update(k)
@@ -131,9 +132,9 @@ def test_the_animation_frames_are_explained(runs):
 
 def test_the_animation_shows_every_finger_contact(runs):
     result = runs["tracking"]
-    rows = plots._frame_rows(result, 0.08)
+    rows = animation.frame_rows(result, 0.08)
     shown = result.log.time[rows]
-    for start, end in plots._intervals(result, 2):
+    for start, end in run_log.contact_intervals(result, run_log.FINGER_CONTACT):
         assert np.any((shown >= start) & (shown <= end)), (start, end)
 
 
@@ -156,6 +157,9 @@ def test_save_simulation_writes_the_figures_and_a_large_gif(runs, tmp_path):
 
 
 def test_figures_use_no_pyplot_state():
-    assert not hasattr(plots, "plt")
-    fig = plots.observer_error_figure([])
+    from reports import decay_plots, filter_plots, robot_plots
+
+    for module in (run_plots, animation, filter_plots, decay_plots, robot_plots, canvas):
+        assert not hasattr(module, "plt"), module.__name__
+    fig = run_plots.observer_error_figure([])
     assert isinstance(fig, Figure) and fig.canvas is not None
