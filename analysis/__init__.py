@@ -4,7 +4,7 @@
 * :mod:`analysis.fixed_points` — Newton's method from a guess, multipliers,
   classification; :mod:`analysis.orbit_search` — every orbit of a parameter
   point in a stated box (:func:`search_orbits`, :func:`best_orbit`);
-* :mod:`analysis.metrics` — orbit metrics;
+* :mod:`analysis.metrics` — orbit metrics, and every metric's unit and names;
 * :mod:`analysis.continuation` — orbits followed from one parameter value to
   the next, for :mod:`analysis.regions` (region maps, run by
   :mod:`analysis.sweep` serially, on processes or on Dask, resumable, stored
@@ -52,7 +52,8 @@ _EXPORTS = {
         "STATUSES", "STATUS_CODES", "Orbit", "FixedPointSolver", "NewtonFailure", "classify",
         "same_orbit"
     ],
-    "metrics": ["OrbitMetrics", "orbit_metrics", "polynomial_maximum", "period_apexes"],
+    "metrics": ["OrbitMetrics", "MetricLabel", "METRIC_LABELS", "orbit_metrics",
+                "polynomial_maximum", "period_apexes"],
     "optimal.ablation": ["ABLATIONS", "robust_ablation"],
     "optimal.comparison": [
         "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",

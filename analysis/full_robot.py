@@ -29,6 +29,7 @@ import numpy as np
 
 from analysis.closed_loop_robustness import mismatched_plant
 from analysis.fixed_points import FixedPointSolver, Orbit
+from analysis.metrics import METRIC_LABELS
 from analysis.orbit_search import best_orbit
 from analysis.validation import orbit_start, task_apex
 from sim.parameters import ParameterError, ParameterSet
@@ -39,16 +40,10 @@ __all__ = ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_C
            "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun", "trajectories_on_arm",
            "ArmCase", "arm_robustness"]
 
-#: metric of the three columns → (unit, label).
-COLUMN_METRICS = {
-    "apex_height": ("m", "apex height"),
-    "period": ("s", "period"),
-    "hand_contact_time": ("s", "finger contact time"),
-    "floor_contact_time": ("s", "floor contact time"),
-    "peak_hand_force": ("N", "peak finger force"),
-    "peak_floor_force": ("N", "peak floor force"),
-    "hand_work": ("J", "hand work per cycle"),
-}
+#: The metrics of the three columns, in their order (their units and labels:
+#: :data:`analysis.metrics.METRIC_LABELS`).
+COLUMN_METRICS = ("apex_height", "period", "hand_contact_time", "floor_contact_time",
+                  "peak_hand_force", "peak_floor_force", "hand_work")
 #: δz added to the start height for the decay of a perturbation [m].
 DECAY_PERTURBATION = 0.005
 #: Periods over which the decay rate is fitted [-].
@@ -168,8 +163,9 @@ def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
                           robot=robot, progress=False, task_apex=apex)
         rates[robot], deltas[robot] = decay_rate(runs[robot], pushed)
     ideal, arm = runs["ideal"].metrics(), runs["lwr"].metrics()
-    rows = [{"metric": label, "unit": unit, "one_dof": float(ref[key]), "ideal": ideal.get(key),
-             "arm": arm.get(key)} for key, (unit, label) in COLUMN_METRICS.items()]
+    rows = [{"metric": METRIC_LABELS[key].label, "unit": METRIC_LABELS[key].unit,
+             "one_dof": float(ref[key]), "ideal": ideal.get(key), "arm": arm.get(key)}
+            for key in COLUMN_METRICS]
     one_rate, deltas["one_dof"] = one_dof_decay(params, orbit)
     rows.append({"metric": "ρ, the largest multiplier modulus", "unit": "-",
                  "one_dof": float(orbit.spectral_radius), "ideal": None, "arm": None})

@@ -18,7 +18,8 @@ import numpy as np
 from sim import HybridTrajectory
 from sim.vertical import FLOOR, HAND, SUMMARY
 
-__all__ = ["OrbitMetrics", "orbit_metrics", "polynomial_maximum", "period_apexes"]
+__all__ = ["OrbitMetrics", "MetricLabel", "METRIC_LABELS", "orbit_metrics", "polynomial_maximum",
+           "period_apexes"]
 
 _MAX_HEIGHT, _HAND_FORCE, _HAND_POWER, _HAND_WORK, _FLOOR_FORCE, _FLOOR_DISSIPATION = (
     SUMMARY.index(k) for k in SUMMARY)
@@ -55,6 +56,40 @@ class OrbitMetrics:
 
 
 _METRIC_FIELDS = tuple(OrbitMetrics.__dataclass_fields__)
+
+
+@dataclass(frozen=True)
+class MetricLabel:
+    """What a metric is called, and its unit."""
+
+    unit: str
+    """The SI unit of its value (``-`` for a count)."""
+    description: str
+    """What it is, with the paper's symbol (the report's metrics table)."""
+    label: str
+    """Its short name (the rows of :func:`analysis.full_robot.three_columns`)."""
+
+
+#: The one declaration of every metric's unit and names: the fields of
+#: :class:`OrbitMetrics`, in field order, and ``period``, the cycle's period
+#: that the 6-DoF runs measure (:meth:`sim.scenarios.SimulationResult.metrics`).
+METRIC_LABELS: dict[str, MetricLabel] = {
+    "apex_height": MetricLabel("m", "highest ball-centre height z_B", "apex height"),
+    "peak_hand_force": MetricLabel("N", "peak finger force max |F_H|", "peak finger force"),
+    "peak_floor_force": MetricLabel("N", "peak floor force max F_F", "peak floor force"),
+    "hand_contact_time": MetricLabel("s", "total duration of hand contact",
+                                     "finger contact time"),
+    "floor_contact_time": MetricLabel("s", "total duration of floor contact",
+                                      "floor contact time"),
+    "hand_work": MetricLabel("J", "energy injected by the hand W_H", "hand work per cycle"),
+    "floor_dissipation": MetricLabel("J", "energy dissipated in the floor E_F",
+                                     "floor dissipation per cycle"),
+    "peak_hand_power": MetricLabel("W", "peak hand power max |F_H dz_H/dt|", "peak hand power"),
+    "hand_contacts": MetricLabel("-", "number of hand contacts", "hand contacts"),
+    "floor_contacts": MetricLabel("-", "number of floor contacts", "floor contacts"),
+    "period": MetricLabel("s", "period of the cycle, floor touchdown to floor touchdown "
+                               "(of an orbit: kT)", "period"),
+}
 
 
 def orbit_metrics(traj: HybridTrajectory) -> OrbitMetrics:

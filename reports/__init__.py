@@ -54,7 +54,7 @@ _EXPORTS = {
     "decay_plots": ["decay_figure"],
     "stiffness_plots": ["plot_stiffness_regions", "plot_stiffness_trends", "format_stiffness"],
     "tables": [
-        "METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
+        "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
         "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
         "validation_rows", "simulation_rows", "write_csv", "finite", "NOISE_HEADER",
         "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows",

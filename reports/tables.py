@@ -8,35 +8,23 @@ precision, the HTML page shortens them); :func:`write_csv` writes them.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 from pathlib import Path
 
 import numpy as np
 
+from analysis.metrics import METRIC_LABELS, OrbitMetrics
 from sim import ParameterSet, default_parameters
 from sim.parameters import field_metadata, leaf_keys, provenance
 
-__all__ = ["METRIC_INFO", "METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
+__all__ = ["METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
            "SIMULATION_HEADER", "metric_rows", "parameter_rows", "comparison_table",
            "validation_rows", "simulation_rows", "write_csv", "finite", "NOISE_HEADER",
            "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows",
            "RECOVERY_HEADER", "recovery_rows", "COLUMNS_HEADER", "column_rows", "POLES_HEADER",
            "pole_rows", "STROKE_HEADER", "stroke_rows", "ARM_TRAJECTORY_HEADER",
            "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows"]
-
-#: Unit and short description of every orbit metric (``OrbitMetrics`` fields).
-METRIC_INFO: dict[str, tuple[str, str]] = {
-    "apex_height": ("m", "highest ball-centre height z_B"),
-    "peak_hand_force": ("N", "peak finger force max |F_H|"),
-    "peak_floor_force": ("N", "peak floor force max F_F"),
-    "hand_contact_time": ("s", "total duration of hand contact"),
-    "floor_contact_time": ("s", "total duration of floor contact"),
-    "hand_work": ("J", "energy injected by the hand W_H"),
-    "floor_dissipation": ("J", "energy dissipated in the floor E_F"),
-    "peak_hand_power": ("W", "peak hand power max |F_H dz_H/dt|"),
-    "hand_contacts": ("-", "number of hand contacts"),
-    "floor_contacts": ("-", "number of floor contacts"),
-}
 
 METRIC_HEADER = ("metric", "value", "unit", "description")
 PARAMETER_HEADER = ("key", "symbol", "value", "unit", "provenance")
@@ -49,15 +37,13 @@ SIMULATION_HEADER = ("scenario", "status", "reason", "checks passed", "duration 
 
 
 def metric_rows(orbit) -> list[tuple[str, object, str, str]]:
-    """(metric, value, unit, description) of an :class:`analysis.Orbit`; values
+    """(metric, value, unit, description) of an :class:`analysis.Orbit`, the
+    units and descriptions of :data:`analysis.metrics.METRIC_LABELS`; values
     are None without an orbit, so that the table keeps its rows either way."""
     values = orbit.metrics.to_dict() if (orbit.is_orbit and orbit.metrics is not None) else {}
-    names = list(values) or list(METRIC_INFO)
-    rows = []
-    for name in names:
-        unit, description = METRIC_INFO.get(name, ("", ""))
-        rows.append((name, values.get(name), unit, description))
-    return rows
+    names = list(values) or [f.name for f in dataclasses.fields(OrbitMetrics)]
+    return [(name, values.get(name), METRIC_LABELS[name].unit, METRIC_LABELS[name].description)
+            for name in names]
 
 
 def _normalise_unit(text: str) -> str:
