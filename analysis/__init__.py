@@ -19,6 +19,8 @@
   arm side by side, the trajectories commanded to it, its disturbances;
 * :mod:`analysis.studies` — every study of the report, one function each
   (kept as a namespace: ``studies.region_maps(params)``);
+  :mod:`analysis.report_preset` — the report's grids and settings as one
+  object: the full and the quick preset, and a user's own from a TOML file;
 * :mod:`analysis.scipy_baseline`, :mod:`analysis.benchmark` — the plain scipy
   implementation used as baseline and cross-check, and the benchmarks (tools,
   not re-exported).
@@ -80,6 +82,8 @@ _EXPORTS = {
         "GridError", "Axis", "RegionSpec", "METRIC_NAMES", "solve_point", "solve_row",
         "read_row_log", "row_log_path", "point_record", "augment_from_neighbours"
     ],
+    "report_preset": ["ReportPreset", "FULL_PRESET", "QUICK_PRESET", "REPORT_PRESETS",
+                      "load_preset"],
     "return_maps": [
         "MapEvaluation", "ReturnMap", "StroboscopicMap", "TouchdownMap", "SectionError",
         "make_map"

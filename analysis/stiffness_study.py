@@ -41,7 +41,7 @@ import contextlib
 import json
 import math
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 
 import numpy as np
 import xarray as xr
@@ -150,6 +150,9 @@ class StiffnessStudy:
     default ranges satisfy this with margin (lowest: 0.30 − 0.35/4 = 0.2125 m
     in the (A, z_0) map, 0.45 − 0.35/4 = 0.3625 m in the (A, T) map at the
     default z_0); :meth:`validate` checks it for given base parameters.
+
+    The report's settings are those of its preset
+    (:attr:`analysis.report_preset.ReportPreset.stiffness`).
     """
 
     key: str = "hand.finger_thickness"
@@ -160,13 +163,6 @@ class StiffnessStudy:
     n_amplitude: int = 31
     n_offset: int = 21
     n_period: int = 21
-
-    @classmethod
-    def quick(cls, **changes) -> "StiffnessStudy":
-        """Coarse preset: 3 stiffnesses (h = 0.4, 1, 10 mm: K_H/2734 N/m ≈ 1/16, 1,
-        1000) on 7×6 grids; about 30 s on one core, 25 s with two workers."""
-        base = cls(values=(0.4e-3, 1.0e-3, 10.0e-3), n_amplitude=7, n_offset=6, n_period=6)
-        return replace(base, **changes)
 
     # --- grids ----------------------------------------------------------------
 

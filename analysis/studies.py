@@ -3,11 +3,11 @@
 ``dribble report`` (:mod:`reports.builder`) calls these functions and renders
 what they return; a user gets the same objects from Python in one call::
 
-    from analysis import studies
+    from analysis import QUICK_PRESET, studies
     from sim import default_parameters
 
     params = default_parameters()
-    maps = studies.region_maps(params, quick=True)     # list of RegionMap
+    maps = studies.region_maps(params, QUICK_PRESET)   # list of RegionMap
     maps[0].dataset                                    # the region.nc dataset
 
 ==========================  ===================================================
@@ -25,8 +25,10 @@ what they return; a user gets the same objects from Python in one call::
                             the stroke it follows, the trajectories, disturbances
 ==========================  ===================================================
 
-``quick=True`` selects the coarse grids of the quick report (CI); the grids
-and settings of both are the constants below.
+Every grid and setting in which one report differs from another is a field
+of a :class:`~analysis.report_preset.ReportPreset`, passed to the studies
+that use it (:mod:`analysis.report_preset`: the full preset, the default,
+the quick one and a user's own).
 """
 
 from __future__ import annotations
@@ -48,7 +50,8 @@ from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.optimal.comparison import BasinSettings, Comparison, RobustnessSettings, compare
 from analysis.orbit_search import best_orbit
 from analysis.regions import Axis, RegionSpec
-from analysis.stiffness_study import StiffnessStudy, run_stiffness_study
+from analysis.report_preset import FULL_PRESET, ReportPreset
+from analysis.stiffness_study import run_stiffness_study
 from analysis.sweep import boundary_points, run_region, status_counts
 from analysis.validation import (DecayComparison, OrbitComparison, orbit_start, task_apex,
                                  validate_decay, validate_orbit)
@@ -56,13 +59,11 @@ from controllers.trajectory_file import read_trajectory_file
 from sim import IntegrationFailure, ParameterSet
 from sim.scenarios import SCENARIOS, SimulationResult, closed_loop_for, simulate
 
-__all__ = ["REGION_MAPS", "REGION_GRID", "QUICK_REGION_GRID", "BIFURCATION", "STIFFNESS_STUDY",
-           "NominalOrbit", "RegionMap", "BifurcationDiagram", "Validation", "FilterResponse",
-           "nominal_orbit", "region_maps", "bifurcation", "stiffness", "comparison",
-           "basin_settings", "robustness_settings", "validation", "scenarios", "observer_filters",
-           "NOISE_LEVELS", "QUICK_NOISE_LEVELS", "MISMATCH_FACTORS", "QUICK_MISMATCH_FACTORS",
-           "MISMATCH_CASES", "ClosedLoopStudy", "closed_loop", "STROKE_ACCELERATIONS",
-           "QUICK_STROKE_ACCELERATIONS", "FullRobotStudy", "full_robot"]
+__all__ = ["REGION_MAPS", "BIFURCATION", "NominalOrbit", "RegionMap", "BifurcationDiagram",
+           "Validation", "FilterResponse", "nominal_orbit", "region_maps", "bifurcation",
+           "stiffness", "comparison", "basin_settings", "robustness_settings", "validation",
+           "scenarios", "observer_filters", "MISMATCH_CASES", "ClosedLoopStudy", "closed_loop",
+           "FullRobotStudy", "full_robot"]
 
 
 # --- the nominal orbit -----------------------------------------------------------
@@ -123,8 +124,6 @@ REGION_MAPS = (
     ("region_A_z0", "trajectory.amplitude", (0.05, 0.35), "trajectory.offset", (0.3, 0.7)),
     ("region_A_T", "trajectory.amplitude", (0.05, 0.35), "trajectory.period", (0.25, 0.6)),
 )
-#: Grid points (x, y) of the full and the quick maps.
-REGION_GRID, QUICK_REGION_GRID = (40, 32), (9, 7)
 
 
 @dataclass
@@ -163,19 +162,19 @@ class RegionMap:
         return max((abs(p.condition) for p in self.points), default=float("nan"))
 
 
-def region_maps(params: ParameterSet, quick: bool = False, work_dir=None,
+def region_maps(params: ParameterSet, preset: ReportPreset = FULL_PRESET, work_dir=None,
                 workers: int = 2) -> list[RegionMap]:
     """The report's region maps (:data:`REGION_MAPS`) with their exact boundaries.
 
     Parameters
     ----------
     params : base parameters.
-    quick : the coarse grid :data:`QUICK_REGION_GRID` instead of :data:`REGION_GRID`.
+    preset : its ``region_grid``.
     work_dir : where the sweeps keep their row logs and datasets (one
         subdirectory per map; default: a temporary directory).
     workers : local processes per sweep.
     """
-    nx, ny = QUICK_REGION_GRID if quick else REGION_GRID
+    nx, ny = preset.region_grid
     where = contextlib.nullcontext(work_dir) if work_dir is not None else \
         tempfile.TemporaryDirectory(prefix="dribble-regions-")
     with where as directory:
@@ -191,8 +190,9 @@ def region_maps(params: ParameterSet, quick: bool = False, work_dir=None,
 
 # --- bifurcation diagram -------------------------------------------------------------
 
-#: The bifurcation diagram of the report: key, range, values (full, quick).
-BIFURCATION = ("trajectory.amplitude", (0.08, 0.40), 60, 14)
+#: The bifurcation diagram of the report: key, range (its number of values:
+#: ``bifurcation_values``).
+BIFURCATION = ("trajectory.amplitude", (0.08, 0.40))
 
 
 @dataclass
@@ -214,7 +214,7 @@ class BifurcationDiagram:
     flips: list[float]
 
 
-def bifurcation(params: ParameterSet, quick: bool = False) -> BifurcationDiagram:
+def bifurcation(params: ParameterSet, preset: ReportPreset = FULL_PRESET) -> BifurcationDiagram:
     """The bifurcation diagram along the amplitude (:data:`BIFURCATION`),
     period-1 and period-2 orbits.
 
@@ -222,25 +222,19 @@ def bifurcation(params: ParameterSet, quick: bool = False) -> BifurcationDiagram
     ----------
     params : ParameterSet
         The base parameters; only the amplitude A varies.
-    quick : bool
-        The quick report's 14 values instead of 60, over the same range.
+    preset : ReportPreset
+        Its ``bifurcation_values`` values over the range (60 full, 14 quick).
     """
-    key, (lo, hi), n_full, n_quick = BIFURCATION
-    values = np.linspace(lo, hi, n_quick if quick else n_full)
+    key, (lo, hi) = BIFURCATION
+    values = np.linspace(lo, hi, preset.bifurcation_values)
     ds = bifurcation_diagram(params, key, values, period_multiples=(1, 2))
     return BifurcationDiagram(key, values, ds, flip_values(ds, 1))
 
 
 # --- hand stiffness ------------------------------------------------------------------
 
-#: The stiffness study of the full report: h from 0.4 mm to 10 mm, K_H from
-#: about 1/16 to 1000 times the default hand (the quick report uses
-#: :meth:`StiffnessStudy.quick`).
-STIFFNESS_STUDY = StiffnessStudy(values=(0.4e-3, 0.63e-3, 1.0e-3, 2.0e-3, 4.0e-3, 10.0e-3),
-                                 n_amplitude=16, n_offset=12, n_period=12)
-
-
-def stiffness(params: ParameterSet, quick: bool = False, workers: int = 2) -> xr.Dataset:
+def stiffness(params: ParameterSet, preset: ReportPreset = FULL_PRESET,
+              workers: int = 2) -> xr.Dataset:
     """The hand-stiffness study (:func:`analysis.stiffness_study.run_stiffness_study`)
     with the report's settings.
 
@@ -248,29 +242,40 @@ def stiffness(params: ParameterSet, quick: bool = False, workers: int = 2) -> xr
     ----------
     params : ParameterSet
         The base parameters of the study.
-    quick : bool
-        :meth:`StiffnessStudy.quick` instead of :data:`STIFFNESS_STUDY`.
+    preset : ReportPreset
+        Its ``stiffness`` settings.
     workers : int
         Local processes for the study's region sweeps [-].
     """
-    study = StiffnessStudy.quick() if quick else STIFFNESS_STUDY
-    return run_stiffness_study(params, study, workers=workers)
+    return run_stiffness_study(params, preset.stiffness, workers=workers)
 
 
 # --- optimal trajectories --------------------------------------------------------------
 
-def basin_settings(quick: bool = False) -> BasinSettings:
-    """The basin grid of the comparison (9 × 9 in quick mode, else 21 × 21)."""
-    return BasinSettings(points=9, max_periods=200, curve_points=5) if quick else BasinSettings()
+def basin_settings(preset: ReportPreset = FULL_PRESET) -> BasinSettings:
+    """The basin grid of the comparison, the preset's (21 × 21 full, 9 × 9 quick).
+
+    Parameters
+    ----------
+    preset : ReportPreset
+        Its ``basin``.
+    """
+    return preset.basin
 
 
-def robustness_settings(quick: bool = False) -> RobustnessSettings:
-    """The parameter samples of the comparison (40 in quick mode, else 200)."""
-    return RobustnessSettings(samples=40) if quick else RobustnessSettings()
+def robustness_settings(preset: ReportPreset = FULL_PRESET) -> RobustnessSettings:
+    """The parameter samples of the comparison, the preset's (200 full, 40 quick).
+
+    Parameters
+    ----------
+    preset : ReportPreset
+        Its ``robustness``.
+    """
+    return preset.robustness
 
 
-def comparison(params: ParameterSet, out_dir, quick: bool = False, workers: int = 2,
-               progress=None) -> Comparison:
+def comparison(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRESET,
+               workers: int = 2, progress=None) -> Comparison:
     """Every optimum against the sinusoids (:func:`analysis.optimal.comparison.compare`);
     the trajectory files are written into ``out_dir``.
 
@@ -280,15 +285,15 @@ def comparison(params: ParameterSet, out_dir, quick: bool = False, workers: int 
         The parameter point; its ``paper`` orbit sets the task.
     out_dir : path-like
         Folder of the trajectory files (created).
-    quick : bool
-        The quick settings of :func:`basin_settings` and :func:`robustness_settings`.
+    preset : ReportPreset
+        The settings of :func:`basin_settings` and :func:`robustness_settings`.
     workers : int
         Local processes for the comparison's rows [-].
     progress : callable, optional
         Called with a one-line message per row (as :func:`~analysis.optimal.comparison.compare`).
     """
-    return compare(params, out_dir, basin=basin_settings(quick),
-                   robust=robustness_settings(quick), workers=workers, progress=progress)
+    return compare(params, out_dir, basin=basin_settings(preset),
+                   robust=robustness_settings(preset), workers=workers, progress=progress)
 
 
 # --- the 6-DoF simulation ---------------------------------------------------------------
@@ -386,15 +391,6 @@ def observer_filters(params: ParameterSet, points: int = 400) -> list[FilterResp
 
 # --- the closed loop: sensing, model errors, tracking ----------------------------------
 
-#: σ_F of the noise sweep [N] (the torque noise follows, 0.04 m × σ_F).
-NOISE_LEVELS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 5.0, 10.0)
-QUICK_NOISE_LEVELS = (0.01, 0.1, 0.3, 1.0, 10.0)
-#: Noise seeds of the sweep: its verdict is the worst over them.
-NOISE_SEEDS = (1, 2, 3)
-QUICK_NOISE_SEEDS = (1,)
-#: The plant's ball mass or floor damping over the observer's model [-].
-MISMATCH_FACTORS = (0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.5, 1.75)
-QUICK_MISMATCH_FACTORS = (0.8, 1.0, 1.2)
 #: The named cases of the issue: (label, {plant key: factor}). The restitution
 #: case is the lowest the trajectory still dribbles: D_F ×1.9 leaves no orbit.
 MISMATCH_CASES = (("ball 20 % heavier", {"ball.mass": 1.2}),
@@ -417,35 +413,27 @@ class ClosedLoopStudy:
     """The paper's tracking, PID alone and with the feed-forward, 4 s and 2 s ramps."""
 
 
-def closed_loop(params: ParameterSet, quick: bool = False) -> ClosedLoopStudy:
+def closed_loop(params: ParameterSet, preset: ReportPreset = FULL_PRESET) -> ClosedLoopStudy:
     """The verdict of ``regulation`` against the sensor noise (both observer
-    methods, :data:`NOISE_LEVELS`) and against the plant's ball mass and
-    floor damping differing from the observer's model
-    (:data:`MISMATCH_FACTORS`, :data:`MISMATCH_CASES`), and the tracking
-    comparison.
+    methods) and against the plant's ball mass and floor damping differing
+    from the observer's model (the preset's factors and
+    :data:`MISMATCH_CASES`), and the tracking comparison.
 
     Parameters
     ----------
     params : ParameterSet
         The nominal parameter set.
-    quick : bool
-        Coarse sweeps (:data:`QUICK_NOISE_LEVELS`, one seed,
-        :data:`QUICK_MISMATCH_FACTORS`).
+    preset : ReportPreset
+        The sweeps: ``noise_levels``, ``noise_seeds``, ``mismatch_factors``.
     """
-    noise = noise_sweep(params, QUICK_NOISE_LEVELS if quick else NOISE_LEVELS,
-                        seeds=QUICK_NOISE_SEEDS if quick else NOISE_SEEDS)
-    factors = QUICK_MISMATCH_FACTORS if quick else MISMATCH_FACTORS
-    mismatch = {key: mismatch_sweep(params, key, factors) for key in ("ball.mass", "floor.damping")}
+    noise = noise_sweep(params, preset.noise_levels, seeds=preset.noise_seeds)
+    mismatch = {key: mismatch_sweep(params, key, preset.mismatch_factors)
+                for key in ("ball.mass", "floor.damping")}
     return ClosedLoopStudy(noise, mismatch, mismatch_cases(params, MISMATCH_CASES),
                            tracking_comparison(params))
 
 
 # --- the full robot ------------------------------------------------------------------
-
-#: Peak accelerations of the sine strokes commanded to the arm without the ball [m/s²].
-STROKE_ACCELERATIONS = (10.0, 20.0, 26.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0, 77.0)
-QUICK_STROKE_ACCELERATIONS = (10.0, 26.0, 40.0, 77.0)
-
 
 @dataclass
 class FullRobotStudy:
@@ -461,7 +449,8 @@ class FullRobotStudy:
     joint_modes: np.ndarray
     """:func:`analysis.robot_control.joint_modes` there [rad/s]."""
     stroke: list[dict]
-    """:func:`analysis.robot_control.stroke_tracking` at :data:`STROKE_ACCELERATIONS`."""
+    """:func:`analysis.robot_control.stroke_tracking` at the preset's
+    ``stroke_accelerations``."""
     trajectories: list
     """:func:`analysis.full_robot.trajectories_on_arm` of the comparison's rows."""
     robustness: list
@@ -472,7 +461,8 @@ class FullRobotStudy:
     """Λ_zz, the hand's effective mass along z at the ``regulation`` pose [kg]."""
 
 
-def full_robot(params: ParameterSet, comparison_rows=(), quick: bool = False) -> FullRobotStudy:
+def full_robot(params: ParameterSet, comparison_rows=(),
+               preset: ReportPreset = FULL_PRESET) -> FullRobotStudy:
     """The full robot's study of the report.
 
     Parameters
@@ -480,7 +470,7 @@ def full_robot(params: ParameterSet, comparison_rows=(), quick: bool = False) ->
     params : the report's parameter set (the arm's task file goes over it).
     comparison_rows : the rows of :func:`comparison` (their trajectories are
         commanded to the arm).
-    quick : the coarse stroke sweep (:data:`QUICK_STROKE_ACCELERATIONS`).
+    preset : its stroke sweep, ``stroke_accelerations``.
     """
     from analysis.full_robot import arm_robustness, three_columns, trajectories_on_arm
     from analysis.robot_control import (regulation_hand, closed_loop_poles, joint_modes,
@@ -500,6 +490,6 @@ def full_robot(params: ParameterSet, comparison_rows=(), quick: bool = False) ->
     effective = 1.0 / np.linalg.inv(mass)[2, 2]
     return FullRobotStudy(
         task, columns, closed_loop_poles(linearised_arm(task)), joint_modes(task),
-        stroke_tracking(task, QUICK_STROKE_ACCELERATIONS if quick else STROKE_ACCELERATIONS),
+        stroke_tracking(task, preset.stroke_accelerations),
         trajectories_on_arm(list(comparison_rows)), arm_robustness(task, orbit=orbit),
         [columns["runs"]["lwr"], tracking], float(effective))

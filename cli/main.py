@@ -119,7 +119,12 @@ def _parser() -> argparse.ArgumentParser:
     _common(p)
     p.add_argument("--out", metavar="DIR", default="report",
                    help="the report's folder (index.html, figures, tables, data)")
-    p.add_argument("--quick", action="store_true", help="coarse grids (for CI)")
+    grids = p.add_mutually_exclusive_group()
+    grids.add_argument("--preset", metavar="NAME|FILE",
+                       help="the grids and settings: full (the default), quick, or a TOML "
+                            "file whose keys change those of full")
+    grids.add_argument("--quick", action="store_true",
+                       help="coarse grids (for CI): short for --preset quick")
 
     p = sub.add_parser("benchmark", help="time the analysis against a plain scipy baseline")
     _common(p)
@@ -299,13 +304,13 @@ def _cmd_optimize(args) -> int:
 
 
 def _cmd_compare(args) -> int:
-    from analysis import studies
+    from analysis import FULL_PRESET, QUICK_PRESET, studies
     from reports.optimal_figures import save_comparison_figures
     from reports.tables import comparison_table
     params = _resolve_params(args)
     say = (lambda m: print(m, file=sys.stderr)) if sys.stderr.isatty() else None
-    comparison = studies.comparison(params, args.out, args.quick, workers=args.workers,
-                                    progress=say)
+    preset = QUICK_PRESET if args.quick else FULL_PRESET
+    comparison = studies.comparison(params, args.out, preset, workers=args.workers, progress=say)
     figures = save_comparison_figures(comparison, args.out, params)
     payload = comparison.to_json()
     payload["out"] = str(args.out)
@@ -366,9 +371,16 @@ def _cmd_simulate(args) -> int:
 
 
 def _cmd_report(args) -> int:
+    from analysis import load_preset
     from reports import build_report
     params = _resolve_params(args)
-    index = build_report(params, args.out, quick=args.quick)
+    preset = load_preset("quick" if args.quick else args.preset or "full")
+    try:
+        # Before the first study: a grid that is no parameter set fails now.
+        preset.stiffness.validate(params)
+    except ValueError as exc:
+        raise UsageError(f"--preset: the stiffness study: {exc}") from None
+    index = build_report(params, args.out, preset)
     _emit(args, {"out": str(index.parent), "index": str(index)}, f"wrote {index}")
     return 0
 

@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 from analysis import studies
+from analysis.report_preset import FULL_PRESET, ReportPreset
 from reports import figures, layout
 from reports import tables
 from reports.bifurcation_plots import plot_bifurcation
@@ -128,7 +129,7 @@ def _comparison_figures(comparison, params: ParameterSet, out: Path, study, dpi:
 
 
 def _simulation_figures(validation: studies.Validation, results, filters, out: Path,
-                        quick: bool, dpi: int) -> list[tuple]:
+                        dpi: int) -> list[tuple]:
     decay = validation.decay
     figs = [("validation_decay.png", decay_figure(decay), "decay of a vertical perturbation",
              f"A 5 mm height perturbation of the fixed point, per period: the 6-DoF "
@@ -138,8 +139,7 @@ def _simulation_figures(validation: studies.Validation, results, filters, out: P
              f"{decay.fitted_rate:.4f}).")]
     for result in results:
         name = result.scenario.name
-        files = save_simulation(result, out / layout.SIMULATIONS_DIR / name, dpi=dpi,
-                                animation=not quick or name == "tracking")
+        files = save_simulation(result, out / layout.SIMULATIONS_DIR / name, dpi=dpi)
         for fname, caption in files.items():
             if fname.endswith(".png") and fname != "observer_error.png":
                 figs.append((f"{layout.SIMULATIONS_DIR}/{name}/{fname}", None,
@@ -224,7 +224,7 @@ def _robot_figures(study: studies.FullRobotStudy, out: Path, dpi: int) -> list[t
 
 # --- entry point ----------------------------------------------------------
 
-def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
+def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRESET) -> Path:
     """Run every study and write the full report into a directory.
 
     Parameters
@@ -234,12 +234,14 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     out_dir : str or os.PathLike
         Output directory, created if missing; existing report files are
         overwritten.
-    quick : bool, optional
-        Quick mode for CI: coarse grids for the region maps (9×7), the
-        bifurcation diagram (14 values), the stiffness study (3 stiffnesses,
-        7×6 maps) and the comparison's basins and robustness, figures at 100
-        instead of 200 dpi. The nominal orbit, its metrics and the tables are
-        the same as in a full report.
+    preset : ReportPreset, optional
+        The grids and settings (:mod:`analysis.report_preset`): the full
+        report by default; :data:`~analysis.report_preset.QUICK_PRESET` for
+        CI has coarse grids for the region maps (9×7), the bifurcation
+        diagram (14 values), the stiffness study (3 stiffnesses, 7×6 maps),
+        the comparison's basins and robustness and the closed-loop and
+        stroke sweeps, figures at 100 instead of 200 dpi. The nominal orbit,
+        its metrics and the tables are the same under every preset.
 
     Returns
     -------
@@ -255,12 +257,12 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     generated = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-    dpi = layout.QUICK_DPI if quick else layout.DPI
+    dpi = preset.dpi
 
     nominal = studies.nominal_orbit(params)
-    maps = studies.region_maps(params, quick, work_dir=out / layout.SWEEPS_DIR)
-    diagram = studies.bifurcation(params, quick)
-    stiffness = studies.stiffness(params, quick)
+    maps = studies.region_maps(params, preset, work_dir=out / layout.SWEEPS_DIR)
+    diagram = studies.bifurcation(params, preset)
+    stiffness = studies.stiffness(params, preset)
     captions = []
     for name, fig, alt, caption in (_orbit_figures(nominal) + _region_figures(maps)
                                     + [_bifurcation_figure(diagram)]
@@ -268,7 +270,7 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
         figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))
 
-    comparison = studies.comparison(params, out / layout.OPTIMA_DIR, quick)
+    comparison = studies.comparison(params, out / layout.OPTIMA_DIR, preset)
     captions += [(name, alt, caption) for name, _, alt, caption
                  in _comparison_figures(comparison, params, out, stiffness, dpi)]
     compare_table = tables.comparison_table(comparison.rows + comparison.codesign_rows)
@@ -282,12 +284,12 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     results = studies.scenarios(params, orbit=nominal.orbit)
     for name, fig, alt, caption in _simulation_figures(validation, results,
                                                        studies.observer_filters(params),
-                                                       out, quick, dpi):
+                                                       out, dpi):
         if fig is not None:
             figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))
 
-    robot = studies.full_robot(params, comparison.rows + comparison.codesign_rows, quick)
+    robot = studies.full_robot(params, comparison.rows + comparison.codesign_rows, preset)
     for name, fig, alt, caption in _robot_figures(robot, out, dpi):
         if fig is not None:
             figures.save_figure(fig, out / name, dpi=dpi)
@@ -302,7 +304,7 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     for path, (header, rows) in zip(robot_files, robot_tables):
         tables.write_csv(out / path, header, rows)
 
-    closed = studies.closed_loop(params, quick)
+    closed = studies.closed_loop(params, preset)
     for name, fig, alt, caption in _closed_loop_figures(closed, params):
         figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))
@@ -346,7 +348,7 @@ def build_report(params: ParameterSet, out_dir, quick: bool = False) -> Path:
     (out / layout.MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     # The page last: its presence means that everything it links to exists.
     index = out / layout.INDEX
-    index.write_text(render_index(nominal, captions, generated, quick, compare_table,
+    index.write_text(render_index(nominal, captions, generated, preset, compare_table,
                                   ((tables.VALIDATION_HEADER, validation_rows),
                                    (tables.SIMULATION_HEADER, simulation_rows)),
                                   closed_tables, recovery_table, (robot, robot_tables)),

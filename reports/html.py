@@ -105,6 +105,12 @@ def _orbit_section(orbit) -> str:
     return "\n".join(parts)
 
 
+def _preset_note(preset) -> str:
+    """`` (NAME mode: DESCRIPTION)`` after the time stamp; nothing for a
+    preset without a description (the full report)."""
+    return f" ({_esc(preset.name)} mode: {_esc(preset.description)})" if preset.description else ""
+
+
 def _robot_section(study, robot_tables) -> str:
     """Section 8: the analysis on the LWR 4."""
     columns, poles, stroke, trajectories, robustness = robot_tables
@@ -190,7 +196,7 @@ load observer's model of it, the plant's unchanged.</p>
 """
 
 
-def render_index(nominal, figure_captions, generated: str, quick: bool, comparison=None,
+def render_index(nominal, figure_captions, generated: str, preset, comparison=None,
                  simulation=None, closed_loop=None, recovery=None, robot=None) -> str:
     """The report page.
 
@@ -199,7 +205,8 @@ def render_index(nominal, figure_captions, generated: str, quick: bool, comparis
     nominal : :class:`analysis.studies.NominalOrbit`.
     figure_captions : (file name, alt text, caption) of every figure, in order.
     generated : the time stamp shown.
-    quick : whether the grids are the quick report's.
+    preset : the :class:`analysis.report_preset.ReportPreset` of the grids;
+        one with a description is named with it under the title.
     comparison : (header, rows) of the comparison table, or None.
     simulation : ((header, rows) of the validation, (header, rows) of the
         scenarios), or None.
@@ -296,7 +303,7 @@ during the ramp):</p>
 </head>
 <body>
 <h1>{_esc(TITLE)}</h1>
-<p class="meta">Generated {_esc(generated)}{" (quick mode: coarse grids, reduced figure resolution)" if quick else ""}.<br>
+<p class="meta">Generated {_esc(generated)}{_preset_note(preset)}.<br>
 Software: {versions}.</p>
 
 <h2>1. Nominal orbit</h2>

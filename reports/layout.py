@@ -28,7 +28,7 @@
 __all__ = ["TITLE", "ORBIT_FIGURE", "MULTIPLIER_FIGURE", "METRICS_TABLE", "PARAMETER_TABLE",
            "COMPARISON_TABLE", "VALIDATION_TABLE", "SIMULATION_TABLE", "ORBIT_DATA",
            "COMPARISON_DATA", "MANIFEST", "INDEX", "OPTIMA_DIR", "SIMULATIONS_DIR", "SWEEPS_DIR",
-           "VALIDATED_OPTIMUM", "DPI", "QUICK_DPI", "NOISE_TABLE", "MISMATCH_TABLE",
+           "VALIDATED_OPTIMUM", "NOISE_TABLE", "MISMATCH_TABLE",
            "TRACKING_TABLE", "NOISE_DATA", "RECOVERY_TABLE", "ROBOT_COLUMNS_TABLE",
            "ROBOT_POLES_TABLE", "ROBOT_STROKE_TABLE", "ROBOT_TRAJECTORIES_TABLE",
            "ROBOT_ROBUSTNESS_TABLE"]
@@ -61,6 +61,3 @@ SIMULATIONS_DIR = "simulations"
 SWEEPS_DIR = "sweeps"
 #: The optimum played back in the vertical validation (from the comparison).
 VALIDATED_OPTIMUM = "peak-power.json"
-
-#: Print resolution of the figures, and a coarser one for --quick.
-DPI, QUICK_DPI = 200, 100

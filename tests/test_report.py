@@ -64,6 +64,7 @@ def test_index_references_figures_and_tables(report_dir, manifest):
     for name in manifest["figures"]:
         assert f'src="{name}"' in page, f"index.html does not show {name}"
     assert "apex_height" in page  # metrics table
+    assert "(quick mode: coarse grids, reduced figure resolution)" in page  # the preset's name
     assert "hand.contact_distance" in page  # parameter table
     for package in ("casadi", "numpy", "scipy"):
         assert package in page

@@ -1,12 +1,13 @@
 """The hand-stiffness study: dataset layout, K_H, contact-time physics and its figures.
 
-One quick study (3 stiffnesses, 7×6 grids; about 25 s on two processes) is shared by
-the tests.
+The quick report's study (3 stiffnesses, 7×6 grids; about 25 s on two processes) is
+shared by the tests.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from matplotlib.figure import Figure
 
 from analysis.fixed_points import STATUSES
 from analysis.regions import GridError
+from analysis.report_preset import QUICK_PRESET
 from analysis.stiffness_study import StiffnessStudy, run_stiffness_study, thickness_for_stiffness
 from reports.stiffness_plots import plot_stiffness_regions, plot_stiffness_trends
 from sim import default_parameters
@@ -23,7 +25,7 @@ STABLE, NO_ORBIT = STATUSES.index("stable"), STATUSES.index("no-orbit")
 
 @pytest.fixture(scope="module")
 def study():
-    return StiffnessStudy.quick()
+    return QUICK_PRESET.stiffness
 
 
 @pytest.fixture(scope="module")
@@ -123,9 +125,9 @@ def test_invalid_settings_are_rejected_before_solving():
     p = default_parameters()
     # z_0 = 0.2 m with A = 0.35 m drives the hand to 0.1125 m < 2·r_B = 0.15 m.
     with pytest.raises(GridError, match="trajectory.amplitude"):
-        StiffnessStudy.quick(offset=(0.2, 0.7)).validate(p)
+        replace(QUICK_PRESET.stiffness, offset=(0.2, 0.7)).validate(p)
     with pytest.raises(ValueError, match="key"):
-        StiffnessStudy.quick(key="ball.mass").validate(p)
+        replace(QUICK_PRESET.stiffness, key="ball.mass").validate(p)
     with pytest.raises(ValueError, match="finger_thickness"):
-        StiffnessStudy.quick(values=(-1e-3, 1e-3)).validate(p)
+        replace(QUICK_PRESET.stiffness, values=(-1e-3, 1e-3)).validate(p)
     assert math.isclose(StiffnessStudy().values[3], p.hand.finger_thickness)

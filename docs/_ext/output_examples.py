@@ -34,11 +34,11 @@ def bifurcation():
 
 
 def stiffness():
-    """The quick stiffness study (report: ``stiffness_study.nc``)."""
-    from analysis import StiffnessStudy, run_stiffness_study
+    """The quick report's stiffness study (report: ``stiffness_study.nc``)."""
+    from analysis import QUICK_PRESET, run_stiffness_study
     from sim import default_parameters
 
-    return run_stiffness_study(default_parameters(), StiffnessStudy.quick(), workers=2)
+    return run_stiffness_study(default_parameters(), QUICK_PRESET.stiffness, workers=2)
 
 
 def timeseries():
