@@ -5,7 +5,7 @@
   classification; :mod:`analysis.orbit_search` — every orbit of a parameter
   point in a stated box (:func:`search_orbits`, :func:`best_orbit`), and the
   orbit that the 6-DoF runs start on (:func:`dribbling_orbit`);
-* :mod:`analysis.metrics` — orbit metrics;
+* :mod:`analysis.metrics` — orbit metrics, and every metric's unit and names;
 * :mod:`analysis.continuation` — orbits followed from one parameter value to
   the next, for :mod:`analysis.regions` (region maps, run by
   :mod:`analysis.sweep` serially, on processes or on Dask, resumable, stored
@@ -20,6 +20,8 @@
   arm side by side, the trajectories commanded to it, its disturbances;
 * :mod:`analysis.studies` — every study of the report, one function each
   (kept as a namespace: ``studies.region_maps(params)``);
+  :mod:`analysis.report_preset` — the report's grids and settings as one
+  object: the full and the quick preset, and a user's own from a TOML file;
 * :mod:`analysis.scipy_baseline`, :mod:`analysis.benchmark` — the plain scipy
   implementation used as baseline and cross-check, and the benchmarks (tools,
   not re-exported).
@@ -53,7 +55,8 @@ _EXPORTS = {
         "STATUSES", "STATUS_CODES", "Orbit", "FixedPointSolver", "NewtonFailure", "classify",
         "same_orbit"
     ],
-    "metrics": ["OrbitMetrics", "orbit_metrics", "polynomial_maximum", "period_apexes"],
+    "metrics": ["OrbitMetrics", "MetricLabel", "METRIC_LABELS", "orbit_metrics",
+                "polynomial_maximum", "period_apexes"],
     "optimal.ablation": ["ABLATIONS", "robust_ablation"],
     "optimal.comparison": [
         "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
@@ -81,6 +84,8 @@ _EXPORTS = {
         "GridError", "Axis", "RegionSpec", "METRIC_NAMES", "solve_point", "solve_row",
         "read_row_log", "row_log_path", "point_record", "augment_from_neighbours"
     ],
+    "report_preset": ["ReportPreset", "FULL_PRESET", "QUICK_PRESET", "REPORT_PRESETS",
+                      "load_preset"],
     "return_maps": [
         "MapEvaluation", "ReturnMap", "StroboscopicMap", "TouchdownMap", "SectionError",
         "make_map"
