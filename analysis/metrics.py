@@ -72,7 +72,7 @@ class MetricLabel:
 
 #: The one declaration of every metric's unit and names: the fields of
 #: :class:`OrbitMetrics`, in field order, and ``period``, the cycle's period
-#: that the 6-DoF runs measure (:meth:`sim.scenarios.SimulationResult.metrics`).
+#: that the 6-DoF runs measure (:meth:`sim.results.SimulationResult.metrics`).
 METRIC_LABELS: dict[str, MetricLabel] = {
     "apex_height": MetricLabel("m", "highest ball-centre height z_B", "apex height"),
     "peak_hand_force": MetricLabel("N", "peak finger force max |F_H|", "peak finger force"),

@@ -48,7 +48,7 @@ from analysis.closed_loop_robustness import (MismatchCase, TrackingRun, mismatch
 from analysis.boundaries import BoundaryPoint, boundary_segments
 from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.optimal.comparison import BasinSettings, Comparison, RobustnessSettings, compare
-from analysis.orbit_search import best_orbit
+from analysis.orbit_search import best_orbit, dribbling_orbit
 from analysis.regions import Axis, RegionSpec
 from analysis.report_preset import FULL_PRESET, ReportPreset
 from analysis.stiffness_study import run_stiffness_study
@@ -344,8 +344,13 @@ def scenarios(params: ParameterSet, orbit: Orbit | None = None) -> list[Simulati
     orbit : Orbit, optional
         The nominal orbit of ``params``, if already solved (else the complete
         search finds it).
+
+    Raises
+    ------
+    analysis.orbit_search.NoOrbitError
+        When ``params`` has no dribbling orbit.
     """
-    orbit = orbit if orbit is not None else best_orbit(FixedPointSolver(params))
+    orbit = dribbling_orbit(params, orbit)
     start, apex = orbit_start(params, orbit), task_apex(params, orbit)
     return [simulate(params, name, start, progress=False, task_apex=apex) for name in SCENARIOS]
 
