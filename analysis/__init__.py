@@ -12,6 +12,8 @@
 * :mod:`analysis.boundaries` — exact flip, fold, Neimark–Sacker and grazing boundaries;
 * :mod:`analysis.stiffness_study` — how the hand stiffness shapes regions and contact;
 * :mod:`analysis.optimal` — optimal hand trajectories, co-design and the comparison;
+* :mod:`analysis.trajectory_measures` — how far the cycle of any trajectory
+  forgives: basin of attraction, robustness, other attractors, 6-DoF recovery;
 * :mod:`analysis.validation` — the 1-DoF orbit and its decay on the 6-DoF simulation;
 * :mod:`analysis.robot_control` — the full robot's impedance loop linearised
   (python-control): its poles and the step it predicts; the stroke it follows;
@@ -54,13 +56,7 @@ _EXPORTS = {
     ],
     "metrics": ["OrbitMetrics", "orbit_metrics", "polynomial_maximum", "period_apexes"],
     "optimal.ablation": ["ABLATIONS", "robust_ablation"],
-    "optimal.comparison": [
-        "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
-        "Comparison",
-        "compare", "basin_of_attraction", "robustness", "row_for",
-        "Recovery", "RECOVERY_STARTS", "recovery_6dof", "other_attractors",
-        "cycle_series"
-    ],
+    "optimal.comparison": ["OptimumRecord", "ComparisonRow", "Comparison", "compare"],
     "optimal.initial_guess": ["baseline_guess", "sine_for_task"],
     "optimal.problem": [
         "OBJECTIVES", "PHASES", "DribblingTask", "HandLimits", "CodesignBounds",
@@ -90,6 +86,12 @@ _EXPORTS = {
     "sweep": [
         "SweepError", "run_region", "records_to_dataset", "sweep_in_memory", "status_counts",
         "DATASET_NAME"
+    ],
+    "trajectory_measures": [
+        "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "Recovery",
+        "RECOVERY_STARTS", "TrajectoryMeasures", "basin_of_attraction", "robustness",
+        "recovery_6dof", "other_attractors", "cycle_series", "measure_trajectory",
+        "with_trajectory_file"
     ],
     "validation": [
         "TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "task_apex",

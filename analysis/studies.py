@@ -45,11 +45,12 @@ from analysis.closed_loop_robustness import (MismatchCase, TrackingRun, mismatch
                                              mismatch_sweep, noise_sweep, tracking_comparison)
 from analysis.boundaries import BoundaryPoint, boundary_segments
 from analysis.fixed_points import FixedPointSolver, Orbit
-from analysis.optimal.comparison import BasinSettings, Comparison, RobustnessSettings, compare
+from analysis.optimal.comparison import Comparison, compare
 from analysis.orbit_search import best_orbit
 from analysis.regions import Axis, RegionSpec
 from analysis.stiffness_study import StiffnessStudy, run_stiffness_study
 from analysis.sweep import boundary_points, run_region, status_counts
+from analysis.trajectory_measures import BasinSettings, RobustnessSettings
 from analysis.validation import (DecayComparison, OrbitComparison, orbit_start, task_apex,
                                  validate_decay, validate_orbit)
 from controllers.trajectory_file import read_trajectory_file

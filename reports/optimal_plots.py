@@ -53,7 +53,7 @@ def plot_hand_trajectories(rows, series, limits) -> Figure:
         The trajectories (name and label for colour and legend, co-design
         dashed).
     series : sequence of dict or None
-        Each row's :func:`~analysis.optimal.comparison.cycle_series`, in the
+        Each row's :func:`~analysis.trajectory_measures.cycle_series`, in the
         order of ``rows``; a row with None is left out.
     limits : HandLimits
         The robot's limits (``speed`` [m/s], ``acceleration`` [m/s²]).
@@ -85,7 +85,7 @@ def plot_contact_forces(rows, series) -> Figure:
     rows : sequence of ComparisonRow
         The trajectories (colour, legend, co-design dashed).
     series : sequence of dict or None
-        Each row's :func:`~analysis.optimal.comparison.cycle_series`, in the
+        Each row's :func:`~analysis.trajectory_measures.cycle_series`, in the
         order of ``rows``; a row with None is left out.
     """
     fig = _figure(7.0, 5.0)
@@ -109,7 +109,7 @@ def plot_hand_power(rows, series) -> Figure:
     rows : sequence of ComparisonRow
         The trajectories (colour, legend, co-design dashed).
     series : sequence of dict or None
-        Each row's :func:`~analysis.optimal.comparison.cycle_series`, in the
+        Each row's :func:`~analysis.trajectory_measures.cycle_series`, in the
         order of ``rows``; a row with None is left out.
     """
     fig = _figure()
@@ -159,7 +159,7 @@ def plot_basins(rows) -> Figure:
     Parameters
     ----------
     rows : sequence of ComparisonRow
-        The trajectories; rows without a :class:`~analysis.optimal.comparison.Basin`
+        The trajectories; rows without a :class:`~analysis.trajectory_measures.Basin`
         are left out (four panels a line).
     """
     shown = [r for r in rows if r.basin is not None]

@@ -242,7 +242,7 @@ RECOVERY_HEADER = ("trajectory", "on the cycle", "+5 mm", "+10 mm", "+20 mm", "â
 
 def recovery_rows(rows) -> list[tuple]:
     """Per comparison row, the outcome of each start of its 6-DoF replay
-    (:class:`analysis.optimal.comparison.Recovery`): ``on task`` or the
+    (:class:`analysis.trajectory_measures.Recovery`): ``on task`` or the
     verdict's status and why the ball is not on the task cycle.
 
     Parameters

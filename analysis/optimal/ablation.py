@@ -1,6 +1,7 @@
 """Which constraints of the robust problem matter: the robust optimum solved
 again with one of its ingredients taken away, each variant measured like a
-row of the comparison (basin, robustness, worst ρ, 6-DoF recovery).
+row of the comparison (:func:`analysis.trajectory_measures.measure_trajectory`:
+basin, robustness, worst ρ, 6-DoF recovery).
 
     from analysis.optimal.ablation import robust_ablation
     from sim import default_parameters
@@ -18,9 +19,9 @@ import dataclasses
 from pathlib import Path
 import tempfile
 
-from analysis.optimal.comparison import BasinSettings, RobustnessSettings, row_for
 from analysis.optimal.problem import OptimalControlProblem, RobustSettings
 from analysis.optimal.workflow import optimize, playback_parameters, write_optimum
+from analysis.trajectory_measures import BasinSettings, RobustnessSettings, measure_trajectory
 from sim import ParameterSet
 
 __all__ = ["ABLATIONS", "robust_ablation"]
@@ -71,15 +72,16 @@ def robust_ablation(params: ParameterSet, objective: str = "peak-power", samples
             entry = {"variant": name, "status": result.status}
             if result.ok:
                 path = write_optimum(result, Path(folder) / f"{len(out)}.json")
-                row = row_for(name, playback_parameters(result, path), BasinSettings(),
-                              RobustnessSettings(samples=samples), guess=result.state,
-                              task_apex=problem.task.apex_height)
-                m = row.orbit.metrics
-                entry.update(spectral_radius=row.orbit.spectral_radius,
+                measured = measure_trajectory(playback_parameters(result, path), BasinSettings(),
+                                              RobustnessSettings(samples=samples),
+                                              guess=result.state,
+                                              task_apex=problem.task.apex_height)
+                m = measured.orbit.metrics
+                entry.update(spectral_radius=measured.orbit.spectral_radius,
                              peak_hand_force=m.peak_hand_force,
-                             peak_hand_power=m.peak_hand_power, basin=row.basin.share,
-                             robust=row.robustness.share,
-                             worst_rho=row.robustness.worst_spectral_radius,
-                             on_task=row.recovery.on_task, solve_seconds=result.solve_seconds)
+                             peak_hand_power=m.peak_hand_power, basin=measured.basin.share,
+                             robust=measured.robustness.share,
+                             worst_rho=measured.robustness.worst_spectral_radius,
+                             on_task=measured.recovery.on_task, solve_seconds=result.solve_seconds)
             out.append(entry)
     return out

@@ -1,231 +1,137 @@
 """The sinusoidal feed-forward against the optimal trajectories, metric by metric.
 
-Every row is computed by the event-located engine (:mod:`sim.vertical`) on
-the trajectory as it would be played back: the ``paper`` sinusoid at the
-parameter point; the ``sine`` sinusoid with the paper's task (the period,
-and the amplitude and offset that give the paper's apex height with the
-smallest spectral radius, :func:`analysis.optimal.initial_guess.sine_for_task`);
-each optimum, and each robust optimum (``"<objective>-robust"``), from its
-trajectory file. Per row:
+Every row is a trajectory as it would be played back, measured by
+:func:`analysis.trajectory_measures.measure_trajectory` (the event-located
+engine, :mod:`sim.vertical`): the ``paper`` sinusoid at the parameter point;
+the ``sine`` sinusoid with the paper's task (the period, and the amplitude and
+offset that give the paper's apex height with the smallest spectral radius,
+:func:`analysis.optimal.initial_guess.sine_for_task`); each optimum, and each
+robust optimum (``"<objective>-robust"``), from its trajectory file. Per row:
 
 * the orbit metrics (MODEL.md Section 3), the peak hand acceleration, the
   spectral radius and multipliers;
-* the **basin of attraction**: the share of a grid of perturbed touchdowns
-  (:class:`BasinSettings`) that converge to the cycle, every start iterated
-  until it has converged or provably left, and the **basin curve**: the share
-  against the size of the box (:func:`basin_of_attraction`);
-* **robustness**: the share of sampled parameter perturbations (ball mass
-  ±20 %, floor stiffness and damping ±30 %, hand stiffness ±30 %, uniform,
-  :class:`RobustnessSettings`) under which the complete orbit search finds a
-  stable orbit on the task cycle, and the worst spectral radius
-  (:func:`robustness`);
-* the **other attractors**: stable orbits of period 1, 2 and 4 beside the
-  cycle (:func:`other_attractors`);
-* the **6-DoF recovery**: the row in the ``regulation`` scenario from its
-  cycle and seven perturbed starts (:func:`recovery_6dof`);
-* for an optimum, whether its 1-DoF playback agrees with the optimiser's
-  prediction (:func:`analysis.optimal.workflow.verify`).
+* the measures of how far the cycle forgives (:mod:`analysis.trajectory_measures`):
+  the basin of attraction and its curve, the robustness under parameter
+  perturbations, the other attractors and the 6-DoF recovery;
+* for an optimum, the optimiser's result and whether its 1-DoF playback
+  agrees with the optimiser's prediction
+  (:func:`analysis.optimal.workflow.verify`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
-from analysis.fixed_points import FixedPointSolver, Orbit, same_orbit
-from analysis.orbit_search import best_orbit, search_orbits
-from analysis.return_maps import TouchdownMap
+from analysis.fixed_points import Orbit
 from analysis.optimal.initial_guess import sine_for_task
 from analysis.optimal.problem import (OBJECTIVES, DribblingTask, HandLimits, OptimalControlProblem,
                                       RobustSettings)
 from analysis.optimal.transcription import OptimalResult
 from analysis.optimal.workflow import Verification, optimize, playback_parameters, verify, write_optimum
+from analysis.trajectory_measures import (BasinSettings, RobustnessSettings, TrajectoryMeasures,
+                                          measure_trajectory)
 from sim import ParameterError, ParameterSet
 
-__all__ = ["BasinSettings", "RobustnessSettings", "Basin", "Robustness", "ComparisonRow",
-           "Comparison",
-           "compare", "basin_of_attraction", "robustness", "row_for",
-           "Recovery", "RECOVERY_STARTS", "recovery_6dof", "other_attractors",
-           "cycle_series"]
+__all__ = ["OptimumRecord", "ComparisonRow", "Comparison", "compare"]
 
 
-@dataclass(frozen=True)
-class BasinSettings:
-    """The grid of perturbed touchdowns and when a start counts as converged.
+@dataclass
+class OptimumRecord:
+    """What a row of an optimum holds besides its measures."""
 
-    The perturbations are taken on the floor-touchdown section, the one point
-    of the cycle that every trajectory shares (the ball arrives early or late,
-    fast or slow), so that basins of different trajectories compare.
+    result: OptimalResult
+    """The optimiser's result: its status, objective value, prediction and
+    solver statistics."""
+    file: str | None = None
+    """Path of the trajectory file; None when the solve failed."""
+    verification: Verification | None = None
+    """The playback check of the file (:func:`~analysis.optimal.workflow.verify`);
+    None when the solve failed."""
+
+
+@dataclass(kw_only=True)
+class ComparisonRow(TrajectoryMeasures):
+    """One trajectory of the comparison: its measures, its name and, for an
+    optimum, the solve and its playback check.
+
+    params, orbit, basin, robustness, cycle, recovery, attractors,
+    peak_hand_acceleration, peak_hand_speed : the measures of the trajectory
+        as played back, the peaks in [m/s²] and [m/s]
+        (:class:`~analysis.trajectory_measures.TrajectoryMeasures`); for a
+        failed solve the problem's parameters and no orbit, with the solver's
+        status and reason, NaN peaks and no measure.
     """
-
-    points: int = 21
-    """Points per axis of the (touchdown time, touchdown speed) grid."""
-    time_span: float = 0.04
-    """Half width of the grid in touchdown time [s] (a tenth of the period)."""
-    speed_span: float = 1.0
-    """Half width of the grid in touchdown speed [m/s]."""
-    max_periods: int = 400
-    """Periods a start may take to converge (the horizon)."""
-    tolerance: float = 1e-5
-    """Converged within this distance of the cycle's strobe state [m, m/s]."""
-    linear_radius: float = 1e-3
-    """At the horizon, a start this close to the cycle [m, m/s] whose distance
-    still shrinks counts as converging (the linearisation holds there)."""
-    curve_scales: tuple[float, ...] = (0.025, 0.05, 0.125, 0.25, 0.5, 1.0)
-    """Sizes of the boxes of the basin curve, relative to this box (±1 ms and
-    ±0.025 m/s up to ±40 ms and ±1 m/s by default) [-]; empty: no curve."""
-    curve_points: int = 11
-    """Points per axis of each box of the curve."""
-
-
-@dataclass(frozen=True)
-class RobustnessSettings:
-    """The sampled parameter perturbations (relative half widths, uniform).
-
-    Each sample multiplies every perturbed value by its own factor
-    ``1 + w·u``, u uniform in [−1, 1], w the half width below.
-    """
-
-    samples: int = 200
-    """Number of sampled parameter points."""
-    apex_tolerance: float = 0.01
-    """A sample's orbit is on the task cycle with its apex this close to the
-    task's [m]."""
-    ball_mass: float = 0.2
-    """Relative half width of the ball mass m [-]."""
-    floor_stiffness: float = 0.3
-    """Relative half width of the floor stiffness K_F [-]."""
-    floor_damping: float = 0.3
-    """Relative half width of the floor damping D_F [-]."""
-    hand_stiffness: float = 0.3
-    """Relative half width of the hand stiffness K_H [-], applied through Young's
-    modulus E (K_H ∝ E, eq. 12-14)."""
-    seed: int = 0
-    """Seed of the random generator (the same seed draws the same samples)."""
-
-
-@dataclass
-class Basin:
-    """The basin of attraction on a grid of touchdowns: ``converged[i, j]`` for
-    the touchdown at time offset ``times[i]`` [s] with speed change
-    ``speeds[j]`` [m/s]; ``share`` of the grid that converges."""
-
-    times: np.ndarray
-    """Offsets of the touchdown time from the cycle's touchdown [s], (points,)."""
-    speeds: np.ndarray
-    """Changes of the touchdown velocity from the cycle's [m/s], (points,); the
-    perturbed velocity is kept at or below −1 mm/s (the ball still falls)."""
-    converged: np.ndarray
-    """Booleans, (points, points): the start (times[i], speeds[j]) converges to
-    the cycle."""
-    share: float
-    """Share of the grid that converges, in [0, 1] [-]."""
-    undecided: int = 0
-    """Starts neither converged nor provably gone at the horizon (counted as
-    not converging)."""
-    curve: list[tuple[float, float]] | None = None
-    """The basin curve: (box scale [-], share [-]) per box of
-    :attr:`BasinSettings.curve_scales`, 1 = this box (INTERFACE.md
-    ``basin_curve``); None when not computed."""
-
-
-@dataclass
-class Robustness:
-    """The cycle under parameter perturbations (:func:`robustness`)."""
-
-    share: float
-    """Share of the samples with a stable orbit on the task cycle [-]."""
-    worst_spectral_radius: float | None
-    """The largest, over the samples that have an orbit on the task cycle, of
-    the smallest ρ among those orbits [-]; None when no sample has one."""
-    missing: int
-    """Samples without any dribbling orbit on the task cycle, stable or not."""
-    samples: int
-    """Number of samples."""
-
-
-@dataclass
-class ComparisonRow:
-    """One trajectory of the comparison (see the module documentation)."""
 
     name: str
-    """``"paper"``, ``"sine"`` or the objective of an optimum (:data:`OBJECTIVES`)."""
-    params: ParameterSet
-    """The parameter point as played back (for an optimum: its trajectory file
-    and its co-designed fingers)."""
-    orbit: Orbit
-    """The orbit found by the engine; for a failed solve, no orbit, with the
-    solver's status and reason."""
-    peak_hand_acceleration: float
-    """max |d²z_H/dt²| over a period [m/s²] (NaN for a failed solve)."""
-    peak_hand_speed: float
-    """max |dz_H/dt| over a period [m/s] (NaN for a failed solve)."""
-    basin: Basin | None
-    """The basin of attraction; None without an orbit or when not computed."""
-    robustness: Robustness | None
-    """The cycle under parameter perturbations (:func:`robustness`); None
-    without an orbit or when not computed."""
-    verified: bool
-    """For an optimum: its playback agrees with the prediction
-    (:attr:`Verification.verified`); for a sinusoid: it has an orbit."""
-    verification: Verification | None = None
-    """The playback check of an optimum; None for the sinusoids."""
-    file: str | None = None
-    """Path of the trajectory file of an optimum; None for the sinusoids."""
-    result: OptimalResult | None = None
-    """The optimiser's result of an optimum; None for the sinusoids."""
+    """``"paper"``, ``"sine"``, the objective of an optimum (:data:`OBJECTIVES`)
+    or ``"<objective>-robust"``."""
     codesign: bool = False
     """The fingers (thickness h, contact distance l) were optimised too."""
-    cycle: dict | None = None
-    """One cycle of the orbit from its floor touchdown (:func:`cycle_series`)."""
-    recovery: Recovery | None = None
-    """The 6-DoF replay (:func:`recovery_6dof`); None when not run."""
-    attractors: list | None = None
-    """Other stable orbits of period 1, 2 and 4 at the point
-    (:func:`other_attractors`); None without an orbit."""
+    optimum: OptimumRecord | None = None
+    """The solve, trajectory file and playback check of an optimum; None for
+    the sinusoids."""
+
+    @classmethod
+    def from_measures(cls, name: str, measures: TrajectoryMeasures, codesign: bool = False,
+                      optimum: OptimumRecord | None = None) -> "ComparisonRow":
+        """The row of a measured trajectory.
+
+        Parameters
+        ----------
+        name : str
+            The row's name (``"paper"``, ``"sine"``, an objective, ...).
+        measures : TrajectoryMeasures
+            The trajectory's measures (:func:`~analysis.trajectory_measures.measure_trajectory`).
+        codesign : bool
+            The fingers were co-designed.
+        optimum : OptimumRecord, optional
+            For an optimum: its solve, file and playback check.
+        """
+        values = {f.name: getattr(measures, f.name)
+                  for f in dataclasses.fields(TrajectoryMeasures)}
+        return cls(**values, name=name, codesign=codesign, optimum=optimum)
 
     @property
     def label(self) -> str:
         """The row's name in tables and legends (co-designed hands marked)."""
         return f"{self.name} (co-design)" if self.codesign else self.name
 
+    @property
+    def verified(self) -> bool:
+        """For an optimum: its playback agrees with the prediction
+        (:attr:`Verification.verified`; False for a failed solve); for a
+        sinusoid: it has an orbit."""
+        if self.optimum is None:
+            return self.orbit.is_orbit
+        check = self.optimum.verification
+        return check is not None and check.verified
+
     def to_json(self) -> dict:
-        """The row of ``dribble compare`` (INTERFACE.md, plus the toolkit's keys)."""
-        o = self.orbit
-        out = {
-            "trajectory": self.name,
-            "metrics": o.metrics.to_dict() if o.metrics is not None else None,
-            "spectral_radius": o.spectral_radius,
-            "multipliers": [[float(m.real), float(m.imag)] for m in o.multipliers],
-            "verified_in_simulation": bool(self.verified),
-            "file": self.file,
-            "status": o.status,
-            "peak_hand_acceleration": self.peak_hand_acceleration,
-            "peak_hand_speed": self.peak_hand_speed,
-            "basin_share": None if self.basin is None else self.basin.share,
-            "basin_curve": None if self.basin is None or self.basin.curve is None
-            else [[float(a), float(b)] for a, b in self.basin.curve],
-            "robust_share": None if self.robustness is None else self.robustness.share,
-            "robust_worst_spectral_radius": None if self.robustness is None
-            else self.robustness.worst_spectral_radius,
-            "other_attractors": self.attractors,
-            "recovery_6dof": None if self.recovery is None else
-            {"starts": self.recovery.starts, "on_task": self.recovery.on_task,
-             "nominal_on_task": self.recovery.nominal_on_task,
-             "outcomes": self.recovery.outcomes},
-            "codesign": self.codesign,
-        }
-        if self.result is not None:
-            out.update(objective_value=self.result.objective_value,
-                       solve_seconds=self.result.solve_seconds,
-                       ipopt_status=self.result.ipopt_status, hand=self.result.hand,
-                       limit_violation=self.result.limit_violation)
-        if self.verification is not None:
-            out.update(playback_state_error=self.verification.state_error,
-                       playback_monodromy_error=self.verification.monodromy_error,
-                       playback_problem=self.verification.reason)
+        """The row of ``dribble compare``: the measures
+        (:meth:`TrajectoryMeasures.to_json`) with the row's ``trajectory``
+        name, ``verified_in_simulation``, ``file`` and ``codesign``, for an
+        optimum its solve and playback, for the ``sine`` its amplitude and
+        offset."""
+        measures = super().to_json()
+        result = None if self.optimum is None else self.optimum.result
+        check = None if self.optimum is None else self.optimum.verification
+        out = {"trajectory": self.name,
+               **{key: measures.pop(key) for key in ("metrics", "spectral_radius", "multipliers")},
+               "verified_in_simulation": bool(self.verified),
+               "file": None if self.optimum is None else self.optimum.file,
+               **measures,
+               "codesign": self.codesign}
+        if result is not None:
+            out.update(objective_value=result.objective_value,
+                       solve_seconds=result.solve_seconds,
+                       ipopt_status=result.ipopt_status, hand=result.hand,
+                       limit_violation=result.limit_violation)
+        if check is not None:
+            out.update(playback_state_error=check.state_error,
+                       playback_monodromy_error=check.monodromy_error,
+                       playback_problem=check.reason)
         if self.name == "sine":
             out["sine"] = {"amplitude": self.params.trajectory.amplitude,
                            "offset": self.params.trajectory.offset}
@@ -256,349 +162,11 @@ class Comparison:
                                                         "apex_height": self.task.apex_height}}
 
 
-def cycle_series(params: ParameterSet, orbit: Orbit, samples: int = 32) -> dict | None:
-    """One cycle of an orbit from its floor touchdown (t = 0): ``time`` [s],
-    ball ``height`` [m], ``hand_height`` [m], ``hand_velocity`` [m/s],
-    ``hand_acceleration`` [m/s²], ``hand_force`` |F_H| [N], ``floor_force``
-    [N] and ``hand_power`` |F_H·dz_H/dt| [W], on ``samples`` intervals per
-    integration step; None without an orbit.
-
-    Parameters
-    ----------
-    params : ParameterSet
-        The parameter point the orbit belongs to (its trajectory included).
-    orbit : Orbit
-        A fixed point of the stroboscopic map at ``params``; its
-        ``strobe_state`` gives the touchdown the cycle starts from.
-    samples : int
-        Dense-output samples per integration step.
-    """
-    if not orbit.is_orbit:
-        return None
-    solver = FixedPointSolver(params)
-    model, p, period = solver.model, solver.p, solver.period
-    phase, v_td = TouchdownMap(model, p).from_strobe(orbit.strobe_state)
-    traj = model.integrate([params.ball.radius, v_td], phase, p,
-                           t_end=phase + period, dense=True)
-    times, states = traj.dense(samples)
-    sig = model.signals(times, states, p)
-    _, _, accel = model.hand_motion(times, p)
-    return {"time": times - phase, "height": states[0], "hand_height": sig["hand_height"],
-            "hand_velocity": sig["hand_velocity"], "hand_acceleration": accel,
-            "hand_force": -sig["hand_force"], "floor_force": sig["floor_force"],
-            "hand_power": np.abs(sig["hand_force"] * sig["hand_velocity"])}
-
-
-def _hand_extremes(solver: FixedPointSolver) -> tuple[float, float]:
-    """max |dz_H/dt| and max |d²z_H/dt²| over a period."""
-    times = np.linspace(0.0, solver.period, 4001)
-    _, dz, ddz = solver.model.hand_motion(times, solver.p)
-    return float(np.max(np.abs(dz))), float(np.max(np.abs(ddz)))
-
-
-def basin_of_attraction(solver: FixedPointSolver, orbit: Orbit,
-                        settings: BasinSettings = BasinSettings()) -> Basin:
-    """Share of a grid of perturbed touchdowns that converge to the cycle, and
-    the basin curve: the share against the size of the box.
-
-    Every start is iterated (the stroboscopic map, twelve periods a batch,
-    all starts at once) until it has converged or provably left:
-
-    * converged: within ``settings.tolerance`` of the cycle's strobe state;
-    * left: its energy no longer reaches the lowest hand height, its
-      integration fails, or it repeats itself after twelve periods farther
-      than ``settings.linear_radius`` from this cycle (another attractor of
-      period 1, 2, 3, 4, 6 or 12);
-    * at the horizon ``settings.max_periods``: a start within
-      ``settings.linear_radius`` whose distance still shrinks converges (it is
-      in the linear region of the stable cycle, only slow); a start farther
-      away has left (after hundreds of periods it wanders elsewhere); one
-      within the radius that does not shrink is undecided and does not count.
-
-    A start that repeats itself close to the cycle is not taken for another
-    cycle: with ρ¹² ≈ 0.6 a slowly converging start moves little in a batch.
-
-    Parameters
-    ----------
-    solver : FixedPointSolver
-        The stroboscopic solver at the parameter point (its model, trajectory
-        and period).
-    orbit : Orbit
-        The cycle, a fixed point of ``solver``'s map (``strobe_state`` used).
-    settings : BasinSettings
-        The grid of touchdown time and speed offsets, the convergence test and
-        the boxes of the curve.
-
-    Returns
-    -------
-    Basin
-        The grid, which of its starts converge, and the curve.
-    """
-    times = np.linspace(-settings.time_span, settings.time_span, settings.points)
-    speeds = np.linspace(-settings.speed_span, settings.speed_span, settings.points)
-    grids = [(times, speeds)]
-    for scale in settings.curve_scales:
-        grids.append((scale * np.linspace(-settings.time_span, settings.time_span,
-                                          settings.curve_points),
-                      scale * np.linspace(-settings.speed_span, settings.speed_span,
-                                          settings.curve_points)))
-    # One batch for the default grid and every box of the curve.
-    starts = [np.meshgrid(t, v, indexing="ij") for t, v in grids]
-    all_t = np.concatenate([g[0].ravel() for g in starts])
-    all_v = np.concatenate([g[1].ravel() for g in starts])
-    converged, undecided = _iterate_starts(solver, orbit, all_t, all_v, settings)
-    sizes = np.cumsum([0] + [g[0].size for g in starts])
-    grid = converged[:sizes[1]].reshape(starts[0][0].shape)
-    curve = [(float(scale), float(np.mean(converged[sizes[i + 1]:sizes[i + 2]])))
-             for i, scale in enumerate(settings.curve_scales)] or None
-    return Basin(times, speeds, grid, float(np.mean(grid)), int(undecided[:sizes[1]].sum()),
-                 curve)
-
-
-def _iterate_starts(solver: FixedPointSolver, orbit: Orbit, offsets: np.ndarray,
-                    changes: np.ndarray, settings: BasinSettings):
-    """(converged, undecided) of touchdowns offset in time and speed from the
-    cycle's (the rules of :func:`basin_of_attraction`)."""
-    model, p, period = solver.model, solver.p, solver.period
-    r, g = solver.params.ball.radius, solver.params.gravity
-    phase, v_td = TouchdownMap(model, p).from_strobe(orbit.strobe_state)
-    t0 = phase + period + offsets  # a period later, so that t0 > 0
-    v0 = np.minimum(v_td + changes, -1e-3)
-    x0 = np.column_stack([np.full(t0.size, r), v0])
-    batch_periods = 12
-    first = model.integrate_batch(x0, t0, p, periods=np.ceil(t0.max() / period) + batch_periods,
-                                  jacobian=None)
-    x = first.x_end
-    target = np.asarray(orbit.strobe_state)
-    converged = np.zeros(x.shape[0], dtype=bool)
-    dead = g * (solver.params.trajectory.lowest_height - 2 * r)
-    active = first.ok.copy()
-    periods = batch_periods
-    previous = np.full_like(x, np.inf)
-    previous_distance = np.full(x.shape[0], np.inf)
-    while True:
-        distance = np.max(np.abs(x - target), axis=1)
-        energy = 0.5 * x[:, 1] ** 2 + g * (x[:, 0] - r)
-        done = active & (distance < settings.tolerance)
-        converged |= done
-        # Another attractor: a start that repeats itself after a batch (a
-        # cycle whose period divides 12) away from this one.
-        elsewhere = (np.max(np.abs(x - previous), axis=1) < settings.tolerance) & \
-            (distance > settings.linear_radius)
-        active &= ~done & (energy >= dead) & ~elsewhere
-        if not active.any() or periods >= settings.max_periods:
-            break
-        idx = np.flatnonzero(active)
-        previous = x.copy()
-        previous_distance = distance
-        batch = model.integrate_batch(x[idx], np.zeros(idx.size), p, periods=batch_periods,
-                                      jacobian=None)
-        x[idx] = batch.x_end
-        active[idx[~batch.ok]] = False
-        periods += batch_periods
-    near = active & (distance < settings.linear_radius)
-    slow = near & (distance < previous_distance)
-    converged |= slow
-    return converged, near & ~slow
-
-
-def robustness(params: ParameterSet, orbit: Orbit,
-               settings: RobustnessSettings = RobustnessSettings(),
-               task_apex: float | None = None) -> Robustness:
-    """The cycle under sampled parameter perturbations: the share of the
-    samples under which a stable orbit on the task cycle exists, found by the
-    complete orbit search (:func:`analysis.orbit_search.search_orbits`, with
-    Newton's method from the nominal cycle as well, should it lie outside the
-    search box), and the worst spectral radius over the samples.
-
-    An orbit is on the task cycle when it is a period-1 dribbling orbit whose
-    apex lies within ``settings.apex_tolerance`` of the task's.
-
-    Parameters
-    ----------
-    params : ParameterSet
-        The nominal parameter point (its trajectory included).
-    orbit : Orbit
-        The nominal cycle at ``params`` (its strobe state seeds Newton's method).
-    settings : RobustnessSettings
-        Number of samples, relative half widths of m, K_F, D_F and K_H, seed,
-        apex tolerance.
-    task_apex : float, optional
-        The task's apex height [m]; the nominal cycle's by default.
-
-    Returns
-    -------
-    Robustness
-        Share, worst ρ, samples without any orbit on the task cycle.
-    """
-    apex = orbit.metrics.apex_height if task_apex is None else task_apex
-    rng = np.random.default_rng(settings.seed)
-    stable, missing, worst = 0, 0, None
-    for _ in range(settings.samples):
-        f = 1 + np.array([settings.ball_mass, settings.floor_stiffness, settings.floor_damping,
-                          settings.hand_stiffness]) * rng.uniform(-1, 1, 4)
-        perturbed = params.replace(**{
-            "ball.mass": params.ball.mass * f[0],
-            "floor.stiffness": params.floor.stiffness * f[1],
-            "floor.damping": params.floor.damping * f[2],
-            # K_H is proportional to Young's modulus (eq. 12-14).
-            "hand.youngs_modulus": params.hand.youngs_modulus * f[3]})
-        found = search_orbits(FixedPointSolver(perturbed), guess=orbit.strobe_state).orbits
-        on_task = [o for o in found if o.metrics is not None
-                   and abs(o.metrics.apex_height - apex) <= settings.apex_tolerance]
-        if not on_task:
-            missing += 1
-            continue
-        best = min(o.spectral_radius for o in on_task)
-        worst = best if worst is None else max(worst, best)
-        stable += any(o.status == "stable" for o in on_task)
-    return Robustness(stable / settings.samples, worst, missing, settings.samples)
-
-
-#: Perturbed starts of the 6-DoF recovery: (Δz [m], Δv [m/s]) from the
-#: cycle's state at hand phase 0, 5-20 mm and 0.05-0.2 m/s off.
-RECOVERY_STARTS = ((0.005, 0.0), (0.01, 0.0), (0.02, 0.0), (-0.01, 0.0),
-                   (0.0, 0.05), (0.0, 0.1), (0.0, 0.2))
-#: The verdict's checks that say the ball is on the task cycle.
-_CYCLE_CHECKS = ("apex_error", "apex_spread", "period_error", "contact_misses")
-
-
-@dataclass
-class Recovery:
-    """A trajectory in the 6-DoF ``regulation`` scenario (with the observer in
-    the loop and sensor noise), from its cycle and from perturbed starts."""
-
-    starts: int
-    """Number of perturbed starts (:data:`RECOVERY_STARTS`)."""
-    on_task: int
-    """Perturbed starts whose ball is on the task cycle at the end: not lost,
-    its last cycles' apex within the verdict's tolerance (1 cm) of the task's,
-    one apex, the period, one hand and one floor contact a cycle."""
-    nominal_on_task: bool
-    """The start on the cycle itself ends on the task cycle."""
-    outcomes: list[str]
-    """Per start (the nominal one first): the verdict's status, and for a ball
-    not on the task cycle the reason."""
-
-
-def recovery_6dof(params: ParameterSet, orbit: Orbit, task_apex: float,
-                  starts=RECOVERY_STARTS) -> Recovery:
-    """Replay a trajectory in the 6-DoF ``regulation`` scenario
-    (:func:`sim.scenarios.simulate`, the observer in the loop, the parameters'
-    sensor noise) from its cycle's state at phase 0 and from perturbed starts,
-    and count the balls that return to the task cycle.
-
-    Parameters
-    ----------
-    params : ParameterSet
-        The parameter point as played back (trajectory file and fingers).
-    orbit : Orbit
-        Its period-1 strobe orbit (the start).
-    task_apex : float
-        The task's apex height [m], which the verdict's ``apex_error`` judges.
-    starts : sequence of (Δz [m], Δv [m/s])
-        The perturbations of the start.
-    """
-    from sim.scenarios import simulate
-
-    x = np.asarray(orbit.strobe_state, dtype=float)
-    outcomes, flags = [], []
-    for dz, dv in ((0.0, 0.0), *starts):
-        result = simulate(params, "regulation", (float(x[0] + dz), float(x[1] + dv)),
-                          progress=False, task_apex=task_apex)
-        checks = result.checks or {}
-        on = result.status in ("kept", "degraded") and all(
-            checks[name].passed for name in _CYCLE_CHECKS if name in checks)
-        flags.append(on)
-        outcomes.append(result.status if on else f"{result.status}: {result.reason}")
-    return Recovery(len(starts), int(sum(flags[1:])), bool(flags[0]), outcomes)
-
-
-def other_attractors(params: ParameterSet, orbit: Orbit, period_multiples=(1, 2, 4)) -> list[dict]:
-    """The other stable orbits at the parameter point, from the complete orbit
-    search of period 1, 2 and 4 (a ball perturbed off the cycle may settle
-    there: the plain optima have a period-4 bounce next to them).
-
-    Parameters
-    ----------
-    params : ParameterSet
-        The parameter point as played back.
-    orbit : Orbit
-        The row's own period-1 cycle, left out.
-    period_multiples : sequence of int
-        The periods k searched, in hand periods.
-
-    Returns
-    -------
-    list of dict
-        Per other stable orbit: ``period_multiple``, ``apex_height`` [m] (the
-        highest of its k apexes), ``spectral_radius`` [-].
-    """
-    out = []
-    for k in period_multiples:
-        solver = FixedPointSolver(params, period_multiple=k)
-        for found in search_orbits(solver).orbits:
-            if found.status != "stable" or found.metrics is None:
-                continue
-            # The row's own cycle, found again as a k-fold orbit.
-            if orbit.is_orbit and same_orbit(found, orbit.strobe_state, solver):
-                continue
-            out.append({"period_multiple": k, "apex_height": float(found.metrics.apex_height),
-                        "spectral_radius": float(found.spectral_radius)})
-    return out
-
-
-def row_for(name: str, params: ParameterSet, basin: BasinSettings | None = BasinSettings(),
-            robust: RobustnessSettings | None = RobustnessSettings(), guess=None,
-            task_apex: float | None = None, recovery: bool = True, **extra) -> ComparisonRow:
-    """A comparison row for a trajectory given by its parameters.
-
-    Parameters
-    ----------
-    name : str
-        The row's name (``"paper"``, ``"sine"`` or an objective).
-    params : ParameterSet
-        The parameter point with the trajectory to play back.
-    basin : BasinSettings or None
-        The basin grid; None skips the basin.
-    robust : RobustnessSettings or None
-        The parameter perturbations; None skips the robustness.
-    guess : array of float, optional
-        A strobe state (z [m], v [m/s]) to refine the orbit from by Newton's
-        method (the optimiser's prediction); without it, or when the
-        refinement finds no orbit, the complete orbit search.
-    task_apex : float, optional
-        The task's apex height [m] for the robustness and the 6-DoF recovery
-        (the row's own orbit's by default).
-    recovery : bool
-        Replay the row in the 6-DoF ``regulation`` scenario (:func:`recovery_6dof`).
-    **extra
-        Further fields of :class:`ComparisonRow` (``verified`` defaults to
-        whether there is an orbit).
-    """
-    solver = FixedPointSolver(params)
-    orbit = solver.refine(guess) if guess is not None else best_orbit(solver)
-    if guess is not None and not orbit.is_orbit:
-        orbit = best_orbit(solver)
-    speed, accel = _hand_extremes(solver)
-    ok = orbit.is_orbit
-    apex = task_apex if task_apex is not None else (orbit.metrics.apex_height if ok else None)
-    if ok and recovery:
-        extra["recovery"] = recovery_6dof(params, orbit, apex)
-    if ok:
-        extra["attractors"] = other_attractors(params, orbit)
-    return ComparisonRow(
-        name, params, orbit, accel, speed,
-        basin_of_attraction(solver, orbit, basin) if ok and basin is not None else None,
-        robustness(params, orbit, robust, task_apex) if ok and robust is not None else None,
-        verified=extra.pop("verified", ok), cycle=cycle_series(params, orbit), **extra)
-
-
 def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, codesign: bool,
                  out_dir: str, basin: BasinSettings | None,
                  robust: RobustnessSettings | None,
                  robust_variant: bool = False) -> ComparisonRow:
-    """Solve, write, verify and evaluate one optimum (an independent task)."""
+    """Solve, write, verify and measure one optimum (an independent task)."""
     settings = RobustSettings() if robust_variant else None
     problem = OptimalControlProblem(params, objective, task, HandLimits.of(params), codesign,
                                     harmonics=settings.harmonics if settings else 10,
@@ -607,20 +175,22 @@ def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, code
     name = f"{objective}-robust" if robust_variant else objective
     if not result.ok:
         orbit = Orbit(result.status, result.reason, "strobe", 1)
-        return ComparisonRow(name, params, orbit, float("nan"), float("nan"), None, None,
-                             False, result=result, codesign=codesign)
+        failed = TrajectoryMeasures(params, orbit, float("nan"), float("nan"))
+        return ComparisonRow.from_measures(name, failed, codesign, OptimumRecord(result))
     label = f"{name}{'-codesign' if codesign else ''}"
     path = write_optimum(result, Path(out_dir) / f"{label}.json")
     check = verify(result, path)
-    return row_for(name, playback_parameters(result, path), basin, robust,
-                   guess=result.state, task_apex=task.apex_height,
-                   verified=check.verified, verification=check,
-                   file=str(path), result=result, codesign=codesign)
+    measures = measure_trajectory(playback_parameters(result, path), basin, robust,
+                                  guess=result.state, task_apex=task.apex_height)
+    return ComparisonRow.from_measures(name, measures, codesign,
+                                       OptimumRecord(result, str(path), check))
 
 
 def _sine_row(params: ParameterSet, apex: float, basin, robust) -> ComparisonRow | None:
+    """The ``sine`` row: the sinusoid tuned to the task, measured; None without one."""
     sine = sine_for_task(params, apex)
-    return None if sine is None else row_for("sine", sine, basin, robust, task_apex=apex)
+    return None if sine is None else \
+        ComparisonRow.from_measures("sine", measure_trajectory(sine, basin, robust, task_apex=apex))
 
 
 def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
@@ -670,34 +240,38 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
     say = progress or (lambda message: None)
     paper = params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
     say("paper sinusoid")
-    paper_row = row_for("paper", paper, basin, robust)
+    paper_row = ComparisonRow.from_measures("paper", measure_trajectory(paper, basin, robust))
     if not paper_row.orbit.is_orbit:
         raise ParameterError("trajectory", f"the paper trajectory has no orbit: "
                                            f"{paper_row.orbit.reason}")
     apex = paper_row.orbit.metrics.apex_height
     # The paper orbit's period and apex (DribblingTask.of_baseline, solved once).
     task = DribblingTask(paper.trajectory.period, apex)
-    tasks = [(_sine_row, (params, apex, basin, robust), "sine sinusoid for the same task")]
+    # (role, function, arguments, message): the role places the row.
+    tasks = [("sine", _sine_row, (params, apex, basin, robust), "sine sinusoid for the same task")]
     for codesign, variant, names in ((False, False, objectives), (False, True, robust_objectives),
                                      (True, False, codesign_objectives)):
         for objective in names:
-            tasks.append((_optimum_row, (params, task, objective, codesign, str(out_dir), basin,
-                                         robust, variant),
+            tasks.append(("codesign" if codesign else "optimum", _optimum_row,
+                          (params, task, objective, codesign, str(out_dir), basin, robust,
+                           variant),
                           f"optimum: {objective}{' (robust)' if variant else ''}"
                           f"{' with co-design' if codesign else ''}"))
     if workers > 1:
         with cf.ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(fn, *args) for fn, args, _ in tasks]
+            futures = [pool.submit(fn, *args) for _, fn, args, _ in tasks]
             results = []
-            for future, (_, _, label) in zip(futures, tasks):
+            for future, (_, _, _, message) in zip(futures, tasks):
                 results.append(future.result())
-                say(label)
+                say(message)
     else:
         results = []
-        for fn, args, label in tasks:
-            say(label)
+        for _, fn, args, message in tasks:
+            say(message)
             results.append(fn(*args))
-    rows = [paper_row] + [r for r in results[:1] if r is not None]
-    rest = results[1:]
-    rows += [r for r in rest if not r.codesign]
-    return Comparison(rows, [r for r in rest if r.codesign], task if objectives else None)
+    by_role = {"sine": [], "optimum": [], "codesign": []}
+    for (role, _, _, _), row in zip(tasks, results):
+        if row is not None:  # no sine reaches the task
+            by_role[role].append(row)
+    return Comparison([paper_row] + by_role["sine"] + by_role["optimum"], by_role["codesign"],
+                      task if objectives else None)
