@@ -23,6 +23,9 @@ from sim.vertical import FLOOR, HAND
 
 __all__ = ["baseline_guess", "sine_for_task"]
 
+#: The sine's apex meets the task's within this [m].
+_APEX_TOLERANCE = 1e-10
+
 
 def baseline_guess(problem: OptimalControlProblem, disc, start: ParameterSet | None = None) -> dict:
     """Values of the transcription's decisions along a baseline's nominal orbit.
@@ -117,8 +120,11 @@ def sine_for_task(params: ParameterSet, apex_height: float,
 
     At each offset the amplitude is continued over a grid (Newton's method from
     the previous amplitude's orbit, the complete search at the first), the
-    crossing of the task apex is located by the secant method, and the offset
-    is then refined by Brent's bounded minimisation of ρ.
+    first crossing of the task apex is located by the secant method (an
+    amplitude of the grid already on the task is taken as it is; a bracket in
+    which the search fails, the apex jumping between two orbit branches, is
+    passed over), and the offset is then refined by Brent's bounded
+    minimisation of ρ.
 
     Parameters
     ----------
@@ -152,6 +158,29 @@ def sine_for_task(params: ParameterSet, apex_height: float,
             orbit = best_orbit(solver)
         return orbit if orbit.is_orbit else None
 
+    def crossing(z0: float, lower, upper):
+        """(spectral radius, amplitude) where the apex crosses the task's
+        between two amplitudes of the grid, (amplitude, orbit, apex gap) each
+        with gaps of opposite signs; None when the secant search fails (no
+        orbit inside, or the apex jumps across the task between two orbit
+        branches instead of crossing it)."""
+        (a0, _, g0), (a1, o1, g1) = lower, upper
+        for _ in range(30):  # secant, kept inside the bracket
+            am = a1 - g1 * (a1 - a0) / (g1 - g0) if g1 != g0 else 0.5 * (a0 + a1)
+            if not min(a0, a1) < am < max(a0, a1):
+                am = 0.5 * (a0 + a1)
+            om = solve(am, z0, o1.state)
+            if om is None:
+                return None
+            gm = om.metrics.apex_height - apex_height
+            if abs(gm) < _APEX_TOLERANCE:
+                return om.spectral_radius, am
+            if g0 * gm < 0:
+                a1, o1, g1 = am, om, gm
+            else:
+                a0, g0 = am, gm
+        return None
+
     def at(z0: float):
         """(spectral radius, amplitude) of the sine at z0 with the task's apex."""
         a_max = min(0.3, z0 - 2 * r - params.robot.hand_clearance - 1e-3)
@@ -164,23 +193,16 @@ def sine_for_task(params: ParameterSet, apex_height: float,
                 previous = None
                 continue
             gap = orbit.metrics.apex_height - apex_height
-            if previous is not None and previous[2] * gap <= 0:
-                (a0, _, g0), (a1, o1, g1) = previous, (a, orbit, gap)
-                for _ in range(30):  # secant, kept inside the bracket
-                    am = a1 - g1 * (a1 - a0) / (g1 - g0) if g1 != g0 else 0.5 * (a0 + a1)
-                    if not min(a0, a1) < am < max(a0, a1):
-                        am = 0.5 * (a0 + a1)
-                    om = solve(am, z0, o1.state)
-                    if om is None:
-                        break
-                    gm = om.metrics.apex_height - apex_height
-                    if abs(gm) < 1e-10:
-                        return om.spectral_radius, am
-                    if g0 * gm < 0:
-                        a1, o1, g1 = am, om, gm
-                    else:
-                        a0, g0 = am, gm
-                break
+            # An amplitude of the grid on the task is the answer (a bracket
+            # with it as an end would lose the sign change it rests on).
+            if abs(gap) < _APEX_TOLERANCE:
+                return orbit.spectral_radius, a
+            if previous is not None and previous[2] * gap < 0:
+                found = crossing(z0, previous, (a, orbit, gap))
+                if found is not None:
+                    return found
+                # A failed search does not drop the offset: the task's apex
+                # may still be crossed at a larger amplitude.
             previous = (a, orbit, gap)
         return np.inf, None
 
