@@ -57,11 +57,17 @@ _EXPORTS = {
     "metrics": ["OrbitMetrics", "orbit_metrics", "polynomial_maximum", "period_apexes"],
     "optimal.ablation": ["ABLATIONS", "robust_ablation"],
     "optimal.comparison": ["OptimumRecord", "ComparisonRow", "Comparison", "compare"],
+    "optimal.constraints": ["hand_limits", "jury_conditions", "corner_cycles", "CodesignDecisions",
+                            "codesign_box", "codesign_constraints"],
     "optimal.initial_guess": ["baseline_guess", "sine_for_task"],
+    "optimal.objectives": ["OBJECTIVE_SCALES", "spectral_radius_bound", "objective_cost",
+                           "regularised"],
     "optimal.problem": [
         "OBJECTIVES", "PHASES", "DribblingTask", "HandLimits", "CodesignBounds",
         "OptimalControlProblem", "ObjectiveError", "RobustSettings", "ROBUST_CORNERS"
     ],
+    "optimal.shooting": ["fourier_series", "hand_motion_function", "contact_step_function",
+                         "CycleFunctions", "CycleDecisions", "Cycle", "periodic_cycle"],
     "optimal.transcription": ["Discretisation", "OptimalResult", "solve", "Transcription"],
     "optimal.workflow": [
         "optimize", "write_optimum", "verify", "Verification", "playback_parameters",

@@ -11,6 +11,7 @@ import pytest
 from analysis import FixedPointSolver, best_orbit, search_orbits
 from analysis.optimal import OBJECTIVES, OptimalControlProblem
 from analysis.metrics import orbit_metrics
+from analysis.optimal.shooting import contact_step_function
 from analysis.optimal.workflow import (MONODROMY_TOLERANCE, STATE_TOLERANCE, optimize,
                                        playback_parameters, transcription_for, verify,
                                        write_optimum)
@@ -249,8 +250,9 @@ def test_the_optimiser_measures_each_step_with_the_engines_function(optima):
             np.concatenate([[seg.x0[0], seg.x0[1], seg.t0, 1.0], p]))).ravel()
         sigma, summary = engine[4], engine[5 + 2 * pad:]
         np.testing.assert_array_equal(summary, seg.summary)  # the driver's record
-        ocp = transcription.contact_step_function(mode)(seg.x0[0], seg.x0[1], seg.t0, sigma,
-                                                        p[len(MODEL_KEYS):], p[:len(MODEL_KEYS)])
+        step = contact_step_function(mode, transcription.K, transcription.disc.samples,
+                                     transcription.settings)
+        ocp = step(seg.x0[0], seg.x0[1], seg.t0, sigma, p[len(MODEL_KEYS):], p[:len(MODEL_KEYS)])
         assert float(ocp[6]) == summary[work if contact == HAND else dissipation]
         checked[contact] += 1
     assert checked[FLOOR] >= 2 and checked[HAND] >= 2

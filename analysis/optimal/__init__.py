@@ -3,9 +3,16 @@
 * :mod:`analysis.optimal.problem` — the periodic optimal-control problem
   (decision, dynamics, task, constraints, objectives), stated apart from
 * :mod:`analysis.optimal.transcription` — its transcription into a nonlinear
-  program (closed-form flights, Taylor-series multiple shooting of the
-  contacts, the monodromy matrix from the steps' sensitivities) solved by IPOPT;
-* :mod:`analysis.optimal.initial_guess` — the paper's orbit as a cold start.
+  program, solved by IPOPT, assembled from
+  :mod:`analysis.optimal.shooting` (the cycle: closed-form flights,
+  Taylor-series multiple shooting of the contacts, the monodromy matrix from
+  the steps' sensitivities), :mod:`analysis.optimal.constraints` (hand limits,
+  stability, robust corners, co-design) and :mod:`analysis.optimal.objectives`;
+* :mod:`analysis.optimal.initial_guess` — the paper's orbit as a cold start;
+* :mod:`analysis.optimal.workflow` — solve, write and verify a trajectory file;
+* :mod:`analysis.optimal.comparison` — the optima against the sinusoids
+  (measured by :mod:`analysis.trajectory_measures`);
+  :mod:`analysis.optimal.ablation` — the robust problem's constraints one by one.
 """
 
 from analysis.optimal.problem import (OBJECTIVES, PHASES, CodesignBounds, DribblingTask,
