@@ -26,3 +26,43 @@ def nominal_orbit(params):
     orbit = best_orbit(FixedPointSolver(params, "strobe"))
     assert orbit.is_orbit, orbit.reason
     return orbit
+
+
+# --- optima and the task-tuned sine, solved once per test run ---------------------
+# (tests/test_optimal.py, test_robust_optima.py, test_comparison_measures.py,
+# test_trajectory_measures.py and test_scenarios.py share them)
+
+@pytest.fixture(scope="session")
+def solved_optimum(params, tmp_path_factory):
+    """``solved_optimum(objective, codesign=False, robust=False)``: the optimum
+    of that problem at the default point (``for_baseline``) and its trajectory
+    file (None for a failed solve), solved at the first request and kept for
+    the rest of the run. Tests read them; none may change them."""
+    from analysis.optimal import OptimalControlProblem
+    from analysis.optimal.workflow import optimize, write_optimum
+
+    folder = tmp_path_factory.mktemp("optima")
+    cache = {}
+
+    def solved(objective: str, codesign: bool = False, robust: bool = False):
+        key = (objective, codesign, robust)
+        if key not in cache:
+            result = optimize(OptimalControlProblem.for_baseline(params, objective, codesign,
+                                                                 robust=robust))
+            name = f"{objective}{'-codesign' if codesign else ''}{'-robust' if robust else ''}"
+            cache[key] = (result, write_optimum(result, folder / f"{name}.json")
+                          if result.ok else None)
+        return cache[key]
+
+    return solved
+
+
+@pytest.fixture(scope="session")
+def task_sine(params, nominal_orbit):
+    """The plain sine tuned to the paper's task (its period and apex,
+    :func:`analysis.optimal.initial_guess.sine_for_task`)."""
+    from analysis.optimal.initial_guess import sine_for_task
+
+    sine = sine_for_task(params, nominal_orbit.metrics.apex_height)
+    assert sine is not None
+    return sine

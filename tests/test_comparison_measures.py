@@ -1,6 +1,7 @@
 """The comparison's measures of how far an orbit forgives, against answers
 known independently: the basin against a brute-force iteration of every
-start, its curve, and the robustness of an unperturbed sample set."""
+start, its curve, and the robustness of an unperturbed sample set; and the
+comparison's rows: placed by name, with the keys of ``dribble compare``."""
 
 from __future__ import annotations
 
@@ -8,18 +9,27 @@ import numpy as np
 import pytest
 
 from analysis import FixedPointSolver, best_orbit
-from analysis.optimal.comparison import (BasinSettings, RobustnessSettings, basin_of_attraction,
-                                         robustness)
-from analysis.optimal.initial_guess import sine_for_task
+from analysis.optimal.comparison import ComparisonRow, OptimumRecord, compare
+from analysis.optimal.workflow import playback_parameters, verify
 from analysis.return_maps import TouchdownMap
+from analysis.trajectory_measures import (BasinSettings, RobustnessSettings, TrajectoryMeasures,
+                                          basin_of_attraction, robustness)
+
+#: The keys of a row of ``dribble compare``, in order (other programs read them) ...
+ROW_KEYS = ["trajectory", "metrics", "spectral_radius", "multipliers", "verified_in_simulation",
+            "file", "status", "peak_hand_acceleration", "peak_hand_speed", "basin_share",
+            "basin_curve", "robust_share", "robust_worst_spectral_radius", "other_attractors",
+            "recovery_6dof", "codesign"]
+#: ... and those of an optimum's row after them.
+OPTIMUM_KEYS = ["objective_value", "solve_seconds", "ipopt_status", "hand", "limit_violation",
+                "playback_state_error", "playback_monodromy_error", "playback_problem"]
 
 
 @pytest.fixture(scope="module")
-def sine(params, nominal_orbit):
+def sine(task_sine):
     """The task-tuned sine: a basin with both outcomes in the default box."""
-    p = sine_for_task(params, nominal_orbit.metrics.apex_height)
-    solver = FixedPointSolver(p)
-    return p, solver, best_orbit(solver)
+    solver = FixedPointSolver(task_sine)
+    return task_sine, solver, best_orbit(solver)
 
 
 def test_the_basin_is_that_of_a_brute_force_iteration(sine):
@@ -65,3 +75,33 @@ def test_robustness_of_unperturbed_samples_is_the_nominal_cycle(params, nominal_
     # A task 5 cm above the cycle: no sample has an orbit on it.
     off = robustness(params, nominal_orbit, none, nominal_orbit.metrics.apex_height + 0.05)
     assert off.share == 0.0 and off.missing == 3 and off.worst_spectral_radius is None
+
+
+def test_a_row_of_an_optimum_keeps_the_keys_of_dribble_compare(solved_optimum):
+    result, path = solved_optimum("peak-power")
+    check = verify(result, path)
+    measures = TrajectoryMeasures(playback_parameters(result, path), check.orbit, 39.9, 1.9)
+    row = ComparisonRow.from_measures("peak-power", measures,
+                                      optimum=OptimumRecord(result, str(path), check))
+    data = row.to_json()
+    assert list(data) == ROW_KEYS + OPTIMUM_KEYS
+    assert data["verified_in_simulation"] is True and data["file"] == str(path)
+    assert data["objective_value"] == result.objective_value and data["basin_share"] is None
+    failed = ComparisonRow.from_measures("energy", measures, True, OptimumRecord(result))
+    assert not failed.verified and failed.label == "energy (co-design)"
+    assert list(failed.to_json()) == ROW_KEYS + OPTIMUM_KEYS[:5]
+
+
+def test_compare_places_the_sinusoids_by_name(params, task_sine, tmp_path):
+    """Without optima, the rows are the paper's sinusoid and the task-tuned
+    sine (found by its role, whatever the order the rows were computed in),
+    each with the keys of ``dribble compare``."""
+    comparison = compare(params, tmp_path, objectives=(), codesign_objectives=(),
+                         robust_objectives=(), basin=None, robust=None)
+    assert [row.name for row in comparison.rows] == ["paper", "sine"]
+    assert comparison.codesign_rows == [] and comparison.task is None
+    paper, sine = comparison.to_json()["rows"]
+    assert list(paper) == ROW_KEYS and list(sine) == ROW_KEYS + ["sine"]
+    assert sine["sine"] == {"amplitude": task_sine.trajectory.amplitude,
+                            "offset": task_sine.trajectory.offset}
+    assert paper["verified_in_simulation"] and paper["recovery_6dof"]["starts"] == 7

@@ -13,8 +13,7 @@ from analysis.optimal import OBJECTIVES, OptimalControlProblem
 from analysis.metrics import orbit_metrics
 from analysis.optimal.shooting import contact_step_function
 from analysis.optimal.workflow import (MONODROMY_TOLERANCE, STATE_TOLERANCE, optimize,
-                                       playback_parameters, transcription_for, verify,
-                                       write_optimum)
+                                       playback_parameters, transcription_for, verify)
 from analysis.scipy_baseline import ScipyDribbler
 from controllers.trajectory_file import read_trajectory_file
 from sim import MODEL_KEYS, VerticalModel
@@ -26,14 +25,10 @@ CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
 @pytest.fixture(scope="module")
-def optima(params, tmp_path_factory):
-    """Every objective solved at the default point and written to a file."""
-    out = tmp_path_factory.mktemp("optima")
-    results = {}
-    for objective in OBJECTIVES:
-        result = optimize(OptimalControlProblem.for_baseline(params, objective))
-        results[objective] = (result, write_optimum(result, out / f"{objective}.json"))
-    return results
+def optima(solved_optimum):
+    """Every objective solved at the default point and written to a file
+    (solved once per test run: conftest's ``solved_optimum``)."""
+    return {objective: solved_optimum(objective) for objective in OBJECTIVES}
 
 
 @pytest.fixture(scope="module")
@@ -127,16 +122,15 @@ def test_warm_start_from_a_neighbouring_optimum(params, optima):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("objective", ["energy", "stability"])
-def test_codesigned_fingers_within_their_bounds_and_strength(params, objective, tmp_path):
-    problem = OptimalControlProblem.for_baseline(params, objective, codesign=True)
-    result = optimize(problem)
+def test_codesigned_fingers_within_their_bounds_and_strength(params, objective, solved_optimum):
+    result, path = solved_optimum(objective, codesign=True)
     assert result.ok, result.reason
+    problem = result.problem
     bounds = problem.bounds
     h, l = result.hand["finger_thickness"], result.hand["contact_distance"]
     assert bounds.thickness[0] <= h <= bounds.thickness[1]
     assert bounds.contact_distance[0] <= l <= min(bounds.contact_distance[1],
                                                   params.hand.finger_length - bounds.tip_margin)
-    path = write_optimum(result, tmp_path / "codesign.json")
     check = verify(result, path)
     assert check.verified, check.reason
     # Bending stress and deflection at the played-back peak force (1 % slack:
@@ -149,14 +143,14 @@ def test_codesigned_fingers_within_their_bounds_and_strength(params, objective, 
     assert force / stiffness <= 1.01 * bounds.deflection_ratio * l
     # The file carries the fingers; playback applies them unless overridden.
     proc = run_cli("fixed-point", "--json", "--set", "trajectory.shape=file",
-                   "--set", f"trajectory.file={tmp_path / 'codesign.json'}")
+                   "--set", f"trajectory.file={path}")
     assert proc.returncode == 0, proc.stderr
     played = json.loads(proc.stdout)
     assert played["params"]["hand"]["finger_thickness"] == pytest.approx(h)
     assert played["status"] == "stable"
     # Energy: the co-designed hand needs no more energy than the given one.
     if objective == "energy":
-        fixed = optimize(OptimalControlProblem.for_baseline(params, objective))
+        fixed, _ = solved_optimum(objective)
         assert result.objective_value <= fixed.objective_value + 1e-9
 
 

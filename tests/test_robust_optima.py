@@ -10,11 +10,11 @@ import pytest
 
 from analysis import FixedPointSolver, best_orbit, search_orbits
 from analysis.optimal import OptimalControlProblem
-from analysis.optimal.comparison import BasinSettings, RobustnessSettings, row_for
-from analysis.optimal.initial_guess import sine_for_task
 from analysis.optimal.problem import RobustSettings
-from analysis.optimal.workflow import optimize, playback_parameters, verify, write_optimum
+from analysis.optimal.workflow import playback_parameters, verify
 from analysis.scipy_baseline import ScipyDribbler
+from analysis.trajectory_measures import (BasinSettings, RobustnessSettings, basin_of_attraction,
+                                          measure_trajectory, with_trajectory_file)
 from analysis.validation import orbit_start, task_apex
 from sim.scenarios import simulate
 from sim.vertical import HAND
@@ -23,13 +23,11 @@ OBJECTIVES = ("peak-power", "peak-force")
 
 
 @pytest.fixture(scope="module")
-def robust_optima(params, tmp_path_factory):
-    out = {}
-    folder = tmp_path_factory.mktemp("robust")
-    for objective in OBJECTIVES:
-        result = optimize(OptimalControlProblem.for_baseline(params, objective, robust=True))
+def robust_optima(solved_optimum):
+    """The robust optima (solved once per test run: conftest's ``solved_optimum``)."""
+    out = {objective: solved_optimum(objective, robust=True) for objective in OBJECTIVES}
+    for result, _ in out.values():
         assert result.ok, result.reason
-        out[objective] = (result, write_optimum(result, folder / f"{objective}-robust.json"))
     return out
 
 
@@ -86,37 +84,37 @@ def test_an_independent_integration_reproduces_the_orbit(robust_optima, objectiv
     assert rho == pytest.approx(result.spectral_radius, abs=1e-6)
 
 
-def test_a_robust_optimum_clears_the_bar_of_the_task_tuned_sine(params, robust_optima):
+def test_a_robust_optimum_clears_the_bar_of_the_task_tuned_sine(params, robust_optima, task_sine):
     """Within the arm's limits, peak hand force and peak power below the
     sine's, basin and robustness at least the sine's, and 7/7 perturbed 6-DoF
     starts back on the task cycle (the issue's bar)."""
     apex = task_apex(params)
     basin, robust = BasinSettings(curve_scales=()), RobustnessSettings(samples=60)
-    sine = row_for("sine", sine_for_task(params, apex), basin, robust, task_apex=apex)
+    sine = measure_trajectory(task_sine, basin, robust, task_apex=apex)
     result, path = robust_optima["peak-power"]
-    row = row_for("peak-power-robust", playback_parameters(result, path), basin, robust,
-                  guess=result.state, task_apex=apex)
-    m, s = row.orbit.metrics, sine.orbit.metrics
-    assert row.peak_hand_acceleration <= params.robot.hand_acceleration_limit
+    optimum = measure_trajectory(with_trajectory_file(params, path), basin, robust,
+                                 guess=result.state, task_apex=apex)
+    m, s = optimum.orbit.metrics, sine.orbit.metrics
+    assert optimum.peak_hand_acceleration <= params.robot.hand_acceleration_limit
     assert m.peak_hand_force < s.peak_hand_force
     assert m.peak_hand_power < s.peak_hand_power
-    assert row.basin.share >= sine.basin.share
-    assert row.robustness.share >= sine.robustness.share
-    assert row.recovery.on_task == row.recovery.starts == 7 and row.recovery.nominal_on_task
+    assert optimum.basin.share >= sine.basin.share
+    assert optimum.robustness.share >= sine.robustness.share
+    assert optimum.recovery.on_task == optimum.recovery.starts == 7
+    assert optimum.recovery.nominal_on_task
     # No other stable orbit of period 1, 2 or 4 next to it (the plain optimum
     # has a second period-1 orbit and two period-4 bounces).
-    assert row.attractors == []
+    assert optimum.attractors == []
 
 
-def test_the_plain_optimum_without_the_robust_constraints_is_fragile(params, robust_optima):
+def test_the_plain_optimum_without_the_robust_constraints_is_fragile(params, robust_optima,
+                                                                      solved_optimum):
     """What the constraints buy: the plain peak-power optimum's basin on the
     same measure is a fraction of the robust one's."""
     apex = task_apex(params)
-    plain = optimize(OptimalControlProblem.for_baseline(params, "peak-power"))
+    plain, plain_path = solved_optimum("peak-power")
     settings = BasinSettings(curve_scales=())
-    solver = FixedPointSolver(playback_parameters(plain, write_optimum(
-        plain, robust_optima["peak-power"][1].parent / "plain.json")))
-    from analysis.optimal.comparison import basin_of_attraction
+    solver = FixedPointSolver(playback_parameters(plain, plain_path))
     fragile = basin_of_attraction(solver, solver.refine(plain.state), settings)
     result, path = robust_optima["peak-power"]
     solver = FixedPointSolver(playback_parameters(result, path))
@@ -125,17 +123,17 @@ def test_the_plain_optimum_without_the_robust_constraints_is_fragile(params, rob
     assert apex == pytest.approx(result.problem.task.apex_height)
 
 
-def test_a_codesigned_hand_keeps_the_ball_on_the_finger_in_regulation(params, tmp_path):
+def test_a_codesigned_hand_keeps_the_ball_on_the_finger_in_regulation(params, solved_optimum):
     """The co-designed contact distance stays 3 cm from the fingertip, the 6-DoF
     scenario holds the ball there (the file's finger middle), and the ball is
     kept on the task cycle."""
-    problem = OptimalControlProblem.for_baseline(params, "stability", codesign=True)
-    result = optimize(problem)
+    result, path = solved_optimum("stability", codesign=True)
     assert result.ok, result.reason
+    problem = result.problem
     l = result.hand["contact_distance"]
     assert l <= params.hand.finger_length - problem.bounds.tip_margin + 1e-9
     assert result.hand["finger_middle_offset"] == l
-    played = playback_parameters(result, write_optimum(result, tmp_path / "codesign.json"))
+    played = playback_parameters(result, path)
     assert played.hand.finger_middle_offset == pytest.approx(l)
     orbit = best_orbit(FixedPointSolver(played), guess=result.state)
     run = simulate(played, "regulation", orbit_start(played, orbit), progress=False,

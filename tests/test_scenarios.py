@@ -10,8 +10,6 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis.optimal import OptimalControlProblem
-from analysis.optimal.workflow import optimize, write_optimum
 from analysis.validation import TOLERANCES, orbit_start, validate_decay, validate_orbit
 from sim.parameters import load_parameters
 from sim.scenarios import SetpointSchedule, simulate
@@ -45,9 +43,8 @@ def test_a_vertical_perturbation_decays_at_the_rate_of_the_multipliers(params):
     assert decay.fitted_rate == pytest.approx(decay.spectral_radius, abs=0.01)
 
 
-def test_vertical_with_an_optimum_trajectory_file(params, tmp_path):
-    result = optimize(OptimalControlProblem.for_baseline(params, "peak-power"))
-    path = write_optimum(result, tmp_path / "peak-power.json")
+def test_vertical_with_an_optimum_trajectory_file(solved_optimum):
+    result, path = solved_optimum("peak-power")
     file_params = load_parameters(overrides={"trajectory.shape": "file",
                                              "trajectory.file": str(path)})
     check = validate_orbit(file_params, cycles=3)
