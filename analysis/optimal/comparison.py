@@ -56,12 +56,16 @@ class ComparisonRow(TrajectoryMeasures):
     """One trajectory of the comparison: its measures, its name and, for an
     optimum, the solve and its playback check.
 
-    params, orbit, basin, robustness, cycle, recovery, attractors,
-    peak_hand_acceleration, peak_hand_speed : the measures of the trajectory
-        as played back, the peaks in [m/s²] and [m/s]
+    Attributes
+    ----------
+    params, orbit, basin, robustness, cycle, recovery, attractors
+        The measures of the trajectory as played back
         (:class:`~analysis.trajectory_measures.TrajectoryMeasures`); for a
         failed solve the problem's parameters and no orbit, with the solver's
-        status and reason, NaN peaks and no measure.
+        status and reason, and no measure.
+    peak_hand_acceleration, peak_hand_speed
+        max |d²z_H/dt²| [m/s²] and max |dz_H/dt| [m/s] over a period (NaN for
+        a failed solve).
     """
 
     name: str
