@@ -16,7 +16,7 @@ import typing
 from dataclasses import dataclass
 from pathlib import Path
 
-from analysis.optimal.comparison import BasinSettings, RobustnessSettings
+from analysis.trajectory_measures import BasinSettings, RobustnessSettings
 from analysis.stiffness_study import StiffnessStudy
 from sim import ParameterError
 
