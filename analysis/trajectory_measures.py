@@ -43,6 +43,7 @@ from analysis.orbit_search import best_orbit, search_orbits
 from analysis.return_maps import TouchdownMap
 from controllers.trajectory_file import TrajectoryFileError, read_trajectory_file
 from sim import ParameterError, ParameterSet
+from sim.robot.interface import Robot
 
 __all__ = ["BasinSettings", "RobustnessSettings", "Basin", "Robustness", "Recovery",
            "RECOVERY_STARTS", "TrajectoryMeasures", "basin_of_attraction", "robustness",
@@ -371,7 +372,7 @@ def robustness(params: ParameterSet, orbit: Orbit,
 
 
 def recovery_6dof(params: ParameterSet, orbit: Orbit, task_apex: float,
-                  starts=RECOVERY_STARTS, robot: str = "ideal") -> Recovery:
+                  starts=RECOVERY_STARTS, robot: "str | Robot" = "ideal") -> Recovery:
     """Replay a trajectory in the 6-DoF ``regulation`` scenario
     (:func:`sim.scenarios.simulate`, the observer in the loop, the parameters'
     sensor noise) from its cycle's state at phase 0 and from perturbed starts,
@@ -387,9 +388,9 @@ def recovery_6dof(params: ParameterSet, orbit: Orbit, task_apex: float,
         The task's apex height [m], which the verdict's ``apex_error`` judges.
     starts : sequence of (Δz [m], Δv [m/s])
         The perturbations of the start.
-    robot : str
-        The robot that moves the hand, by name (``simulate``'s ``robot``):
-        ``"ideal"`` (the hand follows the command exactly) or ``"lwr"``.
+    robot : str or Robot
+        The robot that moves the hand (:func:`sim.robot.catalogue.robot_named`):
+        ``"ideal"`` (the hand follows the command exactly), ``"lwr"``, or a robot.
     """
     from sim.scenarios import simulate
 
@@ -502,7 +503,8 @@ class TrajectoryMeasures:
 def measure_trajectory(params: ParameterSet, basin: BasinSettings | None = BasinSettings(),
                        robust: RobustnessSettings | None = RobustnessSettings(), guess=None,
                        task_apex: float | None = None, recovery: bool = True,
-                       attractors: bool = True, robot: str = "ideal") -> TrajectoryMeasures:
+                       attractors: bool = True,
+                       robot: "str | Robot" = "ideal") -> TrajectoryMeasures:
     """Find the cycle of a trajectory and take every measure of it.
 
     Parameters
@@ -527,8 +529,8 @@ def measure_trajectory(params: ParameterSet, basin: BasinSettings | None = Basin
         (:func:`recovery_6dof`).
     attractors : bool
         Search the other stable orbits (:func:`other_attractors`).
-    robot : str
-        The robot of the 6-DoF recovery, by name (``"ideal"`` or ``"lwr"``).
+    robot : str or Robot
+        The robot of the 6-DoF recovery (:func:`recovery_6dof`).
 
     Returns
     -------

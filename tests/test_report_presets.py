@@ -13,7 +13,7 @@ from types import SimpleNamespace
 import pytest
 
 from analysis import studies
-from analysis.optimal.comparison import BasinSettings, RobustnessSettings
+from analysis.trajectory_measures import BasinSettings, RobustnessSettings
 from analysis.report_preset import (FULL_PRESET, QUICK_PRESET, REPORT_PRESETS, ReportPreset,
                                     load_preset)
 from cli.main import main
