@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= report
 
-.PHONY: setup report report-quick test docs docs-quick docs-check benchmark clean
+.PHONY: setup report report-quick test test-slow test-all docs docs-quick docs-check benchmark clean
 
 $(STAMP): pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
@@ -22,8 +22,15 @@ report: $(STAMP)
 report-quick: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/dribble report --quick --out $(OUT)
 
+# The fast tier (every module, a few minutes); the slow tier; both. CI runs
+# all of them (.ci/run), the slow tier on the quick report it builds once.
 test: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest -m "not slow and not docs"
+
+test-slow: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m pytest -m "slow and not docs"
+
+test-all: test test-slow
 
 # The documentation site (docs/, Sphinx), offline, warnings as errors; the
 # quick build executes only the fast tutorials (1-3), as the quick report.

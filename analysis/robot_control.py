@@ -111,7 +111,7 @@ class RobotAlone:
 
 
 def robot_alone(params: ParameterSet, robot: str | Robot = "lwr", hand=None,
-                acceleration=None) -> RobotAlone:
+                acceleration=None, compiled: bool = True) -> RobotAlone:
     """A robot holding the hand at a pose, alone (no ball): the same wiring of
     its controllers as in the closed loop.
 
@@ -123,6 +123,8 @@ def robot_alone(params: ParameterSet, robot: str | Robot = "lwr", hand=None,
         :func:`regulation_hand`); the stroke's height is the finger plane's.
     acceleration : (6,) the hand's acceleration at the start [m/s², rad/s²]
         (default: zero).
+    compiled : step the compiled tick when a C compiler is there (else, or
+        with False, CasADi's virtual machine: no compilation, slower ticks).
     """
     robot = robot_named(robot)
     hand = regulation_hand(params) if hand is None else np.asarray(hand, dtype=float)
@@ -131,7 +133,7 @@ def robot_alone(params: ParameterSet, robot: str | Robot = "lwr", hand=None,
         hand, np.zeros(6) if acceleration is None else np.asarray(acceleration, dtype=float),
         float(hand[2] - params.hand.plane_offset), along, np.zeros(6)))
     alone = RobotAlone(robot, params, start, robot.config_vector(params, start.setup),
-                       robot.alone_function(compiled=True), np.zeros(0))
+                       robot.alone_function(compiled=compiled), np.zeros(0))
     alone.state = alone.layout.pack(robot=start.state, hand=hand, sample=start.load)
     return alone
 

@@ -36,7 +36,7 @@ _EXPORTS = {
     "load_compensation": ["measured_link_state", "acceleration_observer_step",
                           "hand_load_wrench"],
     "lateral": ["LateralGains", "TiltController", "ball_polar", "hand_coordinates", "wrap_angle",
-                "radial_direction", "polar_position"],
+                "radial_direction", "polar_position", "polar_coordinates"],
     "observer": [
         "ObserverSettings", "ObserverModel", "BallObserver", "solidify", "CENTRE_DIRECTIONS",
         "OBSERVER_METHODS", "OBSERVER_OUTPUTS"

@@ -37,7 +37,7 @@ import numpy as np
 from controllers.hand_pose import euler_rotation
 
 __all__ = ["LateralGains", "TiltController", "ball_polar", "hand_coordinates", "wrap_angle",
-           "radial_direction", "polar_position"]
+           "radial_direction", "polar_position", "polar_coordinates"]
 
 
 @dataclass(frozen=True)
@@ -103,6 +103,18 @@ def polar_position(distance, azimuth):
     if isinstance(azimuth, (ca.SX, ca.MX, ca.DM)) or isinstance(distance, (ca.SX, ca.MX, ca.DM)):
         return distance * radial_direction(azimuth)
     return np.asarray(distance, dtype=float)[..., None] * radial_direction(azimuth)
+
+
+def polar_coordinates(xy) -> tuple:
+    """(d, φ) of horizontal points, d = √(x² + y²) [m] and φ = atan2(−x, y)
+    [rad] in (−π, π] (eq. 2, the inverse of :func:`polar_position`; numbers).
+
+    Parameters
+    ----------
+    xy : (n, 2 or more) points, x and y first [m] (or one point).
+    """
+    xy = np.asarray(xy, dtype=float)
+    return np.hypot(xy[..., 0], xy[..., 1]), np.arctan2(-xy[..., 0], xy[..., 1])
 
 
 def ball_polar(position, velocity):

@@ -47,7 +47,7 @@ _EXPORTS = {
     "run_plots": ["time_series_figure", "lateral_figure", "forces_figure",
                   "observer_error_figure"],
     "run_log": ["hand_rotations", "HandPoints", "hand_points", "plane_height",
-                "polar_coordinates", "setpoint_xy", "FLOOR_CONTACT", "FINGER_CONTACT",
+                "setpoint_xy", "FLOOR_CONTACT", "FINGER_CONTACT",
                 "contact_intervals", "window_rows", "thinned_rows", "contact_window"],
     "animation": ["animation_figure", "frame_rows", "animate"],
     "filter_plots": ["bode_figure"],

@@ -16,6 +16,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch
 from matplotlib.ticker import MaxNLocator
 
+from controllers.lateral import radial_direction
 from reports.canvas import (AXES_TITLE, FINGER_COLOUR, HAND_COLOUR, equal_axes, fixed_grid,
                             new_figure, top_view_limits)
 from reports.run_log import (FINGER_CONTACT, FLOOR_CONTACT, contact_intervals, hand_points,
@@ -70,7 +71,7 @@ def animation_figure(result, dpi: int = 100):
     top.set_ylabel("y [m]")
     top.set_title("top view", **AXES_TITLE)
     # Side view: distances along the set-point's radial direction.
-    radial = np.column_stack([-np.sin(sp[:, 1]), np.cos(sp[:, 1])])
+    radial = radial_direction(sp[:, 1])
     along = lambda p: np.einsum("ij,ij->i", p[:, 0:2], radial)  # noqa: E731
     rad = np.concatenate([along(ball) - r, along(ball) + r, along(hand.clamp), along(hand.tip)])
     z_top = float(max(hand.clamp[:, 2].max(), hand.tip[:, 2].max(), ball[:, 2].max() + r))

@@ -18,7 +18,9 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["hand_rotations", "HandPoints", "hand_points", "plane_height", "polar_coordinates",
+from controllers.lateral import polar_position
+
+__all__ = ["hand_rotations", "HandPoints", "hand_points", "plane_height",
            "setpoint_xy", "FLOOR_CONTACT", "FINGER_CONTACT", "contact_intervals",
            "window_rows", "thinned_rows", "contact_window"]
 
@@ -106,17 +108,6 @@ def plane_height(hand: HandPoints, xy: np.ndarray) -> np.ndarray:
     return hand.clamp[:, 2] - (n[:, 0] * off[:, 0] + n[:, 1] * off[:, 1]) / n[:, 2]
 
 
-def polar_coordinates(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """d_B [m] and φ_B [rad] of points.
-
-    Parameters
-    ----------
-    xy : numpy.ndarray
-        (n, 2 or more) points, x and y first [m].
-    """
-    return np.hypot(xy[:, 0], xy[:, 1]), np.arctan2(-xy[:, 0], xy[:, 1])
-
-
 def setpoint_xy(result) -> np.ndarray:
     """(n, 2) x, y [m] of the set-point (d_B,des, φ_B,des) in every log row.
 
@@ -126,7 +117,7 @@ def setpoint_xy(result) -> np.ndarray:
         The run (its ``setpoints``).
     """
     sp = result.setpoints
-    return np.column_stack([-sp[:, 0] * np.sin(sp[:, 1]), sp[:, 0] * np.cos(sp[:, 1])])
+    return polar_position(sp[:, 0], sp[:, 1])
 
 
 def contact_intervals(result, code: int) -> list[tuple[float, float]]:

@@ -21,11 +21,12 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import LogLocator, MaxNLocator, NullFormatter
 
+from controllers.lateral import polar_coordinates
 from reports.canvas import (AXES_TITLE, BALL_COLOUR, ESTIMATE_COLOUR, FINGER_SHADE, FLOOR_SHADE,
                             HAND_COLOUR, SETPOINT_COLOUR, ensure_span, equal_axes, fixed_grid,
                             legend_right, new_figure, shade_spans, top_view_limits)
 from reports.run_log import (FINGER_CONTACT, FLOOR_CONTACT, contact_intervals, contact_window,
-                             hand_points, plane_height, polar_coordinates, setpoint_xy,
+                             hand_points, plane_height, setpoint_xy,
                              thinned_rows, window_rows)
 
 __all__ = ["time_series_figure", "lateral_figure", "forces_figure", "observer_error_figure"]

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.hand_pose import euler_rotation
-from controllers.lateral import polar_position
+from controllers.lateral import polar_coordinates, polar_position
 from sim.integrator import TICK_STATUS
 
 __all__ = ["Check", "STATUS_ORDER", "judge", "tracking_metrics", "severity", "lost_reason",
@@ -125,9 +125,8 @@ def judge(result, task_apex: float | None) -> tuple[dict[str, Check], list[str]]
 
 def _polar(xy: np.ndarray) -> np.ndarray:
     """(n, 2) (d_B, φ_B) of horizontal positions, φ_B unwrapped."""
-    d = np.hypot(xy[:, 0], xy[:, 1])
-    phi = np.unwrap(np.arctan2(-xy[:, 0], xy[:, 1]))
-    return np.column_stack([d, phi])
+    d, phi = polar_coordinates(xy)
+    return np.column_stack([d, np.unwrap(phi)])
 
 
 def _first_crossing(times: np.ndarray, progress: np.ndarray, level: float) -> float | None:

@@ -3,10 +3,14 @@ tests import live in :mod:`tests.command_line`)."""
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import pytest
 
 from analysis import FixedPointSolver, best_orbit
 from sim import default_parameters, model_of
+from tests.command_line import run_cli
 
 
 @pytest.fixture(scope="session")
@@ -66,3 +70,57 @@ def task_sine(params, nominal_orbit):
     sine = sine_for_task(params, nominal_orbit.metrics.apex_height)
     assert sine is not None
     return sine
+
+
+# --- the nominal runs and the quick report, once per test run -----------------------
+
+@pytest.fixture(scope="session")
+def nominal_start(params, nominal_orbit):
+    """The ball's state at hand phase 0 on the nominal orbit, where every scenario starts."""
+    from analysis.validation import orbit_start
+
+    return orbit_start(params, nominal_orbit)
+
+
+@pytest.fixture(scope="session")
+def nominal_apex(params, nominal_orbit):
+    """The nominal orbit's apex, which the verdict's ``apex_error`` judges [m]."""
+    from analysis.validation import task_apex
+
+    return task_apex(params, nominal_orbit)
+
+
+@pytest.fixture(scope="session")
+def nominal_run(params, nominal_start, nominal_apex):
+    """``nominal_run(scenario)``: the scenario at the default parameters over
+    its own duration on the ideal robot, judged against the nominal apex,
+    simulated at the first request and kept for the run. Tests read it; none
+    may change it."""
+    from sim.scenarios import simulate
+
+    cache = {}
+
+    def run(name: str):
+        if name not in cache:
+            cache[name] = simulate(params, name, nominal_start, progress=False,
+                                   task_apex=nominal_apex)
+        return cache[name]
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def quick_report(tmp_path_factory) -> Path:
+    """The quick report's directory: ``$DRIBBLE_REPORT_DIR`` when set (CI
+    builds it once with ``make report-quick`` and its documentation checks
+    read the same), else ``dribble report --quick`` run here once."""
+    given = os.environ.get("DRIBBLE_REPORT_DIR")
+    if given:
+        folder = Path(given).resolve()
+        assert (folder / "index.html").is_file() and (folder / "manifest.json").is_file(), \
+            f"DRIBBLE_REPORT_DIR={given}: no quick report there (make report-quick)"
+        return folder
+    folder = tmp_path_factory.mktemp("report")
+    proc = run_cli("report", "--quick", "--out", str(folder), timeout=1800)
+    assert proc.returncode == 0, f"stdout:\n{proc.stdout}\nstderr:\n{proc.stderr}"
+    return folder

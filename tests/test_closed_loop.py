@@ -116,7 +116,6 @@ class HalfwayHand(Robot):
                            {"lag": command - hand})
 
 
-@pytest.mark.slow
 def test_a_new_robot_is_a_new_class_not_new_branches(monkeypatch):
     """The loop runs a robot it has never seen: its state, log fields and
     name come with it (traced without compiling, to keep the test short)."""
@@ -134,3 +133,26 @@ def test_a_new_robot_is_a_new_class_not_new_branches(monkeypatch):
     commanded = result.log["commanded_hand"][1:]
     hand = result.log["hand_coordinates"][1:]
     assert np.allclose(commanded - hand, lag, atol=1e-12)
+
+
+def test_simulate_is_its_four_stages(params, nominal_start, nominal_apex):
+    """``simulate`` is ``loop_inputs``, ``loop_start``, ``run_loop`` and
+    ``judge_run``, each callable on its own: the stages give the same run to
+    the last bit, and each stage's product says what it holds."""
+    from sim.closed_loop import INPUTS
+    from sim.scenarios import judge_run, loop_inputs, loop_start, run_loop, simulate
+
+    inputs = loop_inputs(params, "regulation", duration=0.6)
+    assert inputs.ticks == 600 and inputs.rows.shape == (600, INPUTS.size)
+    assert np.array_equal(INPUTS.split(inputs.rows)["stroke"], inputs.stroke[:, 1:].T)
+    start = loop_start(params, inputs, nominal_start)
+    assert start.loop.robot.name == "ideal" and start.state.size == start.loop.state_layout.size
+    assert np.array_equal(start.loop.state_layout.split(start.state)["command"],
+                          start.loop.state_layout.split(start.state)["hand"])
+    run = run_loop(params, inputs, start, progress=False)
+    assert run.rows.shape == (600, start.loop.log_layout.size) and run.status is None
+    staged = judge_run(params, inputs, start, run, nominal_apex)
+    whole = simulate(params, "regulation", nominal_start, duration=0.6, progress=False,
+                     task_apex=nominal_apex)
+    assert np.array_equal(staged.log.rows, whole.log.rows)
+    assert staged.status == whole.status and staged.events == whole.events

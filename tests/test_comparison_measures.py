@@ -32,6 +32,7 @@ def sine(task_sine):
     return task_sine, solver, best_orbit(solver)
 
 
+@pytest.mark.slow
 def test_the_basin_is_that_of_a_brute_force_iteration(sine):
     """Every start of a 7×7 grid iterated 600 periods in one integration, then
     judged by its distance to the cycle alone: the batched, early-stopping
@@ -92,6 +93,7 @@ def test_a_row_of_an_optimum_keeps_the_keys_of_dribble_compare(solved_optimum):
     assert list(failed.to_json()) == ROW_KEYS + OPTIMUM_KEYS[:5]
 
 
+@pytest.mark.slow
 def test_compare_places_the_sinusoids_by_name(params, task_sine, tmp_path):
     """Without optima, the rows are the paper's sinusoid and the task-tuned
     sine (found by its role, whatever the order the rows were computed in),

@@ -73,3 +73,18 @@ def test_generated_reference_pages(site):
     assert "--period-multiple" in cli and "--scenario" in cli and "--resume" in cli
     outputs = (site / "outputs.html").read_text(encoding="utf-8")
     assert "estimated_ball_position" in outputs and "spectral_radius" in outputs
+
+
+def test_the_report_page_links_the_built_report(site):
+    """The report page links the report that ``make report`` writes beside the
+    site (``report/`` next to ``docs/``); where one was built (CI: the quick
+    report, ``DRIBBLE_REPORT_DIR``, which the slow tier's report checks read
+    too) the link opens its index."""
+    page = site / "report.html"
+    links = re.findall(r'href="([^"]*report/index\.html)"', page.read_text(encoding="utf-8"))
+    assert links, "the report page does not link report/index.html"
+    built = os.environ.get("DRIBBLE_REPORT_DIR")
+    if built:
+        target = (page.parent / links[0]).resolve()
+        assert target == (REPO / built).resolve() / "index.html", (target, built)
+        assert target.is_file() and target.stat().st_size > 10_000

@@ -64,7 +64,6 @@ def test_warm_start_and_fixed_point_sensitivity(params, nominal_orbit):
     np.testing.assert_allclose(tangent[:, j], fd, rtol=1e-5)
 
 
-@pytest.mark.slow
 def test_rigid_impact_limit(params):
     """Stiffer floor and hand (D_F scaled with K_F, so e(v) is fixed): the orbit
     and multipliers converge to those of an independent impact map, with the
@@ -155,6 +154,7 @@ def test_cli_no_orbit_exits_0():
     assert data["status"] == "no-orbit" and data["reason"]
 
 
+@pytest.mark.slow
 def test_benchmark_command_runs_and_its_baseline_agrees(params):
     from analysis.benchmark import format_benchmark, run_benchmark
     result = run_benchmark(params, repeat=1, brute_force_starts=10)

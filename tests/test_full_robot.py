@@ -29,6 +29,28 @@ def _hold(params, hand):
     return hand[0:6], np.zeros(6), stroke
 
 
+def test_the_arm_alone_holds_still_in_the_virtual_machine():
+    """The fast tier's look at the arm in the loop's wiring, without compiling
+    it: 40 ticks of the arm alone at rest under its controllers, its load
+    compensation and shaper (CasADi's virtual machine); the hand stays within
+    5 µm of the command, the torques within their limits, the load estimate
+    near the hand's weight."""
+    params = default_parameters()
+    hand, _ = _start(params)
+    alone = robot_alone(params, "lwr", hand, compiled=False)
+    x = alone.state
+    for _ in range(40):
+        x, log = alone.step(x, *_hold(params, hand))
+    position = alone.layout.split(x)["hand"][0:3]
+    assert np.max(np.abs(position - hand[0:3])) < 5e-6
+    assert np.all(np.abs(log["motor_torque"]) < [176, 176, 100, 100, 100, 38, 38])
+    from sim.robot.arm import arm_model
+
+    weight = arm_model().hand.mass * params.gravity  # the hand's weight on the sensor
+    assert abs(np.linalg.norm(log["load_estimate"][0:3]) - weight) < 0.05 * weight
+
+
+@pytest.mark.slow
 def test_the_arm_start_under_gravity_compensation_stays_at_rest():
     """Motors at θ = q + K_J⁻¹·g(q), the command at the hand's pose: the
     gravity compensation from motor positions holds the arm (with its load
@@ -46,6 +68,7 @@ def test_the_arm_start_under_gravity_compensation_stays_at_rest():
     assert worst < 5e-5, worst
 
 
+@pytest.mark.slow
 def test_the_impedance_step_response_matches_its_linearisation():
     """A 5 mm step of the commanded height (through the command shaper, as
     the closed loop commands it): the nonlinear arm under its controller
@@ -89,6 +112,7 @@ def vertical_run():
                             progress=False, task_apex=task_apex(params))
 
 
+@pytest.mark.slow
 def test_the_load_observer_sees_the_hand_accelerate(vertical_run):
     """Eq. 20-21: the observed vertical acceleration of the hand follows the
     simulated one (RMS error under a fifth of the stroke's RMS acceleration),
@@ -108,6 +132,7 @@ def test_the_load_observer_sees_the_hand_accelerate(vertical_run):
         0.25 * np.sqrt(np.mean(load ** 2))
 
 
+@pytest.mark.slow
 def test_vertical_on_the_arm_with_the_paper_stroke_dribbles_and_drifts(vertical_run):
     """``vertical --robot lwr`` for 2 s with the defaults (the paper's stroke,
     77 m/s², beyond the elbow's torque): the arm keeps the ball bouncing
@@ -123,6 +148,7 @@ def test_vertical_on_the_arm_with_the_paper_stroke_dribbles_and_drifts(vertical_
     assert abs(distance[-1] - distance[0]) > 0.02
 
 
+@pytest.mark.slow
 def test_vertical_on_the_arm_reaches_a_periodic_cycle_below_the_one_dof_apex():
     """``vertical --robot lwr`` with the task sine for 6 s reaches a periodic
     cycle (the last five apexes within 0.5 mm of each other, one hand and one
@@ -152,6 +178,7 @@ def test_vertical_on_the_arm_reaches_a_periodic_cycle_below_the_one_dof_apex():
     assert lost.status == "lost" and lost.duration < 3.0
 
 
+@pytest.mark.slow
 def test_the_arm_figure_is_readable(vertical_run):
     """``arm.png``: axes labelled with units, legends inside the figure and over
     no data, ticks that do not collide (:func:`figure_checks.check_readable`)."""
@@ -163,6 +190,7 @@ def test_the_arm_figure_is_readable(vertical_run):
     check_readable(arm_figure(run), "arm.png")
 
 
+@pytest.mark.slow
 def test_regulation_on_the_arm_keeps_the_cycle_and_settles():
     """``regulation --robot lwr`` with the task the arm can follow
     (``sim/robot/lwr_task.toml``: the task-tuned sine, integral lateral
@@ -243,6 +271,7 @@ def test_the_substeps_resolve_the_stiffest_joint_mode():
     assert modes[-1] / (params.sensor.rate * ARM_SUBSTEPS) < 0.5
 
 
+@pytest.mark.slow
 def test_the_simulation_benchmark_times_the_arm():
     """``dribble benchmark --simulate --robot lwr`` (short): its chunks are timed
     and classed, and the arm runs faster than real time."""
@@ -255,6 +284,7 @@ def test_the_simulation_benchmark_times_the_arm():
     assert result["realtime_factor"] > 1.0
 
 
+@pytest.mark.slow
 def test_the_paper_strokes_joins_ask_the_motors_no_spike():
     """The paper's stroke has jerk jumps at τ = 0 and 4T/5, and at 1 kHz the
     ticks land on them. With the stroke's exact one-sided derivatives the

@@ -51,6 +51,7 @@ def test_ad_jacobian_of_each_map_equals_central_differences(section, model, para
         assert np.all(err[:, j] <= AD_FD_RTOL * max(scale[j], 1e-12)), key
 
 
+@pytest.mark.slow
 def test_energy_is_conserved_without_damping_and_hand_over_20_bounces(params):
     model = VerticalModel(params.trajectory.shape, contacts=("floor",))
     p = model.parameter_vector(params.replace(**{"floor.damping": 0.0}))

@@ -161,6 +161,7 @@ def test_an_unreachable_apex_is_an_infeasibility_result(params):
     assert "IPOPT" in result.reason and "apex 0.9 m" in result.reason
 
 
+@pytest.mark.slow
 def test_cli_infeasible_task_exits_0_with_the_result():
     # The arm cannot lift the hand to the paper's apex height.
     proc = run_cli("optimize", "--json", "--objective", "energy", "--set",
@@ -205,6 +206,7 @@ def test_malformed_trajectory_file_exits_2_naming_the_problem(optima, tmp_path, 
     assert "trajectory.file" in proc.stderr and message in proc.stderr, proc.stderr
 
 
+@pytest.mark.slow
 def test_file_trajectory_plays_back_in_region_and_rejects_its_fixed_keys(optima, tmp_path):
     _, path = optima["peak-power"]
     proc = run_cli("region", "--json", "--set", "trajectory.shape=file", "--set",

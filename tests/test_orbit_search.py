@@ -23,12 +23,15 @@ MISSED_POINT = {"trajectory.amplitude": 0.15, "trajectory.offset": 0.65}
 #: which the search must find too; "none" — nothing, and the search must not
 #: find any orbit either.
 POINTS = [
-    pytest.param(MISSED_POINT, 1, "attractor", id="issue-point-stable-and-unstable"),
-    pytest.param({}, 1, "attractor", id="nominal-stable"),
-    pytest.param({"hand.finger_thickness": 0.0005}, 1, "attractor", id="soft-hand-stable"),
-    pytest.param({"trajectory.amplitude": 0.3}, 2, "attractor", id="flip-region-period-2"),
+    pytest.param(MISSED_POINT, 1, "attractor", id="issue-point-stable-and-unstable",
+                 marks=pytest.mark.slow),
+    pytest.param({}, 1, "attractor", id="nominal-stable", marks=pytest.mark.slow),
+    pytest.param({"hand.finger_thickness": 0.0005}, 1, "attractor", id="soft-hand-stable",
+                 marks=pytest.mark.slow),
+    pytest.param({"trajectory.amplitude": 0.3}, 2, "attractor", id="flip-region-period-2",
+                 marks=pytest.mark.slow),
     pytest.param({"trajectory.shape": "sine", "trajectory.amplitude": 0.1}, 2, "attractor",
-                 id="sine-flip-region-period-2"),
+                 id="sine-flip-region-period-2", marks=pytest.mark.slow),
     pytest.param({"trajectory.amplitude": 0.05, "trajectory.offset": 0.6}, 1, "none",
                  id="no-orbit"),
     pytest.param({"trajectory.amplitude": 0.1, "trajectory.offset": 0.4}, 1, "none",
@@ -36,7 +39,6 @@ POINTS = [
 ]
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("overrides, k, expected", POINTS)
 def test_search_finds_every_orbit_that_brute_force_finds(params, overrides, k, expected):
     """Brute force: 40 touchdowns (8 phases x 5 speeds spanning the lower box)

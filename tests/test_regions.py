@@ -115,10 +115,12 @@ def stable_edges(ds) -> set:
     return out
 
 
-@pytest.mark.parametrize("x, y", [(X_AXIS, Y_AXIS),
-                                  ("trajectory.amplitude=0.05:0.35:9", "trajectory.offset=0.3:0.7:7"),
-                                  ("hand.finger_thickness=0.0003:0.003:6",
-                                   "trajectory.amplitude=0.1:0.3:6")])
+@pytest.mark.parametrize("x, y", [
+    (X_AXIS, Y_AXIS),
+    pytest.param("trajectory.amplitude=0.05:0.35:9", "trajectory.offset=0.3:0.7:7",
+                 marks=pytest.mark.slow),
+    pytest.param("hand.finger_thickness=0.0003:0.003:6", "trajectory.amplitude=0.1:0.3:6",
+                 marks=pytest.mark.slow)])
 def test_every_boundary_edge_has_a_point_or_a_reason(params, x, y, small_map):
     ds = small_map if (x, y) == (X_AXIS, Y_AXIS) else \
         sweep_in_memory(small_spec(params, x, y), boundaries=True)
@@ -150,6 +152,7 @@ def test_serial_processes_and_dask_give_identical_datasets(params, tmp_path):
     assert_same_dataset(serial, on_disk)
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_to_the_uninterrupted_result(params, tmp_path):
     args = ["region", "--x", "trajectory.amplitude=0.12:0.3:6", "--y",
             "trajectory.offset=0.38:0.52:3", "--no-boundaries"]
@@ -200,13 +203,24 @@ BAD_GRIDS = [
 
 
 @pytest.mark.parametrize("argv, option", BAD_GRIDS, ids=[" ".join(a) for a, _ in BAD_GRIDS])
-def test_bad_grid_options_exit_2_naming_them(argv, option, tmp_path):
+def test_bad_grid_options_exit_2_naming_them(argv, option, tmp_path, capsys):
+    # In-process (the command's own main); the test below runs one as a user would.
+    from cli.main import main
+
+    assert main(["region", *argv, "--out", str(tmp_path / "r")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and option in lines[0], lines
+
+
+def test_a_bad_grid_exits_2_from_the_command_line(tmp_path):
+    argv, option = BAD_GRIDS[0]
     proc = run_cli("region", *argv, "--out", str(tmp_path / "r"))
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and option in lines[0], proc.stderr
 
 
+@pytest.mark.slow
 def test_resume_of_another_sweep_is_refused(params, tmp_path):
     out = tmp_path / "r"
     first = run_cli("region", "--x", "trajectory.amplitude=0.18:0.22:2", "--y",

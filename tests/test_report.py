@@ -1,16 +1,21 @@
-"""End-to-end check of ``dribble report --quick``: every promised artefact exists and is usable."""
+"""End-to-end check of ``dribble report --quick``: every promised artefact exists and is usable.
+
+The quick report takes minutes: these tests are the slow tier's, and they
+read the one quick report of the test run (``quick_report`` in
+``tests/conftest.py``; CI builds it once with ``make report-quick`` and
+shares it with the documentation checks).
+"""
 
 from __future__ import annotations
 
 import csv
 import json
-import os
 import struct
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+pytestmark = pytest.mark.slow
 
 # The repository root, independent of the directory pytest is started from.
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -27,15 +32,9 @@ def _png_size(path: Path) -> tuple[int, int]:
 
 
 @pytest.fixture(scope="module")
-def report_dir(tmp_path_factory) -> Path:
-    """Run the CLI once for the module (the orbit solve dominates the run time)."""
-    out = tmp_path_factory.mktemp("report")
-    env = dict(os.environ, MPLBACKEND="Agg")
-    result = subprocess.run(
-        [sys.executable, "-m", "cli.main", "report", "--quick", "--out", str(out)],
-        cwd=REPO_ROOT, env=env, capture_output=True, text=True, timeout=900)
-    assert result.returncode == 0, f"stdout:\n{result.stdout}\nstderr:\n{result.stderr}"
-    return out
+def report_dir(quick_report) -> Path:
+    """The quick report of this test run (built once, :func:`conftest.quick_report`)."""
+    return quick_report
 
 
 @pytest.fixture(scope="module")

@@ -31,6 +31,7 @@ def robust_optima(solved_optimum):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("objective", OBJECTIVES)
 def test_the_constraints_hold_on_a_fine_grid_in_playback(robust_optima, objective):
     result, path = robust_optima[objective]
@@ -52,6 +53,7 @@ def test_the_constraints_hold_on_a_fine_grid_in_playback(robust_optima, objectiv
     assert np.max(acceleration) <= 1e-6 * params.robot.hand_acceleration_limit
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("objective", OBJECTIVES)
 def test_every_corner_has_its_stable_orbit_near_the_task_in_playback(params, robust_optima,
                                                                       objective):
@@ -73,6 +75,7 @@ def test_every_corner_has_its_stable_orbit_near_the_task_in_playback(params, rob
         assert abs(found.metrics.apex_height - apex) <= settings.corner_apex_tolerance + 1e-6
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("objective", OBJECTIVES)
 def test_an_independent_integration_reproduces_the_orbit(robust_optima, objective):
     """The file summed by numpy and integrated by scipy's solve_ivp."""
@@ -84,6 +87,7 @@ def test_an_independent_integration_reproduces_the_orbit(robust_optima, objectiv
     assert rho == pytest.approx(result.spectral_radius, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_a_robust_optimum_clears_the_bar_of_the_task_tuned_sine(params, robust_optima, task_sine):
     """Within the arm's limits, peak hand force and peak power below the
     sine's, basin and robustness at least the sine's, and 7/7 perturbed 6-DoF
@@ -107,6 +111,7 @@ def test_a_robust_optimum_clears_the_bar_of_the_task_tuned_sine(params, robust_o
     assert optimum.attractors == []
 
 
+@pytest.mark.slow
 def test_the_plain_optimum_without_the_robust_constraints_is_fragile(params, robust_optima,
                                                                       solved_optimum):
     """What the constraints buy: the plain peak-power optimum's basin on the
@@ -123,6 +128,7 @@ def test_the_plain_optimum_without_the_robust_constraints_is_fragile(params, rob
     assert apex == pytest.approx(result.problem.task.apex_height)
 
 
+@pytest.mark.slow
 def test_a_codesigned_hand_keeps_the_ball_on_the_finger_in_regulation(params, solved_optimum):
     """The co-designed contact distance stays 3 cm from the fingertip, the 6-DoF
     scenario holds the ball there (the file's finger middle), and the ball is

@@ -63,9 +63,9 @@ def test_the_set_point_rate_is_the_derivative_of_the_schedule():
 
 
 @pytest.fixture(scope="module")
-def start(params):
+def start(nominal_start):
     """The ball's state at hand phase 0 on the 1-DoF orbit, where every scenario starts."""
-    return orbit_start(params)
+    return nominal_start
 
 
 def _settled(result, after: float):
@@ -73,8 +73,8 @@ def _settled(result, after: float):
 
 
 @pytest.mark.parametrize("name, settle", [("planar", 2.0), ("regulation", 2.5)])
-def test_the_ball_settles_at_the_set_point_and_the_observer_converges(params, start, name, settle):
-    result = simulate(params, name, start, progress=False)
+def test_the_ball_settles_at_the_set_point_and_the_observer_converges(nominal_run, name, settle):
+    result = nominal_run(name)
     assert result.status == "kept", result.reason
     cycles = result.cycle_metrics()
     assert len(cycles) >= 15
@@ -89,8 +89,8 @@ def test_the_ball_settles_at_the_set_point_and_the_observer_converges(params, st
         assert np.max(np.abs(ball[:, 11:13])) <= 1e-12
 
 
-def test_tracking_keeps_the_cycle_through_the_simultaneous_set_point_change(params, start):
-    result = simulate(params, "tracking", start, progress=False)
+def test_tracking_keeps_the_cycle_through_the_simultaneous_set_point_change(nominal_run):
+    result = nominal_run("tracking")
     assert result.status == "kept", result.reason
     cycles = result.cycle_metrics()
     assert all((c["hand_contacts"], c["floor_contacts"]) == (1, 1) for c in cycles)

@@ -138,6 +138,7 @@ def test_the_animation_shows_every_finger_contact(runs):
         assert np.any((shown >= start) & (shown <= end)), (start, end)
 
 
+@pytest.mark.slow
 def test_save_simulation_writes_the_figures_and_a_large_gif(runs, tmp_path):
     from PIL import Image
 

@@ -30,18 +30,18 @@ TRACKING_TARGET = 0.03
 
 
 @pytest.fixture(scope="module")
-def start(params, nominal_orbit):
-    return orbit_start(params, nominal_orbit)
+def start(nominal_start):
+    return nominal_start
 
 
 @pytest.fixture(scope="module")
-def apex(params, nominal_orbit):
-    return task_apex(params, nominal_orbit)
+def apex(nominal_apex):
+    return nominal_apex
 
 
-def test_the_nominal_runs_are_kept_with_every_check_passed(params, start, apex):
+def test_the_nominal_runs_are_kept_with_every_check_passed(nominal_run):
     for name in ("vertical", "planar", "regulation"):
-        result = simulate(params, name, start, progress=False, task_apex=apex)
+        result = nominal_run(name)
         assert result.status == "kept", (name, result.reason)
         assert result.checks and all(c.passed for c in result.checks.values())
         # The apex is the 1-DoF orbit's to a fraction of a millimetre.
@@ -168,13 +168,13 @@ def test_tracking_metrics_of_a_ball_a_known_time_behind(params):
         assert m["tracking_lag_by_coordinate"][coordinate]["lag"] == pytest.approx(0.5, abs=2e-3)
 
 
-def test_the_sliding_mode_observer_tracks_the_ball(params, start, apex):
+def test_the_sliding_mode_observer_tracks_the_ball(params, start, apex, nominal_run):
     smo = params.replace(**{"observer.method": "sliding_mode"})
     result = simulate(smo, "regulation", start, progress=False, task_apex=apex)
     assert result.status == "kept", result.reason
     assert result.checks["observer_error"].value <= 0.005
     # It is a different law: the same run differs from the Kalman one.
-    kalman = simulate(params, "regulation", start, progress=False, task_apex=apex)
+    kalman = nominal_run("regulation")
     assert kalman.checks["observer_error"].value != result.checks["observer_error"].value
 
 
@@ -189,6 +189,7 @@ def test_the_hunt_crossley_restitution_has_a_closed_form(params):
     assert hunt_crossley_restitution(params.floor.stiffness, 0.0, 3.0) == 1.0
 
 
+@pytest.mark.slow
 def test_cli_simulate_reports_checks_and_the_wall_split(tmp_path):
     proc = run_cli("simulate", "--scenario", "regulation", "--no-animation", "--out",
                    str(tmp_path / "run"), "--json")
@@ -217,6 +218,7 @@ def test_ramp_time_is_bad_input_outside_tracking(tmp_path):
     assert "--ramp-time" in proc.stderr and "tracking" in proc.stderr
 
 
+@pytest.mark.slow
 def test_the_closed_loop_figures_are_labelled_with_units_and_hide_nothing(params):
     """The report's figures of this study, read as the simulation figures are."""
     from analysis.closed_loop_robustness import mismatch_sweep
