@@ -154,5 +154,5 @@ def test_simulate_is_its_four_stages(params, nominal_start, nominal_apex):
     staged = judge_run(params, inputs, start, run, nominal_apex)
     whole = simulate(params, "regulation", nominal_start, duration=0.6, progress=False,
                      task_apex=nominal_apex)
-    assert np.array_equal(staged.log.rows, whole.log.rows)
+    assert np.array_equal(staged.log.rows, whole.log.rows, equal_nan=True)  # NaN: no solidified point at t = 0
     assert staged.status == whole.status and staged.events == whole.events
