@@ -303,14 +303,12 @@ class ClosedLoop:
             observer=self.observer.initial_state(*guess), tilt=np.zeros(TiltController.state_size),
             robot=robot.state)
 
-    def initial_log_row(self, state: np.ndarray, setpoint, robot: RobotStart) -> np.ndarray:
+    def initial_log_row(self, state: np.ndarray, robot: RobotStart) -> np.ndarray:
         """The log row of the initial state (what the loop knows at t = 0).
 
         Parameters
         ----------
         state : the initial loop state (:meth:`initial_state`).
-        setpoint : (d_B,des [m], φ_B,des [rad]) at t = 0 (not logged; for symmetry
-            with the ticks' rows).
         robot : the robot's start.
         """
         s = self.state_layout.split(state)

@@ -388,7 +388,7 @@ def loop_start(params: ParameterSet, inputs: LoopInputs, initial_state: tuple[fl
              ball[VELOCITY] + err_v * radial)
     state = loop.initial_state(ball, mode, hand, contact, guess, robot_start)
     return LoopStart(loop, config, loop.config_vector(config), state, robot_start,
-                     loop.initial_log_row(state, inputs.setpoints[0], robot_start))
+                     loop.initial_log_row(state, robot_start))
 
 
 @dataclass
