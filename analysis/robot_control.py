@@ -262,17 +262,21 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
         over the last one, the torques over all.
     hand : (12,) hand coordinates at the stroke's middle (default: as
         :func:`linearised_arm`); the arm starts moving with the stroke.
-    robot : the robot (default: the LWR 4; it must log ``motor_torque`` and
-        ``pose_error``, :class:`sim.robot.lwr_robot.LwrRobot`).
+    robot : the robot (default: the LWR 4; it must log the torques, their
+        demands and the motors' bound, and ``pose_error``, as
+        :class:`sim.robot.lwr_robot.LwrRobot` does).
 
     Returns
     -------
     list of dict per acceleration: ``acceleration`` [m/s²], ``amplitude`` A [m],
     ``tracking_error`` max |x̃| of the impedance's position error [m],
     ``height_error`` its largest vertical part [m], ``tilt`` the largest
-    orientation error [rad], ``peak_torque_share`` (n,) max |τ_m|/τ_max per
-    joint [-], ``limited_share`` the share of ticks with some joint at its
-    torque limit [-].
+    orientation error [rad], per joint (n,): ``peak_joint_torque_share``
+    max |τ_J|/τ_J,max (the rated joint torques) [-], ``peak_motor_torque_share``
+    max |τ_m|/τ_m,max (the motors' bound) [-] and ``peak_torque_share`` the
+    larger of the two [-]; ``limited_share`` the share of ticks with some joint
+    at a torque bound (the commanded joint torque at τ_J,max or τ_m at
+    τ_m,max) [-].
     """
     from sim.robot.arm import arm_model
 
@@ -281,7 +285,7 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
     dt = 1.0 / params.sensor.rate
     hand = regulation_hand(params) if hand is None else np.asarray(hand, dtype=float)
     offset = params.hand.plane_offset
-    limits = arm_model().limits.torque
+    rated = arm_model().limits.torque
     ticks = int(round(cycles * period / dt))
     last = int(round(period / dt))
     times = (np.arange(ticks) + 1) * dt
@@ -293,16 +297,19 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
         moving[8] = amplitude * omega
         alone = robot_alone(params, robot, moving)
         x = alone.state
-        errors, heights, tilts, shares, limited = [], [], [], [], 0
+        errors, heights, tilts, joint_shares, motor_shares, limited = [], [], [], [], [], 0
         for k in range(ticks):
             command = hand[0:6].copy()
             command[2] = stroke[0, k] + offset
             rate = np.zeros(6)
             rate[2] = stroke[1, k]
             x, log = alone.step(x, command, rate, stroke[:, k])
-            torque = np.abs(log["motor_torque"])
-            shares.append(torque / limits)
-            limited += bool(np.any(torque >= limits * (1 - 1e-9)))
+            motor_bound = np.asarray(log["motor_torque_limit"])
+            joint_shares.append(np.abs(log["joint_torque"]) / rated)
+            motor_shares.append(np.abs(log["motor_torque"]) / motor_bound)
+            # A limit acted where the demand before it reached the bound.
+            limited += bool(np.any(np.abs(log["joint_torque_demand"]) >= rated * (1 - 1e-9))
+                            or np.any(np.abs(log["torque_demand"]) >= motor_bound * (1 - 1e-9)))
             if k >= ticks - last:
                 e = log["pose_error"]
                 errors.append(np.linalg.norm(e[0:3]))
@@ -311,6 +318,9 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
         out.append({"acceleration": float(a), "amplitude": amplitude,
                     "tracking_error": float(max(errors)), "height_error": float(max(heights)),
                     "tilt": float(max(tilts)),
-                    "peak_torque_share": np.max(shares, axis=0),
+                    "peak_joint_torque_share": np.max(joint_shares, axis=0),
+                    "peak_motor_torque_share": np.max(motor_shares, axis=0),
+                    "peak_torque_share": np.maximum(np.max(joint_shares, axis=0),
+                                                    np.max(motor_shares, axis=0)),
                     "limited_share": limited / ticks})
     return out

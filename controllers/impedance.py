@@ -30,7 +30,18 @@ springs::
     τ_m = u/b + (1 − 1/b)·τ_J − D_τ·τ̇_J
 
 so that the motor side becomes B_θ·θ̈ + τ_J = u (without friction and
-D_τ). τ_m is clipped to the joints' torque limits; the clipping is reported.
+D_τ): u is the joint torque the law asks for (with b·B·θ̈ on top while the
+motors accelerate). Two limits act, each where the hardware has it:
+
+* the rated joint torques bound τ_J, which the joints' torque sensors
+  measure (the KUKA data, the URDF's ``effort``): u is limited to them before
+  the torque loop turns it into τ_m (the DLR controllers limit the desired
+  joint torque the same way);
+* the motors' own bound (their peak torque through the gears, link side)
+  clips τ_m: the motor also accelerates its rotor B, so τ_m = τ_J + B·θ̈
+  exceeds τ_J by the rotor's share while the joint accelerates.
+
+Both limitings are returned, to be reported.
 
 Written with CasADi operations; the arm's rigid-body expressions come from
 an ``arm`` object with ``mass_matrix``, ``bias_torques``,
@@ -200,7 +211,8 @@ def link_torque_functions(arm):
 
 
 def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, motor_inertia,
-                     posture, torque_limit, base_height, gravity, centre=None, friction=None):
+                     posture, joint_torque_limit, motor_torque_limit, base_height, gravity,
+                     centre=None, friction=None):
     """The motor torques of one control tick.
 
     Parameters
@@ -219,7 +231,9 @@ def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, moto
         torque loop leaves b·B of it, which the feed-forward accelerates with
         the links (the inertia M + b·B).
     posture : q_ref (n,) [rad], the null-space posture.
-    torque_limit : (n,) |τ_m| limits [N·m].
+    joint_torque_limit : (n,) τ_J,max, the rated joint torques that bound the
+        commanded joint torque u [N·m].
+    motor_torque_limit : (n,) τ_m,max, the motors' bound on |τ_m|, link side [N·m].
     base_height : h_0 [m].
     gravity : g [m/s²].
     centre : (3,) c, the compliance centre in {H}'s axes [m] (default: the
@@ -230,9 +244,11 @@ def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, moto
 
     Returns
     -------
-    dict: ``motor_torque`` τ_m (n,) [N·m] after clipping, ``demand`` before
-    clipping (n,), ``pose_error`` x̃ (6,) [m, rad], ``link_positions`` q̂ (n,)
-    [rad], ``gravity`` ĝ (n,) [N·m].
+    dict of (n,) [N·m] unless said: ``joint_torque_demand`` u, the law's
+    joint torque before its limit; ``joint_torque_command`` u limited to
+    ±τ_J,max; ``demand`` τ_m before its clip (from the limited u);
+    ``motor_torque`` τ_m clipped to ±τ_m,max; ``pose_error`` x̃ (6,) [m, rad],
+    ``link_positions`` q̂ [rad], ``gravity`` ĝ.
     """
     k, d, share, k_null, d_null, b, d_tau = ImpedanceGains.split(gains_vector)
     theta, dtheta = measured["theta"], measured["dtheta"]
@@ -276,7 +292,10 @@ def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, moto
     projector = ca.SX.eye(n) - ca.mtimes(jac_bar.T, inverse_jac.T)
     null = ca.mtimes(projector, -k_null * (q_hat - posture) - d_null * dtheta)
     u = ca.mtimes(jac.T, wrench) + g_hat + feedforward + null
-    demand = u / b + (1 - 1 / b) * measured["tau_j"] - d_tau * measured["dtau_j"]
+    # The joint torque the torque loop is asked for stays within the rated
+    # torques; the loop then asks the motor for what that takes.
+    u_limited = ca.fmin(ca.fmax(u, -joint_torque_limit), joint_torque_limit)
+    demand = u_limited / b + (1 - 1 / b) * measured["tau_j"] - d_tau * measured["dtau_j"]
     if friction is not None:
         # The motors' friction at the commanded motor rates θ̇_d = J̄·ẋ_d + δ̇,
         # fed forward on the motor torque (the torque loop alone leaves b of it:
@@ -284,6 +303,7 @@ def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, moto
         # the rotational stiffness, tilts the hand by some mrad in the stroke).
         rate_d = ca.mtimes(inverse_jac, command["velocity"]) + deflection_rate
         demand = demand + friction(rate_d)
-    torque = ca.fmin(ca.fmax(demand, -torque_limit), torque_limit)
-    return {"motor_torque": torque, "demand": demand, "pose_error": error,
+    torque = ca.fmin(ca.fmax(demand, -motor_torque_limit), motor_torque_limit)
+    return {"joint_torque_demand": u, "joint_torque_command": u_limited,
+            "motor_torque": torque, "demand": demand, "pose_error": error,
             "link_positions": q_hat, "gravity": g_hat}

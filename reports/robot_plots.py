@@ -1,7 +1,7 @@
 """Figures of the full robot: the linearised impedance loop's poles and the
 stroke the arm can follow (:func:`analysis.studies.full_robot`), and a run
-on the arm (:func:`arm_figure`: the hand, the motor torques, the wrist
-sensor).
+on the arm (:func:`arm_figure`: the hand, the joint and motor torques
+against their bounds, the wrist sensor).
 
 Every function takes the study's objects or a run and returns a
 :class:`matplotlib.figure.Figure` made by :func:`reports.canvas.new_figure`.
@@ -47,7 +47,7 @@ def poles_figure(poles: list[dict]) -> Figure:
 def stroke_figure(stroke: list[dict], limit: float) -> Figure:
     """The arm on a vertical sine stroke without the ball, against the
     stroke's peak acceleration: the hand's tracking error and the largest
-    joint torque share.
+    torque shares (per joint the larger of |τ_J|/τ_J,max and |τ_m|/τ_m,max).
 
     Parameters
     ----------
@@ -70,7 +70,7 @@ def stroke_figure(stroke: list[dict], limit: float) -> Figure:
         bottom.plot(a, share[:, j], "o-", label=f"joint {j + 1}")
     bottom.plot(a, [s["limited_share"] for s in stroke], "k:", label="ticks at a limit (share)")
     bottom.axhline(1.0, color="0.4", lw=0.8)
-    bottom.set_ylabel("max |τ_m| / τ_max [-]")
+    bottom.set_ylabel("max |τ| / its bound [-]")
     bottom.set_xlabel("peak hand acceleration A·ω² [m/s²]")
     bottom.set_ylim(0, 1.1)
     bottom.legend(fontsize=8, loc="upper left")
@@ -84,9 +84,10 @@ def stroke_figure(stroke: list[dict], limit: float) -> Figure:
 
 def arm_figure(result, window: tuple[float, float] | None = None):
     """The full robot over the last two cycles: the hand's height against the
-    impedance controller's command, the motor torques against their limits,
-    and the wrist sensor's vertical force before and after the hand's own
-    load is taken out (eq. 20-21), with the ball's true contact force.
+    impedance controller's command, the joint torques τ_J against the rated
+    joint torques, the motor torques τ_m against the motors' bound, and the
+    wrist sensor's vertical force before and after the hand's own load is
+    taken out (eq. 20-21), with the ball's true contact force.
 
     Parameters
     ----------
@@ -101,8 +102,8 @@ def arm_figure(result, window: tuple[float, float] | None = None):
     log = result.log
     rows = window_rows(log.time, window)
     t = log.time[rows]
-    fig = new_figure((9.0, 8.0), layout=None)
-    axes = fixed_grid(fig, 3, 1, margins=(0.85, 1.7, 0.5, 0.4), gaps=(0, 0.55))
+    fig = new_figure((9.0, 10.0), layout=None)
+    axes = fixed_grid(fig, 4, 1, margins=(0.85, 1.7, 0.5, 0.4), gaps=(0, 0.55))
     ax = fig.add_subplot(axes[0, 0])
     hand = contact_intervals(result, FINGER_CONTACT)
     ax.plot(t, log["commanded_hand"][rows, 2], "k:", lw=1.2, label="command")
@@ -112,19 +113,23 @@ def arm_figure(result, window: tuple[float, float] | None = None):
     ax.set_title("hand against the impedance set-point (finger contacts shaded)", **AXES_TITLE)
     legend_right(ax)
     ax.grid(alpha=0.3)
-    ax = fig.add_subplot(axes[1, 0], sharex=ax)
-    limits = arm_model().limits.torque
-    share = log["motor_torque"][rows] / limits
-    for j in range(share.shape[1]):
-        ax.plot(t, share[:, j], lw=0.9, label=f"joint {j + 1} ({limits[j]:g} N·m)")
-    for level in (-1.0, 1.0):
-        ax.axhline(level, color="k", ls="--", lw=0.8)
-    ax.set_ylim(-1.15, 1.15)
-    ax.set_ylabel("τ_m / τ_max [-]")
-    ax.set_title("motor torques against their limits", **AXES_TITLE)
-    legend_right(ax)
-    ax.grid(alpha=0.3)
-    ax = fig.add_subplot(axes[2, 0], sharex=ax)
+    rated = arm_model().limits.torque
+    motor = np.max(log["motor_torque_limit"][rows], axis=0)
+    for k, (field, bounds, symbol, what) in enumerate((
+            ("joint_torque", rated, "τ_J", "joint torques against the rated joint torques"),
+            ("motor_torque", motor, "τ_m", "motor torques against the motors' bound"))):
+        ax = fig.add_subplot(axes[1 + k, 0], sharex=ax)
+        share = log[field][rows] / bounds
+        for j in range(share.shape[1]):
+            ax.plot(t, share[:, j], lw=0.9, label=f"joint {j + 1} ({bounds[j]:g} N·m)")
+        for level in (-1.0, 1.0):
+            ax.axhline(level, color="k", ls="--", lw=0.8)
+        ax.set_ylim(-1.15, 1.15)
+        ax.set_ylabel(f"{symbol} / {symbol},max [-]")
+        ax.set_title(what, **AXES_TITLE)
+        legend_right(ax)
+        ax.grid(alpha=0.3)
+    ax = fig.add_subplot(axes[3, 0], sharex=ax)
     raw = log["wrench"][rows, 2] + log["true_load"][rows, 2]
     ax.plot(t, raw, color="0.6", lw=1.0, label="sensor")
     ax.plot(t, log["measured_wrench"][rows, 2], color="C3", lw=1.0,

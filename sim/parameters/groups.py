@@ -201,6 +201,14 @@ class RobotParams:
     joint_stiffness_model_scale: float = parameter("K̂_J/K_J", "-", POSITIVE)
     """K̂_J/K_J, the joint stiffness the controller assumes, relative to the
     plant's [-] (1: it knows the arm)."""
+    # The motors' own bound on τ_m, link side (the rated joint torques, which
+    # bound τ_J, are the URDF's), per drive class as the rotor inertia.
+    motor_torque_limit_shoulder: float = parameter("τ_m,max,1-2", "N·m", POSITIVE)
+    """τ_m,max,1-2, peak motor torque of joints 1-2 through the gear, link side [N·m]."""
+    motor_torque_limit_elbow: float = parameter("τ_m,max,3-5", "N·m", POSITIVE)
+    """τ_m,max,3-5, peak motor torque of joints 3-5 through the gear, link side [N·m]."""
+    motor_torque_limit_wrist: float = parameter("τ_m,max,6-7", "N·m", POSITIVE)
+    """τ_m,max,6-7, peak motor torque of joints 6-7 through the gear, link side [N·m]."""
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,9 @@ Each tick, between the wrist sensor and the ball:
    filter (the tilt laws step the tilts at a contact; an arm cannot follow
    a step); the stroke itself passes exactly, with its exact derivatives;
 3. **impedance control** (:func:`controllers.impedance.impedance_torque`):
-   the motor torques that pull the hand toward the shaped command;
+   the motor torques that pull the hand toward the shaped command, the
+   commanded joint torque within the rated joint torques (the URDF's) and
+   the motor torque within the motors' own bound (``robot.motor_torque_limit_*``);
 4. **the arm** (:func:`sim.robot.joints.arm_step`): the flexible joints over
    the tick under those torques and the ball's mean wrench of the last tick,
    the hand's pose and rates at the tick's end from the link state;
@@ -60,6 +62,25 @@ class ArmSetup:
     """(c_x, c_y, c_z), the point fixed in the hand where the impedance acts, in {H}'s axes [m]."""
 
 
+def _bound_measures(values: np.ndarray, bound, demand: np.ndarray | None = None) -> dict:
+    """Per joint: the peak of |values|, its share of the bound, and per tick
+    whether the joint is at the bound: the demand before the limit beyond it
+    (the limit acted) or, without a demand, |values| at or above it.
+
+    Parameters
+    ----------
+    values : (ticks, n) the logged quantity.
+    bound : (n,) or (ticks, n) its bound, positive.
+    demand : (ticks, n) what was asked before the limit, if it was limited.
+    """
+    magnitude = np.abs(values)
+    reached = np.abs(values if demand is None else demand)
+    # A demand clipped to the bound lands on it to rounding.
+    at_bound = reached >= np.asarray(bound) * (1 - 1e-9)
+    peak = magnitude.max(axis=0)
+    return {"peak": peak, "share": (magnitude / bound).max(axis=0), "at_bound": at_bound}
+
+
 class LwrRobot(Robot):
     """The flexible-joint KUKA LWR 4 under Cartesian impedance control, with
     its load compensation and command shaper (see the module's text)."""
@@ -72,12 +93,15 @@ class LwrRobot(Robot):
         ("shaped_rate", 6), ("contact_estimate", 6)])
     config = Layout("arm config", [
         ("joints", 5 * JOINTS), ("model_stiffness", JOINTS), ("gains", GAINS.size),
-        ("posture", JOINTS), ("torque_limit", JOINTS), ("base_height", 1),
+        ("posture", JOINTS), ("joint_torque_limit", JOINTS),
+        ("motor_torque_limit", JOINTS), ("base_height", 1),
         ("observer_gain", 1), ("command_bandwidth", 1), ("compliance_centre", 3)])
     log = Layout("arm log", [
         ("joint_positions", JOINTS), ("joint_torque", JOINTS), ("motor_torque", JOINTS),
         ("torque_demand", JOINTS), ("pose_error", 6), ("load_estimate", 6),
-        ("estimated_hand_acceleration", 6), ("true_load", 6), ("hand_acceleration", 6)])
+        ("estimated_hand_acceleration", 6), ("true_load", 6), ("hand_acceleration", 6),
+        ("joint_velocities", JOINTS), ("joint_torque_demand", JOINTS),
+        ("joint_torque_command", JOINTS), ("motor_torque_limit", JOINTS)])
 
     # --- numbers, once per run ------------------------------------------------
 
@@ -114,8 +138,9 @@ class LwrRobot(Robot):
 
     def config_vector(self, params: ParameterSet, setup: ArmSetup) -> np.ndarray:
         """The joint parameters, the controller's model stiffness, the
-        impedance gains (D_x designed at the posture), the posture, the torque
-        limits, h_0, the load observer's gain, the shaper's bandwidth and the
+        impedance gains (D_x designed at the posture), the posture, the rated
+        joint torques (the URDF's) and the motors' bound (``robot.motor_torque_limit_*``),
+        h_0, the load observer's gain, the shaper's bandwidth and the
         compliance centre.
 
         Parameters
@@ -128,16 +153,20 @@ class LwrRobot(Robot):
         ValueError
             Without a setup (the arm's configuration needs its start).
         """
-        from sim.robot.lwr import controller_stiffness, impedance_gains, joint_parameters
+        from sim.robot.lwr import _per_joint, controller_stiffness, impedance_gains, joint_parameters
 
         if setup is None:
             raise ValueError("the arm's configuration needs its start's ArmSetup")
         posture = np.asarray(setup.posture, dtype=float)
         centre = np.asarray(setup.compliance_centre, dtype=float)
+        r = params.robot
         return self.config.pack(
             joints=joint_parameters(params).vector(), model_stiffness=controller_stiffness(params),
             gains=impedance_gains(params, posture, centre=centre).vector(), posture=posture,
-            torque_limit=arm_model().limits.torque, base_height=params.robot.base_height,
+            joint_torque_limit=arm_model().limits.torque,
+            motor_torque_limit=_per_joint(r.motor_torque_limit_shoulder, r.motor_torque_limit_elbow,
+                                          r.motor_torque_limit_wrist),
+            base_height=r.base_height,
             observer_gain=params.observer.load_observer_gain,
             command_bandwidth=params.impedance.command_bandwidth, compliance_centre=centre)
 
@@ -162,17 +191,25 @@ class LwrRobot(Robot):
             hashlib.sha256(URDF_PATH.read_bytes()).hexdigest()[:16]])
 
     def initial_log(self, start: RobotStart) -> dict:
-        """The joint positions at the start.
+        """The joint positions and rates at the start.
 
         Parameters
         ----------
         start : the run's start.
         """
-        return {"joint_positions": ARM_STATE.split(self.state.split(start.state)["arm"])["q"]}
+        link = ARM_STATE.split(self.state.split(start.state)["arm"])
+        return {"joint_positions": link["q"], "joint_velocities": link["dq"]}
 
     def metrics(self, log) -> dict:
-        """What the arm did: the hand against its command, the torques against
-        their limits (the URDF's), the load compensation's residual.
+        """What the arm did: the hand against its command, the joints against
+        the hardware's bounds, the load compensation's residual.
+
+        The bounds: the rated joint torques τ_J,max (the URDF's) on the
+        measured joint torque τ_J and on the law's command u; the motors'
+        bound τ_m,max (``robot.motor_torque_limit_*``) on τ_m; the joint speed
+        limits q̇_max (the URDF's) on the link rates. The arm does not clip
+        the speeds: the real arm's safety stop would halt it there, so a
+        share above zero says the run would have been stopped.
 
         Parameters
         ----------
@@ -180,28 +217,55 @@ class LwrRobot(Robot):
 
         Returns
         -------
-        dict: ``hand_tracking_error`` (largest |p_E − p_E,cmd| [m]),
-        ``hand_height_error`` (largest |z − z_cmd| [m]), ``peak_torque_share``
-        (per joint, max |τ_m|/τ_max [-]), ``torque_limited_share`` (the share of
-        ticks with a joint at its limit [-]), ``peak_joint_torque`` (per joint,
-        max |τ_J| [N·m]), ``load_residual`` (RMS of the true minus the estimated
-        hand load on the sensor, per force axis in {H} [N]).
+        dict, per joint lists unless said: ``hand_tracking_error`` (largest
+        |p_E − p_E,cmd| [m]), ``hand_height_error`` (largest |z − z_cmd| [m]);
+        ``joint_torque_limit`` τ_J,max [N·m], ``peak_joint_torque`` max |τ_J|
+        [N·m], ``peak_joint_torque_share`` max |τ_J|/τ_J,max [-],
+        ``joint_torque_limited_share`` (the share of ticks with the command u
+        at ±τ_J,max [-]); ``motor_torque_limit`` τ_m,max [N·m],
+        ``peak_motor_torque`` max |τ_m| [N·m], ``peak_motor_torque_share``
+        max |τ_m|/τ_m,max [-], ``motor_torque_limited_share`` (ticks with τ_m
+        at ±τ_m,max [-]); ``joint_speed_limit`` q̇_max [rad/s],
+        ``peak_joint_speed`` max |q̇| [rad/s], ``peak_joint_speed_share``
+        max |q̇|/q̇_max [-], ``joint_speed_exceeded_share`` (ticks with
+        |q̇| ≥ q̇_max [-]); ``peak_torque_share`` (the larger of the two torque
+        shares [-]), ``torque_limited_share`` (one number: the share of ticks
+        with some joint at a torque bound, τ_J's or τ_m's [-]);
+        ``load_residual`` (RMS of the true minus the estimated hand load on the
+        sensor, per force axis in {H} [N]).
         """
-        limits = arm_model().limits.torque
+        limits = arm_model().limits
         rows = slice(1, None)
         error = log["hand_coordinates"][rows, 0:3] - log["commanded_hand"][rows, 0:3]
-        share = np.abs(log["motor_torque"][rows]) / limits
         residual = log["true_load"][rows, 0:3] - log["load_estimate"][rows, 0:3]
+        joint = _bound_measures(log["joint_torque"][rows], limits.torque,
+                                log["joint_torque_demand"][rows])
+        motor_limit = log["motor_torque_limit"][rows]
+        motor = _bound_measures(log["motor_torque"][rows], motor_limit,
+                                log["torque_demand"][rows])
+        speed = _bound_measures(log["joint_velocities"][rows], limits.velocity)
+        listed = lambda values: [float(v) for v in values]  # noqa: E731
         return {"hand_tracking_error": float(np.linalg.norm(error, axis=1).max()),
                 "hand_height_error": float(np.abs(error[:, 2]).max()),
-                "peak_torque_share": [float(v) for v in share.max(axis=0)],
-                "torque_limited_share": float(np.mean(np.any(share >= 1 - 1e-9, axis=1))),
-                "peak_joint_torque": [float(v) for v in
-                                      np.abs(log["joint_torque"][rows]).max(axis=0)],
-                "load_residual": [float(v) for v in np.sqrt(np.mean(residual ** 2, axis=0))]}
+                "joint_torque_limit": listed(limits.torque),
+                "peak_joint_torque": listed(joint["peak"]),
+                "peak_joint_torque_share": listed(joint["share"]),
+                "joint_torque_limited_share": listed(joint["at_bound"].mean(axis=0)),
+                "motor_torque_limit": listed(motor_limit.max(axis=0)),
+                "peak_motor_torque": listed(motor["peak"]),
+                "peak_motor_torque_share": listed(motor["share"]),
+                "motor_torque_limited_share": listed(motor["at_bound"].mean(axis=0)),
+                "joint_speed_limit": listed(limits.velocity),
+                "peak_joint_speed": listed(speed["peak"]),
+                "peak_joint_speed_share": listed(speed["share"]),
+                "joint_speed_exceeded_share": listed(speed["at_bound"].mean(axis=0)),
+                "peak_torque_share": listed(np.maximum(joint["share"], motor["share"])),
+                "torque_limited_share": float(np.mean(np.any(joint["at_bound"] |
+                                                             motor["at_bound"], axis=1))),
+                "load_residual": listed(np.sqrt(np.mean(residual ** 2, axis=0)))}
 
     def dataset_variables(self, log) -> dict:
-        """The command, the joints, the torques and the hand's load.
+        """The command, the joints and their rates, the torques and the hand's load.
 
         Parameters
         ----------
@@ -215,8 +279,14 @@ class LwrRobot(Robot):
             "joint_position": (joint, log["joint_positions"], {"units": "rad"}),
             "joint_torque": (joint, log["joint_torque"],
                              {"units": "N m", "meaning": "tau_J, at the tick's start"}),
+            "joint_velocity": (joint, log["joint_velocities"],
+                               {"units": "rad/s", "meaning": "link rates at the tick's end"}),
+            "joint_torque_command": (joint, log["joint_torque_command"],
+                                     {"units": "N m", "meaning": "u, the joint torque the "
+                                                                "impedance law asks for, within "
+                                                                "the rated joint torques"}),
             "motor_torque": (joint, log["motor_torque"],
-                             {"units": "N m", "meaning": "tau_m after the limits"}),
+                             {"units": "N m", "meaning": "tau_m after the motors' bound"}),
             "sensor_wrench": (wrench, log["wrench"] + log["true_load"],
                               {"units": "N, N m", "frame": "hand",
                                "meaning": "the wrist sensor's sample before noise: contact "
@@ -292,8 +362,8 @@ class LwrRobot(Robot):
                   "jerk": ca.vertcat(0, 0, jerk, 0, 0, 0),
                   "snap": ca.vertcat(0, 0, snap, 0, 0, 0)}
         law = impedance_torque(arm, carried["sensed"], target, c["gains"], c["model_stiffness"],
-                               rotor, c["posture"], c["torque_limit"], h0, g,
-                               c["compliance_centre"],
+                               rotor, c["posture"], c["joint_torque_limit"],
+                               c["motor_torque_limit"], h0, g, c["compliance_centre"],
                                lambda rate_: motor_friction(rate_, viscous, coulomb))
         # The plant: the ball's mean wrench of the last tick acts on the hand.
         x = signals.state["arm"]
@@ -314,7 +384,10 @@ class LwrRobot(Robot):
         log = {"joint_positions": link["q"], "joint_torque": carried["sensed"]["tau_j"],
                "motor_torque": law["motor_torque"], "torque_demand": law["demand"],
                "pose_error": law["pose_error"], "load_estimate": carried["load"],
-               "estimated_hand_acceleration": carried["acceleration"]}
+               "estimated_hand_acceleration": carried["acceleration"],
+               "joint_velocities": link["dq"], "joint_torque_demand": law["joint_torque_demand"],
+               "joint_torque_command": law["joint_torque_command"],
+               "motor_torque_limit": c["motor_torque_limit"]}
         return RobotMotion(hand, hand_rate, state, pose, log)
 
     def sensor_load(self, signals: TickSignals, start: HandPose, end: HandPose):

@@ -1,0 +1,181 @@
+"""The arm's limits where the hardware has them: the rated joint torques
+bound the commanded joint torque u (τ_J), the motors' own bound clips τ_m,
+the joint speed limits are reported (:mod:`controllers.impedance`,
+:meth:`sim.robot.lwr_robot.LwrRobot.metrics`)."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from controllers.impedance import impedance_torque
+from sim.parameters import ParameterError, default_parameters
+from sim.robot.arm import arm_model
+from sim.robot.lwr import arm_start, controller_stiffness, impedance_gains, joint_parameters
+from sim.robot.lwr_robot import LwrRobot
+
+
+def _law(joint_limit, motor_limit, lift=0.5):
+    """One tick of the law at rest at the start pose of a hand 0.47 m high,
+    the command ``lift`` above the hand (K_x = 1500 N/m asks for 750 N at
+    0.5 m), the joint-torque sensors at 40 N·m."""
+    params = default_parameters()
+    arm = arm_model()
+    hand = np.zeros(12)
+    hand[0:3] = [0.0, 0.48, 0.47]
+    posture = arm_start(params, hand).posture
+    h0 = params.robot.base_height
+    kin = arm.kinematics(ca.DM(posture), h0)
+    tau_j = np.full(posture.size, 40.0)
+    measured = {"theta": ca.DM(posture), "dtheta": ca.DM.zeros(posture.size),
+                "tau_j": ca.DM(tau_j), "dtau_j": ca.DM.zeros(posture.size)}
+    command = {"position": kin.position + ca.DM([0.0, 0.0, lift]), "rotation": kin.rotation,
+               "velocity": ca.DM.zeros(6), "acceleration": ca.DM.zeros(6)}
+    gains = impedance_gains(params, posture)
+    out = impedance_torque(arm, measured, command, gains.vector(), controller_stiffness(params),
+                           joint_parameters(params).motor_inertia, posture,
+                           ca.DM(joint_limit), ca.DM(motor_limit), h0, params.gravity)
+    numbers = {k: np.array(ca.evalf(v), dtype=float).ravel() for k, v in out.items()}
+    return numbers, gains.inertia_share, tau_j
+
+
+def test_the_joint_torque_command_is_limited_at_the_rated_torques():
+    """A command 0.5 m away asks the shoulder for more than its rated 176 N·m:
+    u is limited there (elsewhere it passes), the torque loop turns the
+    limited u into τ_m (τ_m = u/b + (1 − 1/b)·τ_J), and with a motor bound
+    out of reach τ_m is that demand."""
+    rated = arm_model().limits.torque
+    law, b, tau_j = _law(rated, np.full(7, 1e6))
+    u = law["joint_torque_demand"]
+    over = np.abs(u) > rated
+    assert over.any() and not over.all()
+    assert np.allclose(law["joint_torque_command"][over], np.sign(u[over]) * rated[over])
+    assert np.allclose(law["joint_torque_command"][~over], u[~over])
+    expected = law["joint_torque_command"] / b + (1 - 1 / b) * tau_j
+    assert np.allclose(law["demand"], expected)
+    assert np.allclose(law["motor_torque"], law["demand"])
+
+
+def test_the_motor_torque_is_clipped_at_the_motors_bound():
+    """With the rated torques out of reach u passes whole; a motor bound at
+    half the demand of joints 1-4 and twice that of joints 5-7 clips the
+    first four to it and leaves the others."""
+    free, b, tau_j = _law(np.full(7, 1e6), np.full(7, 1e6))
+    assert np.allclose(free["joint_torque_command"], free["joint_torque_demand"])
+    assert np.allclose(free["demand"], free["joint_torque_demand"] / b + (1 - 1 / b) * tau_j)
+    bound = np.abs(free["demand"]) * np.array([0.5] * 4 + [2.0] * 3)
+    law, _, _ = _law(np.full(7, 1e6), bound)
+    assert np.allclose(law["demand"], free["demand"])
+    assert np.allclose(law["motor_torque"][:4], 0.5 * free["demand"][:4])
+    assert np.allclose(law["motor_torque"][4:], free["demand"][4:])
+
+
+def _synthetic_log():
+    """Four rows (the first, the start's, is left out of the metrics) of a
+    run on the arm: one joint of interest at each bound once."""
+    rated = arm_model().limits.torque
+    speed = arm_model().limits.velocity
+    n, rows = 7, 4
+    motor_bound = np.tile([266.0, 266.0, 151.0, 151.0, 151.0, 51.0, 51.0], (rows, 1))
+    motor_bound[0] = 0.0  # the start's row carries no bound
+    log = {"hand_coordinates": np.zeros((rows, 6)), "commanded_hand": np.zeros((rows, 6)),
+           "true_load": np.zeros((rows, 6)), "load_estimate": np.zeros((rows, 6)),
+           "joint_torque": np.zeros((rows, n)), "joint_torque_demand": np.zeros((rows, n)),
+           "motor_torque": np.zeros((rows, n)), "torque_demand": np.zeros((rows, n)),
+           "motor_torque_limit": motor_bound, "joint_velocities": np.zeros((rows, n))}
+    log["hand_coordinates"][1:, 2] = [0.001, -0.003, 0.002]
+    log["true_load"][1:, 0] = [1.0, -1.0, 2.0]
+    # Joint 2: τ_J reaches 88 N·m; its command is limited at row 2 (asked 200).
+    log["joint_torque"][1:, 1] = [50.0, -88.0, 20.0]
+    log["joint_torque_demand"][1:, 1] = [60.0, -200.0, 20.0]
+    # Joint 2's motor at its bound at rows 2 and 3 (asked 300 and −270).
+    log["motor_torque"][1:, 1] = [100.0, 266.0, -266.0]
+    log["torque_demand"][1:, 1] = [100.0, 300.0, -270.0]
+    # Joint 6: τ_m 25.5 of 51 N·m, never at its bound.
+    log["motor_torque"][1:, 5] = [25.5, -10.0, 0.0]
+    log["torque_demand"][1:, 5] = [25.5, -10.0, 0.0]
+    # Joint 1 over its speed limit at row 3, at half of it at row 1.
+    log["joint_velocities"][1:, 0] = [0.5 * speed[0], 0.0, -1.25 * speed[0]]
+    # A huge value in the start's row must not count.
+    log["joint_torque"][0, 2] = log["motor_torque"][0, 2] = 1e4
+    return log, rated, speed
+
+
+def test_the_metrics_give_each_joints_peaks_and_shares_against_its_bounds():
+    """Hand-computed from the synthetic log."""
+    log, rated, speed = _synthetic_log()
+    m = LwrRobot().metrics(log)
+    assert m["hand_tracking_error"] == pytest.approx(0.003)
+    assert m["hand_height_error"] == pytest.approx(0.003)
+    assert m["load_residual"] == pytest.approx([np.sqrt(6.0 / 3), 0.0, 0.0])
+    assert m["joint_torque_limit"] == pytest.approx(rated)
+    assert m["peak_joint_torque"] == pytest.approx([0, 88.0, 0, 0, 0, 0, 0])
+    assert m["peak_joint_torque_share"] == pytest.approx([0, 88.0 / 176.0, 0, 0, 0, 0, 0])
+    assert m["joint_torque_limited_share"] == pytest.approx([0, 1 / 3, 0, 0, 0, 0, 0])
+    assert m["motor_torque_limit"] == pytest.approx([266, 266, 151, 151, 151, 51, 51])
+    assert m["peak_motor_torque"] == pytest.approx([0, 266.0, 0, 0, 0, 25.5, 0])
+    assert m["peak_motor_torque_share"] == pytest.approx([0, 1.0, 0, 0, 0, 0.5, 0])
+    assert m["motor_torque_limited_share"] == pytest.approx([0, 2 / 3, 0, 0, 0, 0, 0])
+    assert m["joint_speed_limit"] == pytest.approx(speed)
+    assert m["peak_joint_speed"] == pytest.approx([1.25 * speed[0], 0, 0, 0, 0, 0, 0])
+    assert m["peak_joint_speed_share"] == pytest.approx([1.25, 0, 0, 0, 0, 0, 0])
+    assert m["joint_speed_exceeded_share"] == pytest.approx([1 / 3, 0, 0, 0, 0, 0, 0])
+    # The larger torque share per joint; a tick with some joint at a torque bound.
+    assert m["peak_torque_share"] == pytest.approx([0, 1.0, 0, 0, 0, 0.5, 0])
+    assert m["torque_limited_share"] == pytest.approx(2 / 3)
+
+
+@pytest.mark.parametrize("key", ["robot.motor_torque_limit_shoulder",
+                                 "robot.motor_torque_limit_elbow",
+                                 "robot.motor_torque_limit_wrist"])
+def test_a_negative_motor_bound_is_rejected_naming_the_key(key):
+    with pytest.raises(ParameterError) as info:
+        default_parameters().replace(**{key: -10.0})
+    assert info.value.key == key
+
+
+def test_the_motor_bound_reaches_the_arm_per_drive_class():
+    """The configuration carries the rated torques and the motors' bound of
+    each joint by its drive class."""
+    params = default_parameters().replace(**{"robot.motor_torque_limit_elbow": 140.0})
+    hand = np.zeros(12)
+    hand[0:3] = [0.0, 0.48, 0.47]
+    robot = LwrRobot()
+    from sim.robot.lwr_robot import ArmSetup
+
+    setup = ArmSetup(arm_start(params, hand).posture, (0.0, 0.0, 0.0))
+    config = robot.config.split(robot.config_vector(params, setup))
+    r = params.robot
+    assert config["motor_torque_limit"] == pytest.approx(
+        [r.motor_torque_limit_shoulder] * 2 + [140.0] * 3 + [r.motor_torque_limit_wrist] * 2)
+    assert config["joint_torque_limit"] == pytest.approx(arm_model().limits.torque)
+
+
+@pytest.mark.slow
+def test_a_regulation_run_on_the_arm_reports_each_joint_against_its_bounds():
+    """The defaults' ``regulation`` on the arm for 1.2 s: every per-joint
+    figure is there for the seven joints, the motor torque never exceeds its
+    bound nor the command the rated torques, and the shares are shares."""
+    from analysis.validation import orbit_start
+    from sim.scenarios import simulate
+
+    params = default_parameters()
+    run = simulate(params, "regulation", orbit_start(params), duration=1.2, robot="lwr",
+                   progress=False)
+    m = run.robot_metrics()
+    for key in ("joint_torque_limit", "peak_joint_torque", "peak_joint_torque_share",
+                "joint_torque_limited_share", "motor_torque_limit", "peak_motor_torque",
+                "peak_motor_torque_share", "motor_torque_limited_share", "joint_speed_limit",
+                "peak_joint_speed", "peak_joint_speed_share", "joint_speed_exceeded_share",
+                "peak_torque_share"):
+        assert len(m[key]) == 7, key
+    r = params.robot
+    assert m["motor_torque_limit"] == pytest.approx(
+        [r.motor_torque_limit_shoulder] * 2 + [r.motor_torque_limit_elbow] * 3
+        + [r.motor_torque_limit_wrist] * 2)
+    assert np.all(np.array(m["peak_motor_torque"]) <= np.array(m["motor_torque_limit"]) + 1e-9)
+    command = np.abs(run.log["joint_torque_command"][1:])
+    assert np.all(command <= arm_model().limits.torque + 1e-9)
+    for key in ("joint_torque_limited_share", "motor_torque_limited_share",
+                "joint_speed_exceeded_share"):
+        assert all(0.0 <= v <= 1.0 for v in m[key]), key
+    assert 0.0 <= m["torque_limited_share"] <= 1.0
