@@ -45,14 +45,17 @@ HAND_FRAME = "hand_ee"
 
 @dataclass(frozen=True)
 class JointLimits:
-    """The joints' limits as the URDF gives them (KUKA LWR 4 data sheet)."""
+    """The joints' limits as the URDF gives them (KUKA LWR 4 data sheet).
+    The motors' own torque bound is not here: it is ``robot.motor_torque_limit_*``."""
 
     position: np.ndarray
     """(n,) largest |q_i| [rad]."""
     velocity: np.ndarray
-    """(n,) largest |q̇_i| [rad/s]."""
+    """(n,) q̇_max, the joint speed limits, largest |q̇_i|: the real arm stops
+    there (a safety stop), the simulation reports them [rad/s]."""
     torque: np.ndarray
-    """(n,) largest |τ_i| [N·m]."""
+    """(n,) τ_J,max, the rated joint torques: the bound on the joint torque
+    τ_J that the joints' torque sensors measure, not on the motor torque τ_m [N·m]."""
 
 
 @dataclass(frozen=True)
