@@ -20,6 +20,8 @@
   (python-control): its poles and the step it predicts; the stroke it follows;
 * :mod:`analysis.full_robot` — the analysis on the arm: 1-DoF, ideal robot and
   arm side by side, the trajectories commanded to it, its disturbances;
+* :mod:`analysis.arm_assumptions` — the arm's assumed values with their
+  stated ranges, and its ``regulation`` verdict at each end;
 * :mod:`analysis.studies` — every study of the report, one function each
   (kept as a namespace: ``studies.region_maps(params)``);
   :mod:`analysis.report_preset` — the report's grids and settings as one
@@ -45,6 +47,8 @@ _EXPORTS = {
     "full_robot": ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
                    "CHANGE_KINDS", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
                    "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness"],
+    "arm_assumptions": ["AssumedValue", "ARM_ASSUMPTIONS", "NOT_ARM_ASSUMPTIONS", "ENDS",
+                        "AssumptionRun", "assumption_sweep"],
     "closed_loop_robustness": [
         "MODEL_SCALE_KEYS", "MismatchCase", "TrackingRun", "noise_sweep", "mismatch_sweep",
         "mismatched_plant", "mismatch_cases", "tracking_comparison", "touchdown_restitution"

@@ -260,6 +260,15 @@ class ArmCase:
     """Whether the ball was in flight (touching neither the fingers nor the
     floor) when the push acted; None without a push."""
 
+    @property
+    def outcome(self) -> str:
+        """``recovered`` for a pushed run judged ``kept`` whose lateral error
+        came back within the tolerance (:attr:`recovery_time`), else the
+        verdict's status (``kept``, ``degraded``, ``lost``, ``failed``)."""
+        if self.result.status == "kept" and self.recovery_time is not None:
+            return "recovered"
+        return self.result.status
+
 
 def disturbed_parameters(params: ParameterSet, changes) -> ParameterSet:
     """The parameter set of a robustness case: each key changed as its case says.

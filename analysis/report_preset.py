@@ -62,6 +62,9 @@ class ReportPreset:
     ball (:func:`analysis.studies.full_robot`) [m/s²]."""
     dpi: int
     """Resolution of the report's PNG figures [dots per inch]."""
+    assumption_duration: float
+    """Simulated time of each run of the arm's assumed values at the ends of
+    their ranges (:func:`analysis.arm_assumptions.assumption_sweep`) [s], > 0."""
 
     def __post_init__(self):
         if len(self.region_grid) != 2 or min(self.region_grid) < 2:
@@ -79,6 +82,9 @@ class ReportPreset:
                                           f"numbers > 0")
         if not self.noise_seeds:
             raise ParameterError("noise_seeds", "got []; allowed: one or more integers")
+        if not (self.assumption_duration > 0 and math.isfinite(self.assumption_duration)):
+            raise ParameterError("assumption_duration",
+                                 f"got {self.assumption_duration}; allowed: a number > 0 [s]")
 
     def with_changes(self, changes: dict, where: str = "") -> "ReportPreset":
         """A copy with some fields changed, from a TOML-like table.
@@ -182,6 +188,8 @@ FULL_PRESET = ReportPreset(
     mismatch_factors=(0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.5, 1.75),
     stroke_accelerations=(10.0, 20.0, 26.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0, 77.0),
     dpi=200,
+    # The scenario's own 10 s: the verdict judges the last five cycles.
+    assumption_duration=10.0,
 )
 #: The quick report (CI): coarse grids, one noise seed, 100 dpi.
 QUICK_PRESET = ReportPreset(
@@ -199,6 +207,9 @@ QUICK_PRESET = ReportPreset(
     mismatch_factors=(0.8, 1.0, 1.2),
     stroke_accelerations=(10.0, 26.0, 40.0, 77.0),
     dpi=100,
+    # 6 s: the lateral transient of the 4 cm start is over after about 6
+    # cycles, and five more are judged; some 1 s of computing a run.
+    assumption_duration=6.0,
 )
 #: The shipped presets by name.
 REPORT_PRESETS = {"full": FULL_PRESET, "quick": QUICK_PRESET}

@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 from analysis import studies
+from analysis.arm_assumptions import assumption_sweep
 from analysis.report_preset import FULL_PRESET, ReportPreset
 from reports import figures, layout
 from reports import tables
@@ -303,6 +304,11 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
                    layout.ROBOT_TRAJECTORIES_TABLE, layout.ROBOT_ROBUSTNESS_TABLE)
     for path, (header, rows) in zip(robot_files, robot_tables):
         tables.write_csv(out / path, header, rows)
+    # The arm's assumed values at the ends of their ranges, on the arm's task.
+    assumptions = (tables.ARM_ASSUMPTIONS_HEADER, tables.arm_assumption_rows(
+        assumption_sweep(robot.params, duration=preset.assumption_duration,
+                         orbit=robot.columns["orbit"])))
+    tables.write_csv(out / tables.ARM_ASSUMPTIONS_TABLE, *assumptions)
 
     closed = studies.closed_loop(params, preset)
     for name, fig, alt, caption in _closed_loop_figures(closed, params):
@@ -343,7 +349,8 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
                 "tables": [layout.METRICS_TABLE, layout.PARAMETER_TABLE, layout.COMPARISON_TABLE,
                            layout.VALIDATION_TABLE, layout.SIMULATION_TABLE, layout.NOISE_TABLE,
                            layout.RECOVERY_TABLE,
-                           layout.MISMATCH_TABLE, layout.TRACKING_TABLE, *robot_files],
+                           layout.MISMATCH_TABLE, layout.TRACKING_TABLE, *robot_files,
+                           tables.ARM_ASSUMPTIONS_TABLE],
                 "data": data_files, "index": layout.INDEX}
     (out / layout.MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     # The page last: its presence means that everything it links to exists.
@@ -351,6 +358,7 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
     index.write_text(render_index(nominal, captions, generated, preset, compare_table,
                                   ((tables.VALIDATION_HEADER, validation_rows),
                                    (tables.SIMULATION_HEADER, simulation_rows)),
-                                  closed_tables, recovery_table, (robot, robot_tables)),
+                                  closed_tables, recovery_table, (robot, robot_tables),
+                                  (assumptions, preset.assumption_duration)),
                      encoding="utf-8")
     return index

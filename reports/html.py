@@ -19,7 +19,8 @@ from reports.layout import (COMPARISON_DATA, COMPARISON_TABLE, METRICS_TABLE, MI
                             ROBOT_COLUMNS_TABLE, ROBOT_POLES_TABLE, ROBOT_ROBUSTNESS_TABLE,
                             ROBOT_STROKE_TABLE, ROBOT_TRAJECTORIES_TABLE, SIMULATION_TABLE, TITLE,
                             TRACKING_TABLE, VALIDATION_TABLE)
-from reports.tables import METRIC_HEADER, PARAMETER_HEADER, metric_rows, parameter_rows
+from reports.tables import (ARM_ASSUMPTIONS_TABLE, METRIC_HEADER, PARAMETER_HEADER, metric_rows,
+                            parameter_rows)
 
 __all__ = ["render_index"]
 
@@ -191,13 +192,58 @@ against its command, the torque shares against the joints' limits):</p>
 <p>The arm's <code>regulation</code> disturbed (file
 <a href="{ROBOT_ROBUSTNESS_TABLE}">{ROBOT_ROBUSTNESS_TABLE}</a>): a ball key changes the
 plant only, the observer keeps its model; the joint stiffness is the controller's and the
-load observer's model of it, the plant's unchanged.</p>
-{_html_table(robustness[0], robustness[1], numeric_columns=(2, 3, 4))}
+load observer's model of it, the plant's unchanged. The outcome: <em>kept</em>,
+<em>recovered</em> (the push's lateral error came back within its tolerance and the verdict
+is kept), or the verdict's <em>degraded</em>, <em>lost</em> or <em>failed</em>; the reason
+names the failing checks, and for the push when the lateral error came back.</p>
+{_html_table(robustness[0], robustness[1], numeric_columns=(3, 4, 5))}
+"""
+
+
+def _assumption_section(table, duration: float) -> str:
+    """Section 8's table of the arm's assumed values at the ends of their
+    ranges (:func:`analysis.arm_assumptions.assumption_sweep`).
+
+    Parameters
+    ----------
+    table : (header, rows) of :func:`reports.tables.arm_assumption_rows`.
+    duration : each run's simulated time [s].
+    """
+    header, rows = table
+    col = {name: i for i, name in enumerate(header)}
+    status, checks, reason = col["status"], col["failed checks"], col["reason"]
+    nominal = next((r for r in rows if r[col["end"]] == "nominal"), None)
+    ends = [r for r in rows if r[col["end"]] != "nominal"]
+    counts = {}
+    for r in ends:
+        counts[r[status]] = counts.get(r[status], 0) + 1
+    summary = ", ".join(f"{n} {s}" for s, n in counts.items()) or "none"
+    # An end "moves" when its status or the checks it fails differ from the nominal run's.
+    moved = [r for r in ends if nominal is not None
+             and (r[status], r[checks]) != (nominal[status], nominal[checks])]
+    moved_text = ("; ".join(f"{r[0]} = {_fmt(r[col['value']])}"
+                            + ("" if r[1] in ("", "-") else f" {r[1]}")
+                            + f" ({r[col['end']]} end): {r[status]}"
+                            + (f" ({r[reason]})" if r[reason] else "") for r in moved)
+                  or "none: every end keeps the nominal verdict and its failing checks")
+    nominal_text = ("" if nominal is None else
+                    f"At the defaults the arm's run is <em>{_esc(nominal[status])}</em>"
+                    f"{' (' + _esc(nominal[reason]) + ')' if nominal[reason] else ''}. ")
+    return f"""
+<p>The arm's assumed values (not published for the LWR 4;
+<code>analysis.arm_assumptions.ARM_ASSUMPTIONS</code> declares each with the range that its
+provenance in the parameter table states, and why) swept one at a time to each end of its range, every other value at
+its default, on the arm's task in <code>regulation</code> ({duration:g} s a run; file
+<a href="{ARM_ASSUMPTIONS_TABLE}">{ARM_ASSUMPTIONS_TABLE}</a>). {nominal_text}Verdicts at
+the {len(ends)} ends: {_esc(summary)}. Where an end's verdict or its failing checks differ
+from the nominal run's: {_esc(moved_text)}.</p>
+{_html_table(header, rows, numeric_columns=(3, 6, 7, 8))}
 """
 
 
 def render_index(nominal, figure_captions, generated: str, preset, comparison=None,
-                 simulation=None, closed_loop=None, recovery=None, robot=None) -> str:
+                 simulation=None, closed_loop=None, recovery=None, robot=None,
+                 arm_assumptions=None) -> str:
     """The report page.
 
     Parameters
@@ -215,6 +261,9 @@ def render_index(nominal, figure_captions, generated: str, preset, comparison=No
     recovery : (header, rows) of the comparison's 6-DoF replays, or None.
     robot : (:class:`analysis.studies.FullRobotStudy`, its five (header, rows)
         tables: columns, poles, strokes, trajectories, disturbances), or None.
+    arm_assumptions : ((header, rows) of the arm's assumed values at the ends
+        of their ranges, each run's simulated time [s]), shown in the full
+        robot's section; or None.
     """
     versions = ", ".join(f"{_esc(k)} {_esc(v)}" for k, v in _versions().items())
     figs = "\n".join(
@@ -329,6 +378,7 @@ provenance is the comment of the shipped defaults ("paper" = Haddadin et al., IR
 {simulation_html}
 {closed_loop_html}
 {"" if robot is None else _robot_section(*robot)}
+{"" if arm_assumptions is None else _assumption_section(*arm_assumptions)}
 </body>
 </html>
 """

@@ -24,7 +24,8 @@ __all__ = ["METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
            "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows",
            "RECOVERY_HEADER", "recovery_rows", "COLUMNS_HEADER", "column_rows", "POLES_HEADER",
            "pole_rows", "STROKE_HEADER", "stroke_rows", "ARM_TRAJECTORY_HEADER",
-           "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows"]
+           "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows",
+           "ARM_ASSUMPTIONS_TABLE", "ARM_ASSUMPTIONS_HEADER", "arm_assumption_rows"]
 
 METRIC_HEADER = ("metric", "value", "unit", "description")
 PARAMETER_HEADER = ("key", "symbol", "value", "unit", "provenance")
@@ -256,8 +257,8 @@ ARM_TRAJECTORY_HEADER = ("trajectory", "peak acceleration [m/s²]", "status", "h
                          "error [m]", "hand height error [m]", "largest torque share [-]",
                          "at joint", "ticks at a limit [-]", "apex [m]", "lateral error [m]",
                          "peak finger force [N]", "reason")
-ARM_ROBUSTNESS_HEADER = ("case", "status", "lateral error [m]", "observer error [m]",
-                         "recovery after the push [s]", "reason")
+ARM_ROBUSTNESS_HEADER = ("case", "outcome", "status", "lateral error [m]",
+                         "observer error [m]", "recovery after the push [s]", "reason")
 
 
 def column_rows(columns: dict) -> list[tuple]:
@@ -331,6 +332,19 @@ def arm_trajectory_rows(runs) -> list[tuple]:
     return rows
 
 
+def _case_reason(case) -> str:
+    """The reason of a disturbance's row: the verdict's, and for a push how
+    it went (when the lateral error came back, or that it never did)."""
+    reason = case.result.reason or ""
+    if case.result.push is None:
+        return reason
+    if case.recovery_time is None:
+        back = "the lateral error never came back within its tolerance after the push"
+    else:
+        back = f"lateral error within its tolerance {case.recovery_time:.2g} s after the push"
+    return f"{back}; {reason}" if reason else back
+
+
 def arm_robustness_rows(cases) -> list[tuple]:
     """Rows of :data:`ARM_ROBUSTNESS_HEADER`.
 
@@ -341,8 +355,44 @@ def arm_robustness_rows(cases) -> list[tuple]:
     rows = []
     for c in cases:
         m = c.result.metrics()
-        rows.append((c.label, c.result.status, m["lateral_error"], m["observer_error"],
-                     c.recovery_time, c.result.reason or ""))
+        rows.append((c.label, c.outcome, c.result.status, m["lateral_error"],
+                     m["observer_error"], c.recovery_time, _case_reason(c)))
+    return rows
+
+
+#: The file of :func:`arm_assumption_rows` in the report directory.
+ARM_ASSUMPTIONS_TABLE = "robot_assumptions.csv"
+ARM_ASSUMPTIONS_HEADER = ("assumed value", "unit", "end", "value", "status", "failed checks",
+                          "observer error [m]", "lateral error [m]", "peak finger force [N]",
+                          "reason", "the range's reasoning")
+
+
+def arm_assumption_rows(runs, assumptions=None) -> list[tuple]:
+    """Rows of :data:`ARM_ASSUMPTIONS_HEADER`, one per run: the nominal one,
+    then each assumed value at each end of its range.
+
+    Parameters
+    ----------
+    runs : :func:`analysis.arm_assumptions.assumption_sweep`'s runs.
+    assumptions : the :class:`analysis.arm_assumptions.AssumedValue`
+        declarations swept, for the unit and the range's reasoning (default
+        :data:`analysis.arm_assumptions.ARM_ASSUMPTIONS`).
+    """
+    # Here, not at the top: the sweep's module pulls in the closed loop, which
+    # the other tables do not need.
+    from analysis.arm_assumptions import ARM_ASSUMPTIONS
+
+    declared = {a.key: a for a in (ARM_ASSUMPTIONS if assumptions is None else assumptions)}
+    rows = []
+    for r in runs:
+        if not r.key:
+            rows.append(("nominal (every value at its default)", "", r.end, None, r.status,
+                         " ".join(r.failed_checks), r.observer_error, r.lateral_error, r.peak_finger_force, r.reason, ""))
+            continue
+        a = declared.get(r.key)
+        rows.append((r.key, field_metadata(r.key)["unit"], r.end, r.value, r.status,
+                     " ".join(r.failed_checks), r.observer_error, r.lateral_error, r.peak_finger_force, r.reason,
+                     "" if a is None else f"{a.low:g}-{a.high:g}: {a.reason}"))
     return rows
 
 
