@@ -142,8 +142,8 @@ class AssumptionRun:
     reason: str
     """Why it is not ``kept`` ("" when kept)."""
     failed_checks: tuple[str, ...]
-    """The verdict's checks that failed (:mod:`sim.verdict`; empty when kept,
-    lost or failed)."""
+    """The verdict's checks that failed (:mod:`sim.verdict`; empty when kept
+    or failed; a lost run fails those its early end leaves unmet)."""
     observer_error: float | None
     """Largest |estimate − ball| after the first cycle [m] (None when failed)."""
     lateral_error: float | None

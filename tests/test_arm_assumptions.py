@@ -121,7 +121,7 @@ def test_the_sweep_runs_the_arm_at_each_end_of_one_range():
     for r in runs:
         assert r.status in ("kept", "degraded", "lost", "failed")
         assert (r.status == "kept") == (r.reason == "")
-        assert (r.status == "degraded") == bool(r.failed_checks)
+        assert bool(r.failed_checks) == (r.status in ("degraded", "lost"))
         assert all(name in r.reason for name in r.failed_checks)
         assert r.peak_finger_force is not None and r.peak_finger_force > 0
     unreachable = assumption_sweep(params, (AssumedValue("robot.base_height", 3.0, 3.0,
