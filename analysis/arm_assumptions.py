@@ -96,6 +96,13 @@ ARM_ASSUMPTIONS = (
     AssumedValue("robot.motor_coulomb_friction", 0.0, 1.0,
                  "what the joint-torque loop leaves of the gear's Coulomb friction: none to "
                  "about 1 % of the shoulder's rated torque"),
+    AssumedValue("robot.motor_torque_limit_shoulder", 221.0, 356.0,
+                 "the rated 176 N·m plus B·α of the rotor for α = 50-200 rad/s² "
+                 "(1.25-2 times the rated torque)"),
+    AssumedValue("robot.motor_torque_limit_elbow", 126.0, 202.0,
+                 "as the shoulder's: 100 N·m + B·α, B = 0.51 kg·m²"),
+    AssumedValue("robot.motor_torque_limit_wrist", 45.0, 64.0,
+                 "as the shoulder's: 38 N·m + B·α, B = 0.13 kg·m²"),
     # The posture follows from the base height and the set-point through the
     # inverse kinematics (the azimuth turns joint 1 alone: no other posture).
     AssumedValue("robot.base_height", 1.20, 1.40,
