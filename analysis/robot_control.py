@@ -29,7 +29,8 @@ from sim.robot.catalogue import robot_named
 from sim.robot.interface import ALONE_INPUTS, HandStart, Robot, RobotStart
 
 __all__ = ["RobotAlone", "robot_alone", "LinearisedArm", "regulation_hand", "linearised_arm",
-           "closed_loop_poles", "joint_modes", "stroke_tracking"]
+           "closed_loop_poles", "joint_modes", "stroke_tracking", "LinkDynamicsComparison",
+           "link_dynamics_comparison"]
 
 #: Poles of |z| below this are the loop's one-tick memories (the hand's
 #: pose and the sensor's sample carried to the next tick), not modes.
@@ -314,3 +315,80 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
                     "peak_torque_share": np.max(shares, axis=0),
                     "limited_share": limited / ticks})
     return out
+
+
+@dataclass(frozen=True)
+class LinkDynamicsComparison:
+    """Two sets of link dynamics of the same arm compared
+    (:func:`link_dynamics_comparison`); each field holds (first, second)."""
+
+    effective_mass: tuple[float, float]
+    """1/(Λ⁻¹)_zz, the mass a vertical force at the hand meets, at the task's
+    ``regulation`` posture [kg]."""
+    peak_link_torque: np.ndarray
+    """(2, n) max |τ| per joint along the stroke, τ = M(q)·q̈ + n(q, q̇) [N·m]."""
+    peak_acceleration: float
+    """The stroke's largest |z̈_H| [m/s²]."""
+
+
+def link_dynamics_comparison(params: ParameterSet, first, second,
+                             samples: int = 400) -> LinkDynamicsComparison:
+    """Two rigid-body models of the arm (the same kinematics, different link
+    dynamics) at the arm's task: the effective vertical mass at the hand at
+    the task's ``regulation`` posture (as :func:`analysis.studies.full_robot`),
+    and the link torques of the stroke of ``params`` by inverse dynamics.
+
+    The stroke is the hand held level above the set-point (as
+    :func:`regulation_hand`) moving along z_H(t) of ``params``' trajectory
+    (the defaults: the paper's, 77 m/s² at its peak), without the ball;
+    q(t) follows it by Newton steps on the hand pose from the inverse
+    kinematics at t = 0, q̇ = J⁺·ż, q̈ = J⁺·(z̈ − J̇·q̇), rigid joints.
+
+    Parameters
+    ----------
+    params : the parameter set (its trajectory is the stroke; the arm's task
+        file, :func:`sim.robot.lwr.task_parameters`, gives the posture of
+        the effective mass).
+    first, second : the two :class:`sim.robot.arm.ArmModel` (e.g. the shipped
+        arm and ``ArmModel(TOOLBOX_URDF_PATH)``).
+    samples : samples of the stroke's period [-].
+    """
+    from controllers.hand_pose import euler_rotation
+    from controllers.trajectories import trajectory_for
+    from sim.robot.lwr import arm_start, cartesian_inertia, inverse_kinematics, task_parameters
+
+    if samples < 2:
+        raise ValueError(f"samples: {samples} is too few; allowed: an integer of at least 2")
+    task = task_parameters(params)
+    h0, g = params.robot.base_height, params.gravity
+    trajectory = params.trajectory
+    times = np.arange(samples) * trajectory.period / samples
+    stroke = trajectory_for(trajectory.shape).derivatives(
+        times, trajectory.amplitude, trajectory.period, trajectory.offset, 2)
+    hand = regulation_hand(params)
+    rotation = np.array(euler_rotation(*hand[3:6]), dtype=float)
+    masses, torques = [], []
+    for arm in (first, second):
+        posture = arm_start(task, regulation_hand(task), arm=arm).posture
+        inertia = cartesian_inertia(arm, posture, task.robot.base_height, task.gravity)
+        # Λ's z-z entry alone would leave out the coupling (as in the study).
+        masses.append(float(1.0 / np.linalg.inv(inertia)[2, 2]))
+        position = hand[0:3].copy()
+        position[2] = stroke[0, 0] + params.hand.plane_offset
+        q = inverse_kinematics(position, rotation, h0, arm)
+        peak = np.zeros(q.size)
+        for k in range(samples):
+            position[2] = stroke[0, k] + params.hand.plane_offset
+            for _ in range(6):
+                p, r, jac = (np.array(v) for v in arm.functions["kinematics"](q, h0))
+                tilt = 0.5 * sum(np.cross(r[:, i], rotation[:, i]) for i in range(3))
+                q = q + np.linalg.pinv(jac) @ np.concatenate([position - p.ravel(), tilt])
+            pinv = np.linalg.pinv(jac)
+            dq = pinv @ np.array([0, 0, stroke[1, k], 0, 0, 0])
+            bias = np.array(arm.functions["acceleration_bias"](q, dq, h0)).ravel()
+            ddq = pinv @ (np.array([0, 0, stroke[2, k], 0, 0, 0]) - bias)
+            mass, rest = arm.functions["dynamics"](q, dq, h0, g)
+            peak = np.maximum(peak, np.abs(np.array(mass) @ ddq + np.array(rest).ravel()))
+        torques.append(peak)
+    return LinkDynamicsComparison((masses[0], masses[1]), np.array(torques),
+                                  float(np.max(np.abs(stroke[2]))))

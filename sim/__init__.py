@@ -84,7 +84,7 @@ _EXPORTS = {
         "run_loop", "judge_run"
     ],
     "sensor": ["contact_wrench", "wrench_on_hand", "sensor_noise", "wrist_load"],
-    "robot.arm": ["URDF_PATH", "JOINT_NAMES", "JOINTS", "HAND_FRAME", "JointLimits", "HandBody",
+    "robot.arm": ["URDF_PATH", "TOOLBOX_URDF_PATH", "JOINT_NAMES", "JOINTS", "HAND_FRAME", "JointLimits", "HandBody",
                   "ArmKinematics", "ArmModel", "arm_model", "base_transform"],
     "robot.ideal": ["IdealRobot"],
     "robot.catalogue": ["robots", "robot_named"],

@@ -30,11 +30,16 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-__all__ = ["URDF_PATH", "JOINT_NAMES", "JOINTS", "HAND_FRAME", "JointLimits", "HandBody",
+__all__ = ["URDF_PATH", "TOOLBOX_URDF_PATH", "JOINT_NAMES", "JOINTS", "HAND_FRAME", "JointLimits", "HandBody",
            "ArmKinematics", "ArmModel", "arm_model", "base_transform"]
 
 #: The URDF of the LWR 4 and its hand, shipped with the package.
 URDF_PATH = Path(str(resources.files("sim.robot") / "lwr4.urdf"))
+#: The same arm with the Robotics Toolbox link dynamics (``lwr4_toolbox.urdf``),
+#: kept for comparison: ``ArmModel(TOOLBOX_URDF_PATH)``
+#: (:func:`analysis.robot_control.link_dynamics_comparison`); the loop
+#: always runs :data:`URDF_PATH`.
+TOOLBOX_URDF_PATH = Path(str(resources.files("sim.robot") / "lwr4_toolbox.urdf"))
 #: The seven revolute joints, base to wrist.
 JOINT_NAMES = tuple(f"lwr_joint_{i}" for i in range(1, 8))
 #: Number of joints n.

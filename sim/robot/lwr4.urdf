@@ -2,6 +2,8 @@
 <!--
   KUKA LWR 4(+) 7-DoF arm, fixed base, with a rigid hand at the flange.
   Plain URDF (no transmissions, no gazebo tags); written for this project.
+  The identified link dynamics; lwr4_toolbox.urdf holds the Robotics
+  Toolbox set for comparison (identical otherwise).
   Checked by tests/test_arm_description.py (consistency of every inertia,
   limits, URDF forward kinematics = DH product, Pinocchio = adam).
 
@@ -35,43 +37,68 @@
       effort   176, 176, 100, 100, 100, 38, 38 N m
       velocity 110, 110, 128, 128, 204, 184, 184 deg/s (written in rad/s)
 
-  LINK DYNAMICS, SOURCE: the per-link masses, centres of mass and inertia
-  tensors of C. Gaz, F. Flacco, A. De Luca, "Identifying the dynamic model
-  used by the KUKA LWR: a reverse engineering approach", ICRA 2014, could
-  NOT be found in any public copy searched (that paper identifies dynamic
-  coefficients; no per-link table of it was found). The values used are
-  the "best published" fallback: Peter Corke's Robotics Toolbox for MATLAB
-  (RTB 10.x), model script mdl_LWR.m (models/mdl_LWR.m; the version that
-  defines dynamics with Revolute(..., 'I', 'r', 'm'), copyright 1993-2017,
-  which itself cites Gaz, Flacco, De Luca, ICRA 2014 as its reference):
-      m = 4, 4, 3, 2.7, 1.7, 1.8, 0.3 kg (total 17.5 kg)
-      r_i (CoM) and I_i (about the CoM, products zero) as quoted per link.
-  The copy of mdl_LWR.m in petercorke/robotics-toolbox-matlab stored in the
-  searched index (commit 45e5a0b4) is kinematics-only; the dynamic version
-  was read from another stored copy of the same file whose repository the
-  index did not name.
+  LINK DYNAMICS, SOURCE: the identified per-link set of C. Gaz, F. Flacco,
+  A. De Luca, "Extracting feasible robot parameters from dynamic
+  coefficients using nonlinear optimization methods", IEEE ICRA 2016
+  (masses, centres of mass and inertia tensors that reproduce the LWR's
+  identified dynamic coefficients of Gaz, Flacco, De Luca, ICRA 2014):
+      m = 4.1948152162, 4.2996847737, 3.658530333, 2.3846673548,
+          1.7035567183, 0.4000713156, 0.6501439811 kg (total 17.29 kg).
+  The numbers were read from the public copy model/kuka_lwr4_gaz.urdf of
+  the FloBaRoID repository (github.com/kjyv/FloBaRoID, commit 1aad0837),
+  whose header cites that paper; the paper's own table was not available.
+  Each link below quotes the published value beside the one used.
+  (The Robotics Toolbox set this file carried before is kept for
+  comparison in lwr4_toolbox.urdf.)
 
-  CONSISTENCY FIX (what changed, for all seven links): RTB's convention is
-  that r and I are given in the standard-DH frame i. Taken that way the
-  published set is implausible: the CoMs of links 1 and 3 lie 0.12 and
-  0.13 m off the arm along the next joint axis (outside the ~0.07 m link
-  radius), link 7's lies beyond the flange, and the smallest principal
-  moment of every elongated link is about a transverse axis. The whole set
-  is instead consistent with being expressed in the frame at joint i
-  (origin on the joint-i axis at DH frame i-1, z = joint-i axis, i.e. DH
-  frame i-1 turned by q_i, the usual URDF/modified-DH link frame): there
-  the CoMs of the roll links 1, 3, 5, 7 lie along their own joint axis
-  inside the link, and the smallest principal moment of links 2-6 is about
-  the link's long axis. Every link's r and I were therefore transformed
-  from that joint frame J_i into DH frame i (= the URDF link frame):
-      c_i = Rx(alpha_i)^T (r - d_i z),   I_i = Rx(alpha_i)^T I Rx(alpha_i)
-  (for alpha = +-pi/2 this only permutes/negates components). Masses are
-  unchanged. All published tensors are diagonal, positive and already
-  satisfy the triangle inequality (I_xx + I_yy >= I_zz etc.); the
-  transformation is a rotation, so no moment needed clipping or raising.
-  (Public copies of the Gaz et al. set are reported to have tensors of
-  links 1, 5, 6, 7 that are not positive definite; that set was not found
-  and is not used here.)
+  FRAMES (decided link by link): the public copy places the numbers in link
+  frames that are all parallel to its base at q = 0 (z along the arm), but
+  there several are implausible: link 1's CoM lies below its own joint,
+  link 3's 0.114 m and link 5's 0.055 m sideways off a vertical arm (the
+  links are ~0.07 m in radius), link 7's beyond the flange, and the
+  smallest principal moment of links 1, 3, 5 is about a transverse axis.
+  Read in the standard-DH frames of Gaz et al. (the same table as ours:
+  a_i = 0, the same alpha_i; their base frame and d_7 aside) every value is
+  plausible: link 1's CoM 0.01 m above the shoulder axis and 0.043 m off
+  the joint-1 axis, link 2's 0.082 m up the upper arm (z_2), link 3's
+  0.114 m from the elbow back along the upper arm (y_3), link 4's 0.149 m
+  down the forearm (z_4), link 5's 0.055 m from the wrist back along the
+  forearm (y_5), and the smallest moment of links 1, 2, 3, 5 is about the
+  link's long axis (y_1, z_2, y_3, y_5). So the values are taken as given
+  in DH frame i, which for links 1-6 IS our URDF link frame (a different
+  base-frame height only moves frame 0): CoMs and tensors unchanged.
+  Link 7 is the one frame that differs: their DH table ends at the wrist
+  centre (d_7 = 0; ours has d_7 = 0.078 m, the flange), so its CoM is
+  moved, c = r - 0.078 z (6.4 mm inside the flange instead of 0.072 m
+  beyond it, inside the hand); its tensor is unchanged (parallel axes).
+  Link 6 (CoM 0.059 m along the joint-6 axis, 0.045 m back) is about as
+  plausible in either reading; taken in DH frame 6 like the rest.
+  The tensors are read as inertias about the CoM (the URDF's convention and
+  the public copy's): read about the frame origin instead, link 3's
+  I_xx about its CoM would be 0.04695 - m*0.1137^2 < 0.
+
+  CONSISTENCY FIX (inertia tensors). As published, only link 4's tensor is
+  physically consistent; the others hold placeholder entries (0.01, 0.05,
+  -0.005, 0: round numbers among ten-digit identified ones) that make
+  them indefinite or break the triangle inequality. Method, per link:
+  identified entries are kept; a placeholder PRODUCT of inertia becomes 0
+  (its value for a body symmetric about the link axes); a placeholder
+  MOMENT becomes the larger of the link's two identified moments, the
+  middle of the range |a - b| .. a + b the triangle inequality allows (for
+  links 2 and 3, whose placeholder is a transverse moment, the link's other
+  transverse moment: a body round about its long axis); link 1, with both
+  transverse moments placeholders, gets those of a uniform solid cylinder
+  of its mass, radius 0.07 m and length 0.20 m (the LWR's link radius and
+  joint spacing): m (3 R^2 + L^2) / 12 = 0.0191213660 kg m^2. Link 6 is the
+  one link whose identified entries contradict each other (I_yz =
+  -0.00106 needs I_xx >= 2 |I_yz|, I_xx = 0.00053): its tensor is replaced
+  by the nearest consistent one, with Sigma = tr(I)/2 E - I (the mass's
+  second moments, which must be positive semidefinite) changed to the
+  Frobenius-nearest matrix with eigenvalues at least 1 % of its largest
+  (eigenvalues raised, eigenvectors kept) and I = tr(Sigma) E - Sigma.
+  What changed is said at each link. Every resulting tensor is positive
+  definite and its principal moments satisfy the triangle inequality
+  (tests/test_arm_description.py).
 
   HAND (link "hand", frame = hand_ee): composed from assumed parts, see the
   comment at that link; 0.57179 kg in total.
@@ -91,18 +118,19 @@
   </joint>
 
   <link name="lwr_link_1">
-    <!-- Source: RTB mdl_LWR.m link 1 (after Gaz et al. ICRA 2014): m = 4 kg,
-         r = (0, -0.03, 0.12) m, I = diag(0.0038166, 0.0038166, 0.0036) kg m^2.
-         Change: r and I transformed from the joint-1 frame (= DH frame 0) to
-         DH frame 1: c = Rx(pi/2)^T (r - 0.31 z) = (0, -0.19, 0.03), i.e. 0.12 m
-         above the base on the joint-1 axis, inside link 1 (which spans y from
-         -0.31 to 0 in frame 1); I = diag(Ixx, Izz, Iyy) of the published one
-         (its Izz, about the joint-1 axis, becomes Iyy). Tensor already
-         consistent (triangle inequality holds); not otherwise changed. -->
+    <!-- Source: Gaz et al. ICRA 2016 link 1 (public copy, see header):
+         m = 4.1948152162 kg, r = (-0.0216387515, 0.01, -0.0376881829) m
+         (y = 0.01 m is as published; it may itself be a placeholder),
+         I: ixx 0.01, ixy 0.01, ixz 0.01, iyy 0.0018932828, iyz 0.01,
+         izz 0.01 kg m^2 (indefinite: eigenvalues -0.0058, 0, 0.028).
+         Frame: DH frame 1 = this link frame; CoM unchanged.
+         Change: the placeholders ixy, ixz, iyz = 0.01 -> 0; ixx, izz = 0.01
+         (transverse) -> 0.0191213660, the solid cylinder of the header; iyy
+         (about the joint-1 axis y_1, identified) kept. -->
     <inertial>
-      <origin xyz="0 -0.19 0.03" rpy="0 0 0"/>
-      <mass value="4.0"/>
-      <inertia ixx="0.0038166" ixy="0" ixz="0" iyy="0.0036" iyz="0" izz="0.0038166"/>
+      <origin xyz="-0.0216387515 0.01 -0.0376881829" rpy="0 0 0"/>
+      <mass value="4.1948152162"/>
+      <inertia ixx="0.019121366" ixy="0" ixz="0" iyy="0.0018932828" iyz="0" izz="0.019121366"/>
     </inertial>
   </link>
 
@@ -116,18 +144,18 @@
   </joint>
 
   <link name="lwr_link_2">
-    <!-- Source: RTB mdl_LWR.m link 2 (after Gaz et al. ICRA 2014): m = 4 kg,
-         r = (0.0003, 0.059, 0.042) m, I = diag(0.05, 0.018, 0.044) kg m^2.
-         Change: transformed from the joint-2 frame (DH frame 1 turned by q2)
-         to DH frame 2 (a pure rotation, d_2 = 0): c = Rx(-pi/2)^T r =
-         (0.0003, -0.042, 0.059), 0.059 m up the upper arm (z_2 points to the
-         elbow); I = diag(Ixx, Izz, Iyy) = diag(0.05, 0.044, 0.018), the
-         smallest moment now about the upper-arm axis. Tensor already
-         consistent; not otherwise changed. -->
+    <!-- Source: Gaz et al. ICRA 2016 link 2 (public copy, see header):
+         m = 4.2996847737 kg, r = (0.0003284751, -0.0041132249, 0.0823647642) m,
+         I: ixx 0.0474108647, ixy -0.00000621, ixz 0.0001166457, iyy 0.05,
+         iyz -0.0009141575, izz 0.001601901 kg m^2 (triangle inequality
+         broken by iyy).
+         Frame: DH frame 2 = this link frame; CoM unchanged.
+         Change: iyy = 0.05 (placeholder, transverse) -> 0.0474108647 = ixx,
+         the other transverse moment; the rest kept. -->
     <inertial>
-      <origin xyz="0.0003 -0.042 0.059" rpy="0 0 0"/>
-      <mass value="4.0"/>
-      <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.044" iyz="0" izz="0.018"/>
+      <origin xyz="0.0003284751 -0.0041132249 0.0823647642" rpy="0 0 0"/>
+      <mass value="4.2996847737"/>
+      <inertia ixx="0.0474108647" ixy="-0.00000621" ixz="0.0001166457" iyy="0.0474108647" iyz="-0.0009141575" izz="0.001601901"/>
     </inertial>
   </link>
 
@@ -141,19 +169,19 @@
   </joint>
 
   <link name="lwr_link_3">
-    <!-- Source: RTB mdl_LWR.m link 3 (after Gaz et al. ICRA 2014): m = 3 kg,
-         r = (0, 0.03, 0.13) m, I = diag(0.08, 0.075, 0.01) kg m^2.
-         Change: transformed from the joint-3 frame (origin at the shoulder,
-         z = upper-arm axis) to DH frame 3 (at the elbow):
-         c = Rx(-pi/2)^T (r - 0.40 z) = (0, 0.27, 0.03), on the upper arm
-         0.13 m from the shoulder (taken as published, the CoM would sit 0.13 m
-         off the arm along the elbow axis); I = diag(Ixx, Izz, Iyy) =
-         diag(0.08, 0.01, 0.075), smallest moment about the upper-arm axis
-         (y_3). Tensor already consistent; not otherwise changed. -->
+    <!-- Source: Gaz et al. ICRA 2016 link 3 (public copy, see header):
+         m = 3.658530333 kg, r = (0.0002593328, 0.1137431845, -0.000100257) m,
+         I: ixx 0.0469510749, ixy -0.000271431, ixz 4.09e-8,
+         iyy 0.0008344566, iyz -0.000577228, izz 0.05 kg m^2 (triangle
+         inequality broken by izz).
+         Frame: DH frame 3 = this link frame (y_3 from the elbow back along
+         the upper arm); CoM unchanged.
+         Change: izz = 0.05 (placeholder, transverse) -> 0.0469510749 = ixx,
+         the other transverse moment; the rest kept. -->
     <inertial>
-      <origin xyz="0 0.27 0.03" rpy="0 0 0"/>
-      <mass value="3.0"/>
-      <inertia ixx="0.08" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.075"/>
+      <origin xyz="0.0002593328 0.1137431845 -0.000100257" rpy="0 0 0"/>
+      <mass value="3.658530333"/>
+      <inertia ixx="0.0469510749" ixy="-0.000271431" ixz="4.09e-8" iyy="0.0008344566" iyz="-0.000577228" izz="0.0469510749"/>
     </inertial>
   </link>
 
@@ -167,17 +195,16 @@
   </joint>
 
   <link name="lwr_link_4">
-    <!-- Source: RTB mdl_LWR.m link 4 (after Gaz et al. ICRA 2014): m = 2.7 kg,
-         r = (0, 0.007, 0.034) m, I = diag(0.03, 0.01, 0.029) kg m^2.
-         Change: transformed from the joint-4 frame to DH frame 4 (pure
-         rotation, d_4 = 0): c = Rx(pi/2)^T r = (0, 0.034, -0.007), at the
-         elbow; I = diag(Ixx, Izz, Iyy) = diag(0.03, 0.029, 0.01), smallest
-         moment about the forearm axis (z_4). Tensor already consistent; not
-         otherwise changed. -->
+    <!-- Source: Gaz et al. ICRA 2016 link 4 (public copy, see header):
+         m = 2.3846673548 kg, r = (-0.0014648843, -0.0000461, 0.148580959) m,
+         I: ixx 0.0124233226, ixy 0.000000225, ixz -0.0005187982,
+         iyy 0.0072708907, iyz -0.0005484476, izz 0.0099884782 kg m^2.
+         Frame: DH frame 4 = this link frame; CoM unchanged.
+         Change: none (the tensor is consistent as published). -->
     <inertial>
-      <origin xyz="0 0.034 -0.007" rpy="0 0 0"/>
-      <mass value="2.7"/>
-      <inertia ixx="0.03" ixy="0" ixz="0" iyy="0.029" iyz="0" izz="0.01"/>
+      <origin xyz="-0.0014648843 -0.0000461 0.148580959" rpy="0 0 0"/>
+      <mass value="2.3846673548"/>
+      <inertia ixx="0.0124233226" ixy="0.000000225" ixz="-0.0005187982" iyy="0.0072708907" iyz="-0.0005484476" izz="0.0099884782"/>
     </inertial>
   </link>
 
@@ -191,18 +218,17 @@
   </joint>
 
   <link name="lwr_link_5">
-    <!-- Source: RTB mdl_LWR.m link 5 (after Gaz et al. ICRA 2014): m = 1.7 kg,
-         r = (0.0001, 0.021, 0.076) m, I = diag(0.02, 0.018, 0.005) kg m^2.
-         Change: transformed from the joint-5 frame (origin at the elbow,
-         z = forearm axis) to DH frame 5 (at the wrist):
-         c = Rx(pi/2)^T (r - 0.39 z) = (0.0001, -0.314, -0.021), on the
-         forearm 0.076 m from the elbow; I = diag(Ixx, Izz, Iyy) =
-         diag(0.02, 0.005, 0.018), smallest moment about the forearm axis
-         (y_5). Tensor already consistent; not otherwise changed. -->
+    <!-- Source: Gaz et al. ICRA 2016 link 5 (public copy, see header):
+         m = 1.7035567183 kg, r = (-0.0003791484, -0.0553526131, -0.0101255137) m,
+         I: ixx 0.006322648, ixy -0.0002163196, ixz 0.00000652,
+         iyy 0.0012020203, iyz -0.005, izz 0.0070806218 kg m^2 (indefinite).
+         Frame: DH frame 5 = this link frame (y_5 along the forearm, the
+         wrist at the origin); CoM unchanged.
+         Change: iyz = -0.005 (placeholder) -> 0; the rest kept. -->
     <inertial>
-      <origin xyz="0.0001 -0.314 -0.021" rpy="0 0 0"/>
-      <mass value="1.7"/>
-      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.005" iyz="0" izz="0.018"/>
+      <origin xyz="-0.0003791484 -0.0553526131 -0.0101255137" rpy="0 0 0"/>
+      <mass value="1.7035567183"/>
+      <inertia ixx="0.006322648" ixy="-0.0002163196" ixz="0.00000652" iyy="0.0012020203" iyz="0" izz="0.0070806218"/>
     </inertial>
   </link>
 
@@ -216,17 +242,22 @@
   </joint>
 
   <link name="lwr_link_6">
-    <!-- Source: RTB mdl_LWR.m link 6 (after Gaz et al. ICRA 2014): m = 1.8 kg,
-         r = (0, 0.0006, 0.0004) m, I = diag(0.005, 0.0036, 0.0047) kg m^2.
-         Change: transformed from the joint-6 frame to DH frame 6 (pure
-         rotation, d_6 = 0): c = Rx(-pi/2)^T r = (0, -0.0004, 0.0006), at the
-         wrist centre; I = diag(Ixx, Izz, Iyy) = diag(0.005, 0.0047, 0.0036),
-         smallest moment about z_6 (towards the flange). Tensor already
-         consistent; not otherwise changed. -->
+    <!-- Source: Gaz et al. ICRA 2016 link 6 (public copy, see header):
+         m = 0.4000713156 kg, r = (0.0020739022, 0.0586184696, -0.044799983) m,
+         I: ixx 0.0005278646, ixy 0.0000483, ixz -0.0000375, iyy 0,
+         iyz -0.0010605344, izz 0.0034899625 kg m^2 (indefinite).
+         Frame: DH frame 6 = this link frame; CoM unchanged.
+         Change: iyy = 0 (placeholder) -> 0.0034899625 = izz, as the header's
+         rule; the tensor is then still inconsistent (I_xx < 2 |I_yz|) and
+         is replaced by the nearest consistent one (header: Sigma's
+         eigenvalues -0.000798, 0.001324, 0.003227 kg m^2 raised to at
+         least 0.0000323): ixx +0.000830, ixy -0.0000088, ixz +0.0000088,
+         iyy +0.000415, iyz +0.000415, izz +0.000415 kg m^2; principal
+         moments 0.0013567, 0.0032592, 0.0045514 kg m^2. -->
     <inertial>
-      <origin xyz="0 -0.0004 0.0006" rpy="0 0 0"/>
-      <mass value="1.8"/>
-      <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.0047" iyz="0" izz="0.0036"/>
+      <origin xyz="0.0020739022 0.0586184696 -0.044799983" rpy="0 0 0"/>
+      <mass value="0.4000713156"/>
+      <inertia ixx="0.0013574627" ixy="0.0000394541" ixz="-0.0000286551" iyy="0.0039049051" iyz="-0.0006457354" izz="0.0039049952"/>
     </inertial>
   </link>
 
@@ -240,17 +271,20 @@
   </joint>
 
   <link name="lwr_link_7">
-    <!-- Source: RTB mdl_LWR.m link 7 (after Gaz et al. ICRA 2014): m = 0.3 kg,
-         r = (0, 0, 0.02) m, I = diag(0.001, 0.001, 0.001) kg m^2.
-         Change: transformed from the joint-7 frame (origin at the wrist
-         centre, DH frame 6 turned by q7) to DH frame 7 (the flange, 0.078 m
-         further along z): c = r - 0.078 z = (0, 0, -0.058), between wrist and
-         flange (taken as published it would lie 0.02 m beyond the flange,
-         inside the hand). I unchanged (isotropic, axes parallel). -->
+    <!-- Source: Gaz et al. ICRA 2016 link 7 (public copy, see header):
+         m = 0.6501439811 kg, r = (-0.0004601303, 0.0014789221, 0.0715608282) m,
+         I: ixx 0, ixy -0.000000577, ixz 0, iyy 0.0000323, iyz 0,
+         izz 0.0001187527 kg m^2 (singular, triangle inequality broken).
+         Frame: their DH frame 7 has its origin at the wrist centre
+         (d_7 = 0), ours at the flange, 0.078 m further along the same z:
+         c = r - 0.078 z = (-0.0004601303, 0.0014789221, -0.0064391718) m,
+         6.4 mm inside the flange. I: parallel axes, not rotated.
+         Change: ixx = 0 (placeholder) -> 0.0001187527 = izz, as the
+         header's rule; ixz, iyz = 0 kept (0 is also the estimate). -->
     <inertial>
-      <origin xyz="0 0 -0.058" rpy="0 0 0"/>
-      <mass value="0.3"/>
-      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/>
+      <origin xyz="-0.0004601303 0.0014789221 -0.0064391718" rpy="0 0 0"/>
+      <mass value="0.6501439811"/>
+      <inertia ixx="0.0001187527" ixy="-0.000000577" ixz="0" iyy="0.0000323" iyz="0" izz="0.0001187527"/>
     </inertial>
   </link>
 
