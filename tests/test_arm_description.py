@@ -165,12 +165,92 @@ def test_inertias_physically_consistent():
             assert moments.sum() - moments[k] >= moments[k], (name, moments)
 
 
-def test_masses_are_the_sourced_ones():
-    """The link masses are those of the documented source (RTB mdl_LWR.m,
-    after Gaz et al. ICRA 2014), and the hand's total lies in the intended 0.4–0.6 kg."""
+#: The identified link masses [kg] and centres of mass [m] of Gaz, Flacco,
+#: De Luca, ICRA 2016 (public copy: FloBaRoID, model/kuka_lwr4_gaz.urdf), as
+#: published, in their DH frames.
+IDENTIFIED_MASS = [4.1948152162, 4.2996847737, 3.658530333, 2.3846673548,
+                   1.7035567183, 0.4000713156, 0.6501439811]
+IDENTIFIED_COM = [(-0.0216387515, 0.01, -0.0376881829), (0.0003284751, -0.0041132249, 0.0823647642),
+                  (0.0002593328, 0.1137431845, -0.000100257), (-0.0014648843, -0.0000461, 0.148580959),
+                  (-0.0003791484, -0.0553526131, -0.0101255137), (0.0020739022, 0.0586184696, -0.044799983),
+                  (-0.0004601303, 0.0014789221, 0.0715608282)]
+
+
+def test_masses_and_centres_are_the_identified_ones():
+    """The link masses and CoMs are the identification's, converted as the
+    header states: their DH frames 1-6 are ours, their frame 7 sits at the
+    wrist centre (d_7 = 0), 0.078 m before ours; the hand's total lies in
+    the intended 0.4–0.6 kg."""
     inertials = _inertials()
-    assert [inertials[l][0] for l in LINKS] == [4.0, 4.0, 3.0, 2.7, 1.7, 1.8, 0.3]
+    for i, link in enumerate(LINKS):
+        mass, com, _ = inertials[link]
+        expected = np.array(IDENTIFIED_COM[i]) - (np.array([0, 0, DH_D[6]]) if i == 6 else 0)
+        assert mass == pytest.approx(IDENTIFIED_MASS[i], abs=1e-9), link
+        np.testing.assert_allclose(com, expected, rtol=0, atol=1e-9, err_msg=link)
     assert 0.4 <= inertials["hand"][0] <= 0.6
+
+
+def test_identified_inertia_entries_kept():
+    """The identified entries that are not placeholders stay (links 1-5, 7:
+    link 4 whole; link 6 alone is replaced by its nearest consistent tensor)."""
+    entries = {  # link: {entry: identified value}
+        1: {"iyy": 0.0018932828},
+        2: {"ixx": 0.0474108647, "ixy": -0.00000621, "ixz": 0.0001166457, "iyz": -0.0009141575,
+            "izz": 0.001601901},
+        3: {"ixx": 0.0469510749, "ixy": -0.000271431, "ixz": 4.09e-8, "iyy": 0.0008344566,
+            "iyz": -0.000577228},
+        4: {"ixx": 0.0124233226, "ixy": 0.000000225, "ixz": -0.0005187982, "iyy": 0.0072708907,
+            "iyz": -0.0005484476, "izz": 0.0099884782},
+        5: {"ixx": 0.006322648, "ixy": -0.0002163196, "ixz": 0.00000652, "iyy": 0.0012020203,
+            "izz": 0.0070806218},
+        7: {"ixy": -0.000000577, "iyy": 0.0000323, "izz": 0.0001187527},
+    }
+    index = {"ixx": (0, 0), "ixy": (0, 1), "ixz": (0, 2), "iyy": (1, 1), "iyz": (1, 2), "izz": (2, 2)}
+    inertials = _inertials()
+    for i, values in entries.items():
+        tensor = inertials[f"lwr_link_{i}"][2]
+        for key, value in values.items():
+            assert tensor[index[key]] == pytest.approx(value, abs=1e-12), (i, key)
+
+
+def test_toolbox_set_loads_and_differs():
+    """The Robotics Toolbox set stays for comparison: lwr4_toolbox.urdf has
+    the same joints and hand and its own link masses (17.5 kg in all)."""
+    from sim.robot.arm import TOOLBOX_URDF_PATH, URDF_PATH, ArmModel
+
+    assert URDF_PATH.resolve() == URDF.resolve()
+    toolbox, shipped = ArmModel(TOOLBOX_URDF_PATH), ArmModel(URDF_PATH)
+    masses = [float(link.find("inertial/mass").get("value"))
+              for link in ElementTree.parse(TOOLBOX_URDF_PATH).getroot().iter("link")
+              if link.get("name") in LINKS]
+    assert masses == [4.0, 4.0, 3.0, 2.7, 1.7, 1.8, 0.3]
+    np.testing.assert_array_equal(toolbox.limits.torque, shipped.limits.torque)
+    for field in ("mass", "centre", "inertia"):
+        np.testing.assert_array_equal(getattr(toolbox.hand, field), getattr(shipped.hand, field))
+    q = np.deg2rad([10, 40, -20, -60, 15, 30, 5])
+    m_toolbox, _ = toolbox.functions["dynamics"](q, np.zeros(7), 1.3, GRAVITY)
+    m_shipped, _ = shipped.functions["dynamics"](q, np.zeros(7), 1.3, GRAVITY)
+    assert np.max(np.abs(np.array(m_toolbox) - np.array(m_shipped))) > 0.05
+    np.testing.assert_allclose(np.array(toolbox.functions["kinematics"](q, 1.3)[0]),
+                               np.array(shipped.functions["kinematics"](q, 1.3)[0]), atol=1e-12)
+
+
+def test_link_dynamics_comparison():
+    """The comparison of the two sets: the effective vertical mass at the hand
+    at the task's posture (measured: 3.150 kg toolbox, 3.331 kg identified:
+    the identified set has its mass nearer the hand, links 3 and 5 with CoMs
+    by the elbow and the wrist), and the paper's stroke peaking at 77 m/s²,
+    whose shoulder and elbow torques exceed their static gravity share."""
+    from analysis.robot_control import link_dynamics_comparison
+    from sim.parameters import default_parameters
+    from sim.robot.arm import TOOLBOX_URDF_PATH, ArmModel, arm_model
+
+    result = link_dynamics_comparison(default_parameters(), ArmModel(TOOLBOX_URDF_PATH), arm_model(),
+                                      samples=40)
+    assert result.effective_mass == pytest.approx((3.150, 3.331), abs=0.005)
+    assert result.peak_acceleration == pytest.approx(77.1, abs=0.1)
+    assert result.peak_link_torque.shape == (2, 7)
+    assert np.all(result.peak_link_torque[:, [1, 3]] > 60.0)
 
 
 def test_centres_of_mass_inside_links():
