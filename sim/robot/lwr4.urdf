@@ -57,20 +57,21 @@
   link 3's 0.114 m and link 5's 0.055 m sideways off a vertical arm (the
   links are ~0.07 m in radius), link 7's beyond the flange, and the
   smallest principal moment of links 1, 3, 5 is about a transverse axis.
-  Read in the standard-DH frames of Gaz et al. (the same table as ours:
-  a_i = 0, the same alpha_i; their base frame and d_7 aside) every value is
-  plausible: link 1's CoM 0.01 m above the shoulder axis and 0.043 m off
+  Read in standard-DH frames with our a_i = 0 and alpha_i (the convention
+  in which Gaz et al. model the LWR; their table itself was not available
+  here, so the frame is decided by plausibility) every value is plausible: link 1's CoM 0.01 m above the shoulder axis and 0.043 m off
   the joint-1 axis, link 2's 0.082 m up the upper arm (z_2), link 3's
   0.114 m from the elbow back along the upper arm (y_3), link 4's 0.149 m
-  down the forearm (z_4), link 5's 0.055 m from the wrist back along the
+  along the forearm (z_4), link 5's 0.055 m from the wrist back along the
   forearm (y_5), and the smallest moment of links 1, 2, 3, 5 is about the
   link's long axis (y_1, z_2, y_3, y_5). So the values are taken as given
   in DH frame i, which for links 1-6 IS our URDF link frame (a different
   base-frame height only moves frame 0): CoMs and tensors unchanged.
-  Link 7 is the one frame that differs: their DH table ends at the wrist
-  centre (d_7 = 0; ours has d_7 = 0.078 m, the flange), so its CoM is
-  moved, c = r - 0.078 z (6.4 mm inside the flange instead of 0.072 m
-  beyond it, inside the hand); its tensor is unchanged (parallel axes).
+  Link 7 is the one frame that differs: its CoM is plausible only in a DH
+  frame 7 at the wrist centre (d_7 = 0, the flange offset left to the
+  tool; ours has d_7 = 0.078 m, the flange), so it is moved,
+  c = r - 0.078 z (6.4 mm inside the flange instead of 0.072 m beyond it,
+  inside the hand); its tensor is unchanged (parallel axes).
   Link 6 (CoM 0.059 m along the joint-6 axis, 0.045 m back) is about as
   plausible in either reading; taken in DH frame 6 like the rest.
   The tensors are read as inertias about the CoM (the URDF's convention and
