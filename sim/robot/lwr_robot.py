@@ -5,9 +5,10 @@ Each tick, between the wrist sensor and the ball:
 
 1. **load compensation** (:meth:`LwrRobot.measure`, paper eq. 20-21): the
    motor encoders and joint torque sensors give the link state, the
-   velocity disturbance observer the joint accelerations, and the hand's
-   weight and inertia at that acceleration are subtracted from the wrist
-   sensor's sample; the observer gets the rest, with the sensor's noise;
+   velocity disturbance observer the link rates at the last tick's two ends,
+   and the hand's weight and inertia at its mean acceleration over that tick
+   (the tick the sensor averaged) are subtracted from the wrist sensor's
+   sample; the observer gets the rest, with the sensor's noise;
 2. **command shaper** (:meth:`LwrRobot.advance`): the lateral laws' command,
    taken relative to the stroke, through a critically damped second-order
    filter (the tilt laws step the tilts at a contact; an arm cannot follow
@@ -68,8 +69,8 @@ class LwrRobot(Robot):
     description = ("the flexible-joint LWR 4 under Cartesian impedance control; the wrist "
                    "sensor also feels the hand's own load")
     state = Layout("arm state", [
-        ("arm", ARM_STATE.size), ("velocity_estimate", JOINTS), ("shaped_pose", 6),
-        ("shaped_rate", 6), ("contact_estimate", 6)])
+        ("arm", ARM_STATE.size), ("velocity_estimate", JOINTS), ("twist_estimate", 6),
+        ("shaped_pose", 6), ("shaped_rate", 6), ("contact_estimate", 6)])
     config = Layout("arm config", [
         ("joints", 5 * JOINTS), ("model_stiffness", JOINTS), ("gains", GAINS.size),
         ("posture", JOINTS), ("torque_limit", JOINTS), ("base_height", 1),
@@ -106,7 +107,10 @@ class LwrRobot(Robot):
             raise ParameterError("--robot", f"lwr: {exc} (robot.base_height = "
                                             f"{params.robot.base_height:g} m)") from None
         shaped = np.concatenate([coords[0:2], [coords[2] - hand.stroke_height], coords[3:6]])
-        state = self.state.pack(arm=arm.state, velocity_estimate=ARM_STATE.split(arm.state)["dq"],
+        link = ARM_STATE.split(arm.state)
+        jacobian = arm_model().kinematics(ca.DM(link["q"]), params.robot.base_height).jacobian
+        twist = np.asarray(ca.evalf(ca.mtimes(jacobian, ca.DM(link["dq"])))).ravel()
+        state = self.state.pack(arm=arm.state, velocity_estimate=link["dq"], twist_estimate=twist,
                                 shaped_pose=shaped, shaped_rate=np.zeros(6),
                                 contact_estimate=hand.contact_wrench)
         setup = ArmSetup(arm.posture, compliance_centre(params, hand.contact_distance))
@@ -229,7 +233,13 @@ class LwrRobot(Robot):
     # --- the tick, symbolic -----------------------------------------------------
 
     def measure(self, signals: TickSignals):
-        """Load compensation: the sample less the hand's estimated load, with the noise.
+        """Load compensation: the sample less the hand's estimated load over the
+        tick the sample averaged, with the noise.
+
+        The state's ``velocity_estimate`` and ``twist_estimate`` are q̂̇ and the
+        hand's twist J·q̂̇ at the last tick's start; eq. 20 takes q̂̇ to now (the
+        last tick's end), and the twists' difference over Δt is the hand's mean
+        acceleration over the tick the sample averaged.
 
         Parameters
         ----------
@@ -248,17 +258,21 @@ class LwrRobot(Robot):
         seen = signals.state["contact_estimate"]
         seen_world = ca.vertcat(ca.mtimes(kin_m.rotation, seen[0:3]),
                                 ca.mtimes(kin_m.rotation, seen[3:6]))
-        estimate_next, ddq_hat = acceleration_observer_step(
+        estimate_next, _ = acceleration_observer_step(
             signals.state["velocity_estimate"], dq_m, sensed["tau_j"], mass_m, bias_m,
             c["observer_gain"], signals.dt, ca.mtimes(kin_m.jacobian.T, seen_world))
-        acc_hat = ca.mtimes(kin_m.jacobian, ddq_hat) + arm.jacobian_rate_product(q_m, dq_m, h0)
-        omega_m = ca.mtimes(kin_m.jacobian[3:6, :], dq_m)
+        # The tick's mean, as the sensor averages it (sim.sensor.wrist_load).
+        twist_start, twist_end = signals.state["twist_estimate"], ca.mtimes(kin_m.jacobian,
+                                                                            estimate_next)
+        acc_hat = (twist_end - twist_start) / signals.dt
+        omega_mean = 0.5 * (twist_start[3:6] + twist_end[3:6])
         body = arm.hand
-        load = hand_load_wrench(acc_hat, omega_m, kin_m.rotation, body.mass,
+        load = hand_load_wrench(acc_hat, omega_mean, kin_m.rotation, body.mass,
                                 ca.DM(body.centre), ca.DM(body.inertia), g)
         measured = signals.sample - load + signals.noise
-        return measured, {"sensed": sensed, "velocity_estimate": estimate_next, "load": load,
-                          "acceleration": acc_hat, "measured": measured}
+        return measured, {"sensed": sensed, "velocity_estimate": estimate_next,
+                          "twist_estimate": twist_end, "load": load, "acceleration": acc_hat,
+                          "measured": measured}
 
     def advance(self, signals: TickSignals, command, command_rate, carried: dict) -> RobotMotion:
         """Shaper, impedance control and the flexible-joint arm over the tick.
@@ -309,6 +323,7 @@ class LwrRobot(Robot):
                                               ca.mtimes(kin_next.jacobian, link["dq"]),
                                               signals.hand[3])
         state = {"arm": x_next, "velocity_estimate": carried["velocity_estimate"],
+                 "twist_estimate": carried["twist_estimate"],
                  "shaped_pose": shaped, "shaped_rate": shaped_rate,
                  "contact_estimate": carried["measured"]}
         log = {"joint_positions": link["q"], "joint_torque": carried["sensed"]["tau_j"],
