@@ -132,7 +132,8 @@ def arm_figure(result, window: tuple[float, float] | None = None):
     ax = fig.add_subplot(axes[3, 0], sharex=ax)
     raw = log["wrench"][rows, 2] + log["true_load"][rows, 2]
     ax.plot(t, raw, color="0.6", lw=1.0, label="sensor")
-    ax.plot(t, log["measured_wrench"][rows, 2], color="C3", lw=1.0,
+    # The sample of row k is compensated at the next tick: row k+1's reading.
+    ax.plot(t[:-1], log["measured_wrench"][rows, 2][1:], color="C3", lw=1.0,
             label="compensated")
     ax.plot(t, log["wrench"][rows, 2], "k:", lw=1.2, label="true contact")
     shade_spans(ax, hand, window, "C1")

@@ -241,7 +241,9 @@ class LwrRobot(Robot):
         limits = arm_model().limits
         rows = slice(1, None)
         error = log["hand_coordinates"][rows, 0:3] - log["commanded_hand"][rows, 0:3]
-        residual = log["true_load"][rows, 0:3] - log["load_estimate"][rows, 0:3]
+        # A tick's sample (its mean load) is compensated at the next tick's
+        # start: row k's true load against row k+1's estimate.
+        residual = log["true_load"][1:-1, 0:3] - log["load_estimate"][2:, 0:3]
         joint = _bound_measures(log["joint_torque"][rows], limits.torque,
                                 log["joint_torque_demand"][rows])
         motor_limit = log["motor_torque_limit"][rows]
