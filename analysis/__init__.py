@@ -12,6 +12,8 @@
   as NetCDF) and :mod:`analysis.bifurcation` (bifurcation diagrams);
 * :mod:`analysis.boundaries` — exact flip, fold, Neimark–Sacker and grazing boundaries;
 * :mod:`analysis.stiffness_study` — how the hand stiffness shapes regions and contact;
+  :mod:`analysis.finger_reading` — one, two or three finger beams against the
+  paper's 20 N, on the 1-DoF model, the ideal robot and the arm;
 * :mod:`analysis.optimal` — optimal hand trajectories, co-design and the comparison;
 * :mod:`analysis.trajectory_measures` — how far the cycle of any trajectory
   forgives: basin of attraction, robustness, other attractors, 6-DoF recovery;
@@ -53,6 +55,9 @@ _EXPORTS = {
         "COLD_SEARCH_SPACING", "PREDICTOR_JUMP", "Start", "ContinuationStep",
         "secant_predictor", "continue_orbits", "no_fallbacks"
     ],
+    "finger_reading": ["PAPER_PEAK_FORCE", "FINGER_MODELS", "ModelRun", "FingerReading",
+                       "FingerReadingStudy", "hand_stiffness", "run_reading",
+                       "finger_reading_study"],
     "fixed_points": [
         "STATUSES", "STATUS_CODES", "Orbit", "FixedPointSolver", "NewtonFailure", "classify",
         "same_orbit"
@@ -86,7 +91,7 @@ _EXPORTS = {
         "GridError", "Axis", "RegionSpec", "METRIC_NAMES", "solve_point", "solve_row",
         "read_row_log", "row_log_path", "point_record", "augment_from_neighbours"
     ],
-    "report_preset": ["ReportPreset", "FULL_PRESET", "QUICK_PRESET", "REPORT_PRESETS",
+    "report_preset": ["FINGER_ROBOTS", "ReportPreset", "FULL_PRESET", "QUICK_PRESET", "REPORT_PRESETS",
                       "load_preset"],
     "return_maps": [
         "MapEvaluation", "ReturnMap", "StroboscopicMap", "TouchdownMap", "SectionError",

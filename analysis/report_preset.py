@@ -20,7 +20,10 @@ from analysis.trajectory_measures import BasinSettings, RobustnessSettings
 from analysis.stiffness_study import StiffnessStudy
 from sim import ParameterError
 
-__all__ = ["ReportPreset", "FULL_PRESET", "QUICK_PRESET", "REPORT_PRESETS", "load_preset"]
+__all__ = ["FINGER_ROBOTS", "ReportPreset", "FULL_PRESET", "QUICK_PRESET", "REPORT_PRESETS", "load_preset"]
+
+#: The 6-DoF robots a finger reading may run on (``finger_robots``).
+FINGER_ROBOTS = ("ideal", "lwr")
 
 
 @dataclass(frozen=True)
@@ -60,6 +63,14 @@ class ReportPreset:
     stroke_accelerations: tuple[float, ...]
     """Peak accelerations of the sine strokes commanded to the arm without the
     ball (:func:`analysis.studies.full_robot`) [m/s²]."""
+    finger_readings: tuple[int, ...]
+    """The finger readings of :func:`analysis.finger_reading.finger_reading_study`:
+    n_f, the beams of width b in parallel [-], each >= 1."""
+    finger_robots: tuple[str, ...]
+    """The 6-DoF models each finger reading runs on, of ``ideal`` and ``lwr``
+    (empty: the 1-DoF model alone)."""
+    finger_duration: float
+    """Simulated time of each 6-DoF run of the finger readings [s]."""
     dpi: int
     """Resolution of the report's PNG figures [dots per inch]."""
 
@@ -77,6 +88,16 @@ class ReportPreset:
             if not values or not all(v > 0 and math.isfinite(v) for v in values):
                 raise ParameterError(key, f"got {list(values)}; allowed: one or more "
                                           f"numbers > 0")
+        if not self.finger_readings or min(self.finger_readings) < 1:
+            raise ParameterError("finger_readings", f"got {list(self.finger_readings)}; "
+                                                    f"allowed: one or more integers >= 1")
+        unknown = [r for r in self.finger_robots if r not in FINGER_ROBOTS]
+        if unknown:
+            raise ParameterError("finger_robots", f"got {list(self.finger_robots)}; allowed: "
+                                                  f"any of {', '.join(FINGER_ROBOTS)}")
+        if not (self.finger_duration > 0 and math.isfinite(self.finger_duration)):
+            raise ParameterError("finger_duration",
+                                 f"got {self.finger_duration!r}; allowed: a number > 0 [s]")
         if not self.noise_seeds:
             raise ParameterError("noise_seeds", "got []; allowed: one or more integers")
 
@@ -181,6 +202,8 @@ FULL_PRESET = ReportPreset(
     noise_seeds=(1, 2, 3),
     mismatch_factors=(0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.5, 1.75),
     stroke_accelerations=(10.0, 20.0, 26.0, 30.0, 35.0, 40.0, 45.0, 50.0, 60.0, 77.0),
+    # n_f = 1, 2, 3 on both robots for the regulation scenario's 10 s.
+    finger_readings=(1, 2, 3), finger_robots=("ideal", "lwr"), finger_duration=10.0,
     dpi=200,
 )
 #: The quick report (CI): coarse grids, one noise seed, 100 dpi.
@@ -198,6 +221,10 @@ QUICK_PRESET = ReportPreset(
     noise_seeds=(1,),
     mismatch_factors=(0.8, 1.0, 1.2),
     stroke_accelerations=(10.0, 26.0, 40.0, 77.0),
+    # The same three readings: after the full-robot study's compile of the arm's loop
+    # each 10 s run takes about a second (the ideal robot's less), so the quick
+    # report keeps them whole.
+    finger_readings=(1, 2, 3), finger_robots=("ideal", "lwr"), finger_duration=10.0,
     dpi=100,
 )
 #: The shipped presets by name.
