@@ -11,7 +11,8 @@ data; they compute nothing themselves.
 * :mod:`reports.figures`, :mod:`reports.region_plots`,
   :mod:`reports.bifurcation_plots`, :mod:`reports.stiffness_plots`,
   :mod:`reports.optimal_plots`, :mod:`reports.closed_loop_plots`,
-  :mod:`reports.robot_plots` — drawing: results in, matplotlib figures out;
+  :mod:`reports.robot_plots`, :mod:`reports.finger_plots` — drawing: results
+  in, matplotlib figures out;
 * :mod:`reports.run_plots` (a closed-loop run over time),
   :mod:`reports.animation` (its GIF), :mod:`reports.filter_plots` (the
   observer's filters), :mod:`reports.decay_plots` (the decay against the
@@ -51,6 +52,7 @@ _EXPORTS = {
                 "contact_intervals", "window_rows", "thinned_rows", "contact_window"],
     "animation": ["animation_figure", "frame_rows", "animate"],
     "filter_plots": ["bode_figure"],
+    "finger_plots": ["FINGER_FIGURE_SIZE", "finger_reading_figure"],
     "decay_plots": ["decay_figure"],
     "stiffness_plots": ["plot_stiffness_regions", "plot_stiffness_trends", "format_stiffness"],
     "tables": [

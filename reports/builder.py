@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 from analysis import studies
+from analysis.finger_reading import FingerReadingStudy, finger_reading_study
 from analysis.report_preset import FULL_PRESET, ReportPreset
 from reports import figures, layout
 from reports import tables
@@ -23,6 +24,7 @@ from reports.bifurcation_plots import plot_bifurcation
 from reports.closed_loop_plots import mismatch_figure, noise_figure, tracking_figure
 from reports.decay_plots import decay_figure
 from reports.filter_plots import bode_figure
+from reports.finger_plots import finger_reading_figure
 from reports.html import render_index
 from reports.optimal_figures import CODESIGN_FIGURE, COMPARISON_FIGURES, save_comparison_figures
 from reports.region_plots import plot_region
@@ -33,6 +35,10 @@ from reports.stiffness_plots import plot_stiffness_regions, plot_stiffness_trend
 from sim import ParameterSet
 
 __all__ = ["build_report"]
+
+#: The finger readings' figure and table (:func:`_finger_figure`).
+FINGER_FIGURE = "finger_reading.png"
+FINGER_TABLE = "finger_reading.csv"
 
 
 # --- figures of each study (file name, figure, alt text, caption) ----------------
@@ -222,6 +228,18 @@ def _robot_figures(study: studies.FullRobotStudy, out: Path, dpi: int) -> list[t
     return figs
 
 
+def _finger_figure(study: FingerReadingStudy) -> tuple:
+    models = ", ".join(study.models)
+    return (FINGER_FIGURE, finger_reading_figure(study),
+            "peak finger force and contact time of one, two and three finger beams",
+            f"The finger reading: n_f beams of width b = 30 mm, h = 1 mm in parallel "
+            f"(hand.fingers), K_H = n_f·3·E·I_y/l³, each on the models that ran ({models}; "
+            f"6-DoF: regulation, {study.duration:g} s, means over the last five cycles; the "
+            f"arm on its task, sim/robot/lwr_task.toml). Left: peak finger force, dashed the "
+            f"paper's ≈ {study.paper_peak_force:g} N on the full robot (Fig. 14); right: "
+            f"finger contact time per cycle. Hatched: a run that did not dribble.")
+
+
 # --- entry point ----------------------------------------------------------
 
 def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRESET) -> Path:
@@ -304,6 +322,13 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
     for path, (header, rows) in zip(robot_files, robot_tables):
         tables.write_csv(out / path, header, rows)
 
+    fingers = finger_reading_study(params, preset)
+    name, fig, alt, caption = _finger_figure(fingers)
+    figures.save_figure(fig, out / name, dpi=dpi)
+    captions.append((name, alt, caption))
+    finger_table = fingers.table()
+    tables.write_csv(out / FINGER_TABLE, *finger_table)
+
     closed = studies.closed_loop(params, preset)
     for name, fig, alt, caption in _closed_loop_figures(closed, params):
         figures.save_figure(fig, out / name, dpi=dpi)
@@ -343,7 +368,8 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
                 "tables": [layout.METRICS_TABLE, layout.PARAMETER_TABLE, layout.COMPARISON_TABLE,
                            layout.VALIDATION_TABLE, layout.SIMULATION_TABLE, layout.NOISE_TABLE,
                            layout.RECOVERY_TABLE,
-                           layout.MISMATCH_TABLE, layout.TRACKING_TABLE, *robot_files],
+                           layout.MISMATCH_TABLE, layout.TRACKING_TABLE, *robot_files,
+                           FINGER_TABLE],
                 "data": data_files, "index": layout.INDEX}
     (out / layout.MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     # The page last: its presence means that everything it links to exists.
@@ -351,6 +377,7 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
     index.write_text(render_index(nominal, captions, generated, preset, compare_table,
                                   ((tables.VALIDATION_HEADER, validation_rows),
                                    (tables.SIMULATION_HEADER, simulation_rows)),
-                                  closed_tables, recovery_table, (robot, robot_tables)),
+                                  closed_tables, recovery_table, (robot, robot_tables),
+                                  (fingers, finger_table, FINGER_TABLE)),
                      encoding="utf-8")
     return index

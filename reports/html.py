@@ -23,6 +23,10 @@ from reports.tables import METRIC_HEADER, PARAMETER_HEADER, metric_rows, paramet
 
 __all__ = ["render_index"]
 
+#: How the finger section names each model after a force ("on the arm").
+_FINGER_LABELS = {"one_dof": "on the 1-DoF model", "ideal": "on the ideal robot",
+                 "lwr": "on the arm"}
+
 _CSS = """
 body { font-family: sans-serif; max-width: 60em; margin: 2em auto; padding: 0 1em;
        color: #222; line-height: 1.4; }
@@ -196,8 +200,60 @@ load observer's model of it, the plant's unchanged.</p>
 """
 
 
+def _finger_section(study, table, file_name: str, default_fingers: int) -> str:
+    """Section 9: the finger reading, its evidence and the decision."""
+    reference = study.reference_model
+    paper = study.paper_peak_force
+
+    def peaks(reading) -> str:
+        return ", ".join(f"{_fmt(run.peak_hand_force)} N {_FINGER_LABELS[run.model]}"
+                         for run in reading.runs)
+
+    evidence = "; ".join(f"n_f = {r.fingers} (K_H = {r.hand_stiffness:.0f} N/m): {peaks(r)}"
+                         for r in study.readings)
+    failing = [f"n_f = {r.fingers} {_FINGER_LABELS[run.model]} ({run.status}: {run.reason})"
+               for r in study.readings for run in r.runs if not run.dribbles]
+    dribbling = ("every reading dribbles on every model" if not failing else
+                 "not every run dribbles: " + "; ".join(failing))
+    closest = study.closest_to_paper()
+    if closest is None:
+        decision = (f"No reading dribbles on every model, so the evidence decides nothing; "
+                    f"the defaults keep hand.fingers = {default_fingers}.")
+    else:
+        run = closest.run(reference)
+        excess = 100 * (run.peak_hand_force / paper - 1)
+        decision = (f"Of the readings that dribble on every model, n_f = {closest.fingers} "
+                    f"is nearest the paper's {paper:g} N: {run.peak_hand_force:.1f} N "
+                    f"{_FINGER_LABELS[reference]} ({excess:+.0f} %). The defaults use "
+                    f"hand.fingers = {default_fingers}"
+                    + (", this reading." if default_fingers == closest.fingers else
+                       ", not this reading."))
+    return f"""
+<h2>9. The finger reading: how many beams carry the ball</h2>
+<p>The paper uses "three fingers that are mounted along one common plane" (Sec. II), models
+them as massless and uses "only their respective spring characteristics"; its contact law
+(eq. 11) has one stiffness K(x_B, E, I_y), and footnote 10 gives E = 210000 N/mm²,
+I_y = b·h³/12, b = 30 mm and h = 1 mm "for calculating the reflected contact stiffness": the
+section of one finger. A ball touches the finger plane at one point, on one finger, and the
+controller places it on the middle of the finger (Sec. III). Read as n_f such beams in
+parallel, K_H = n_f·3·E·I_y/l³; each reading is run with every other parameter unchanged
+(file <a href="{_esc(file_name)}">{_esc(file_name)}</a>; 6-DoF: <code>regulation</code>,
+{study.duration:g} s, means over the last five cycles; the arm on its task):</p>
+{_html_table(table[0], table[1], numeric_columns=(0, 1, 4, 5, 6, 7))}
+<p><strong>Evidence:</strong> the paper's full robot peaks at about {paper:g} N along z
+(Fig. 14); {_esc(evidence)}; {_esc(dribbling)}. The peak grows as √K_H (a spring met at nearly the
+same impact speed: √(K_H·m_B)·v_rel), that is as √n_f: the readings differ far more
+than the models do. A low-pass filter on the plotted force could also
+bring a three-beam peak down to 20 N, but only with a cut-off near the contact's own
+frequency, which would delay the peak by a large part of the contact; the paper filters
+the measured wrench for its observer (Sec. III) and says nothing of a filter on Fig. 14.
+<strong>Decision:</strong> {_esc(decision)}</p>
+"""
+
+
 def render_index(nominal, figure_captions, generated: str, preset, comparison=None,
-                 simulation=None, closed_loop=None, recovery=None, robot=None) -> str:
+                 simulation=None, closed_loop=None, recovery=None, robot=None,
+                 fingers=None) -> str:
     """The report page.
 
     Parameters
@@ -215,6 +271,8 @@ def render_index(nominal, figure_captions, generated: str, preset, comparison=No
     recovery : (header, rows) of the comparison's 6-DoF replays, or None.
     robot : (:class:`analysis.studies.FullRobotStudy`, its five (header, rows)
         tables: columns, poles, strokes, trajectories, disturbances), or None.
+    fingers : (:class:`analysis.finger_reading.FingerReadingStudy`, its
+        (header, rows) table, the table's file name), or None.
     """
     versions = ", ".join(f"{_esc(k)} {_esc(v)}" for k, v in _versions().items())
     figs = "\n".join(
@@ -329,6 +387,7 @@ provenance is the comment of the shipped defaults ("paper" = Haddadin et al., IR
 {simulation_html}
 {closed_loop_html}
 {"" if robot is None else _robot_section(*robot)}
+{"" if fingers is None else _finger_section(*fingers, nominal.params.hand.fingers)}
 </body>
 </html>
 """

@@ -98,6 +98,35 @@ def test_the_robot_figures(tmp_path):
     _drawn(stroke_figure(stroke, 40.0), tmp_path / "stroke.png")
 
 
+def test_the_finger_reading_figure(params, tmp_path):
+    """The readings on the 1-DoF model (solved), with made-up robot runs: one
+    kept, one lost (hatched), one without a value (``n/a``)."""
+    from analysis.finger_reading import FingerReadingStudy, ModelRun, finger_reading_study
+    from reports.finger_plots import finger_reading_figure
+
+    solved = finger_reading_study(params, replace(QUICK_PRESET, finger_readings=(1, 3),
+                                                  finger_robots=()))
+    robots = [(ModelRun("ideal", "kept", None, 22.7, 0.044),
+               ModelRun("lwr", "degraded", "observer_error", 23.8, 0.041)),
+              (ModelRun("ideal", "lost", "ball left the hand", 37.8, 0.025),
+               ModelRun("lwr", "error", "RuntimeError: build", float("nan"), float("nan")))]
+    study = FingerReadingStudy(tuple(replace(r, runs=r.runs + extra)
+                                     for r, extra in zip(solved.readings, robots)), 10.0)
+    fig = finger_reading_figure(study)
+    force = fig.axes[0]
+    assert [line.get_ydata()[0] for line in force.get_lines()] == [study.paper_peak_force]
+    assert "n/a" in [t.get_text() for t in fig.axes[1].texts]
+    assert sum(1 for p in force.patches if p.get_hatch()) == 2
+    _drawn(fig, tmp_path / "finger_reading.png")
+    # The page's section names what did not dribble and decides on the rest.
+    from reports.html import _finger_section
+
+    page = _finger_section(study, study.table(), "finger_reading.csv", 3)
+    assert "n_f = 3 on the ideal robot (lost: ball left the hand)" in page
+    assert "n_f = 1 is nearest the paper&#x27;s 20 N" in page
+    assert "hand.fingers = 3, not this reading." in page
+
+
 def test_the_comparison_figures(params, nominal, solved_optimum, tmp_path):
     """The comparison's figures of the paper's row and an optimum's, measured
     on small grids."""
