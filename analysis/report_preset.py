@@ -211,7 +211,7 @@ QUICK_PRESET = ReportPreset(
     name="quick", description="coarse grids, reduced figure resolution",
     region_grid=(9, 7),
     bifurcation_values=14,
-    # h = 0.4, 1, 10 mm: K_H/2734 N/m ≈ 1/16, 1, 1000, on 7×6 grids (about 25 s
+    # h = 0.4, 1, 10 mm: K_H ≈ 1/16, 1, 1000 times the default hand, on 7×6 grids (about 25 s
     # with two workers).
     stiffness=StiffnessStudy(values=(0.4e-3, 1.0e-3, 10.0e-3), n_amplitude=7, n_offset=6,
                              n_period=6),

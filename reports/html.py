@@ -181,7 +181,8 @@ almost none of the difference: behind the 1500 N/m spring the hand has an effect
 {1e3 * contact:.0f} ms contact), so within the contact it is a free mass, not a soft
 spring, and a free mass of Λ instead of an infinite one lowers the finger force by at most
 {100 * reduction:.0f} % (√ of the reduced mass) at the same impact speed. The rest of the
-gap is not explained by the arm model.</p>
+gap is not explained by the arm model; how many finger beams carry the ball moves the
+force far more (section 9).</p>
 <p>The impedance loop linearised at the regulation pose (python-control; file
 <a href="{ROBOT_POLES_TABLE}">{ROBOT_POLES_TABLE}</a>): every pole inside the unit circle.</p>
 {_html_table(poles[0], poles[1], numeric_columns=(1, 2, 3, 4))}
