@@ -84,6 +84,9 @@ def _synthetic_log():
            "motor_torque_limit": motor_bound, "joint_velocities": np.zeros((rows, n))}
     log["hand_coordinates"][1:, 2] = [0.001, -0.003, 0.002]
     log["true_load"][1:, 0] = [1.0, -1.0, 2.0]
+    # A tick's sample is compensated at the next tick: row k's load against
+    # row k+1's estimate (rows 1-2 against 2-3; the last row's has no estimate).
+    log["load_estimate"][2:, 0] = [0.0, -3.0]
     # Joint 2: τ_J reaches 88 N·m; its command is limited at row 2 (asked 200).
     log["joint_torque"][1:, 1] = [50.0, -88.0, 20.0]
     log["joint_torque_demand"][1:, 1] = [60.0, -200.0, 20.0]
@@ -106,7 +109,7 @@ def test_the_metrics_give_each_joints_peaks_and_shares_against_its_bounds():
     m = LwrRobot().metrics(log)
     assert m["hand_tracking_error"] == pytest.approx(0.003)
     assert m["hand_height_error"] == pytest.approx(0.003)
-    assert m["load_residual"] == pytest.approx([np.sqrt(6.0 / 3), 0.0, 0.0])
+    assert m["load_residual"] == pytest.approx([np.sqrt((1.0 + 4.0) / 2), 0.0, 0.0])
     assert m["joint_torque_limit"] == pytest.approx(rated)
     assert m["peak_joint_torque"] == pytest.approx([0, 88.0, 0, 0, 0, 0, 0])
     assert m["peak_joint_torque_share"] == pytest.approx([0, 88.0 / 176.0, 0, 0, 0, 0, 0])
