@@ -135,17 +135,20 @@ def test_the_load_observer_sees_the_hand_accelerate(vertical_run):
 @pytest.mark.slow
 def test_vertical_on_the_arm_with_the_paper_stroke_dribbles_and_drifts(vertical_run):
     """``vertical --robot lwr`` for 2 s with the defaults (the paper's stroke,
-    77 m/s², beyond the elbow's torque): the arm keeps the ball bouncing
+    77 m/s², and its 200 N·m/rad wrist): the arm keeps the ball bouncing
     (not lost, no numerical failure), its hand within 7 cm of the stroke and
     the apex within 2.5 cm of the 1-DoF orbit; without lateral control the
-    ball drifts along the finger by more than 2 cm."""
+    arm's sideways yield moves the ball along the finger, by more than 5 mm
+    (measured 1.4 cm with the identified links, the load compensation in step
+    with the sensor and the limits on τ_J and τ_m; 2 cm and more before)
+    but not off the fingers (less than 3 cm)."""
     _, run = vertical_run
     assert run.status in ("kept", "degraded"), run.reason
     log = run.log
     assert np.max(np.abs(log["hand_coordinates"][:, 2] - log["commanded_hand"][:, 2])) < 0.07
     assert run.checks["apex_error"].value < 0.025
     distance = np.hypot(log["ball_state"][:, 0], log["ball_state"][:, 1])
-    assert abs(distance[-1] - distance[0]) > 0.02
+    assert 0.005 < abs(distance[-1] - distance[0]) < 0.03
 
 
 @pytest.mark.slow
