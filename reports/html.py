@@ -234,6 +234,12 @@ def _assumption_section(table, duration: float) -> str:
     nominal_text = ("" if nominal is None else
                     f"At the defaults the arm's run is <em>{_esc(nominal[status])}</em>"
                     f"{' (' + _esc(nominal[reason]) + ')' if nominal[reason] else ''}. ")
+    # Each range's reasoning once, under the table, not on both of its rows.
+    why = col["the range's reasoning"]
+    shown = ([h for i, h in enumerate(header) if i != why],
+             [[v for i, v in enumerate(r) if i != why] for r in rows])
+    reasons = "".join(f"<li><code>{_esc(r[0])}</code>: {_esc(r[why])}</li>"
+                      for r in ends if r[col["end"]] == "low")
     return f"""
 <p>The arm's assumed values (not published for the LWR 4;
 <code>analysis.arm_assumptions.ARM_ASSUMPTIONS</code> declares each with the range that its
@@ -242,7 +248,9 @@ its default, on the arm's task in <code>regulation</code> ({duration:g} s a run;
 <a href="{ARM_ASSUMPTIONS_TABLE}">{ARM_ASSUMPTIONS_TABLE}</a>). {nominal_text}Verdicts at
 the {len(ends)} ends: {_esc(summary)}. Where an end's verdict or its failing checks differ
 from the nominal run's: {_esc(moved_text)}.</p>
-{_html_table(header, rows, numeric_columns=(3, 6, 7, 8))}
+{_html_table(*shown, numeric_columns=(3, 6, 7, 8))}
+<p>Each range and its reasoning:</p>
+<ul>{reasons}</ul>
 """
 
 
