@@ -93,6 +93,7 @@ _EXPORTS = {
     "robot.joints": ["ARM_STATE", "ARM_STATE_SIZE", "ARM_SUBSTEPS", "FRICTION_SPEED", "JointParameters", "joint_torque",
                      "motor_friction", "arm_derivatives", "arm_tick", "joint_sensors", "arm_step"],
     "robot.lwr": ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters",
+                  "motor_torque_limits",
                   "controller_stiffness", "impedance_gains",
                   "cartesian_inertia", "inverse_kinematics", "ArmStart", "arm_start", "IKError",
                   "static_hand_load"],

@@ -24,7 +24,7 @@ from sim.robot.arm import JOINTS, ArmModel, arm_model
 from sim.robot.joints import ARM_STATE_SIZE, JointParameters
 
 __all__ = ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters",
-           "controller_stiffness", "impedance_gains", "cartesian_inertia", "inverse_kinematics",
+           "motor_torque_limits", "controller_stiffness", "impedance_gains", "cartesian_inertia", "inverse_kinematics",
            "ArmStart", "arm_start", "IKError", "static_hand_load"]
 
 #: The shipped task the LWR 4 can dribble: a sine within its torques and
@@ -33,6 +33,19 @@ TASK_FILE = Path(__file__).with_name("lwr_task.toml")
 
 #: Joint classes of the ``robot.*`` joint parameters: shoulder, elbow, wrist.
 _CLASSES = (0, 0, 1, 1, 1, 2, 2)
+
+
+def motor_torque_limits(params: ParameterSet) -> np.ndarray:
+    """τ_m,max (n,), the motors' bound per joint, link side, from its drive
+    class (``robot.motor_torque_limit_*``) [N·m].
+
+    Parameters
+    ----------
+    params : the parameter set.
+    """
+    r = params.robot
+    return _per_joint(r.motor_torque_limit_shoulder, r.motor_torque_limit_elbow,
+                      r.motor_torque_limit_wrist)
 
 
 class IKError(RuntimeError):

@@ -157,7 +157,8 @@ class LwrRobot(Robot):
         ValueError
             Without a setup (the arm's configuration needs its start).
         """
-        from sim.robot.lwr import _per_joint, controller_stiffness, impedance_gains, joint_parameters
+        from sim.robot.lwr import (controller_stiffness, impedance_gains, joint_parameters,
+                                   motor_torque_limits)
 
         if setup is None:
             raise ValueError("the arm's configuration needs its start's ArmSetup")
@@ -168,8 +169,7 @@ class LwrRobot(Robot):
             joints=joint_parameters(params).vector(), model_stiffness=controller_stiffness(params),
             gains=impedance_gains(params, posture, centre=centre).vector(), posture=posture,
             joint_torque_limit=arm_model().limits.torque,
-            motor_torque_limit=_per_joint(r.motor_torque_limit_shoulder, r.motor_torque_limit_elbow,
-                                          r.motor_torque_limit_wrist),
+            motor_torque_limit=motor_torque_limits(params),
             base_height=r.base_height,
             observer_gain=params.observer.load_observer_gain,
             command_bandwidth=params.impedance.command_bandwidth, compliance_centre=centre)
