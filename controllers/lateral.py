@@ -14,7 +14,9 @@ the hand *follows* the (observed) ball and *tilts* to steer it:
   is a PID law on its set-point error,
   ``θ1 = K_P·e_d + K_I·∫e_d + K_D·de_d/dt`` with ``e_d = d_B,des − d_B``, and
   likewise ``θ2`` on ``e_φ = φ_B,des − φ_B`` (wrapped to (−π, π]), limited to
-  ``±θ_max`` with the integrators clamped so they cannot wind up beyond it;
+  ``±θ_max`` with the integrators clamped so they cannot wind up beyond it,
+  and held while the set-point moves (they carry a steady disturbance, such
+  as the arm's sideways push at each contact; a ramp is the feed-forward's);
 * set-point feed-forward (not in the paper): a moving set-point adds the
   tilts ``k_ff·v_des·e_d`` and ``k_ff·v_des·e_φ`` that give the ball the
   set-point's own horizontal velocity ``v_des`` (its mean over the coming hand
@@ -210,7 +212,12 @@ class TiltController:
         d, phi, d_rate, phi_rate = ball_polar(position, velocity)
         e_d = setpoint[0] - d
         e_phi = wrap_angle(setpoint[1] - phi)
-        int_d, int_phi = state[0] + dt * e_d, state[1] + dt * e_phi
+        # The integrals hold while the set-point moves: they carry a steady
+        # disturbance; following a moving set-point is the feed-forward's job,
+        # and an integral wound up during a ramp overshoots after it.
+        moving = ca.logic_or(setpoint_rate[0] != 0, setpoint_rate[1] != 0)
+        int_d = state[0] + ca.if_else(moving, 0, dt * e_d)
+        int_phi = state[1] + ca.if_else(moving, 0, dt * e_phi)
         # Anti-windup: an integral term never exceeds the tilt limit alone.
         bound_d = k.max_tilt / ca.fmax(k.ki_distance, 1e-12)
         bound_phi = k.max_tilt / ca.fmax(k.ki_azimuth, 1e-12)
