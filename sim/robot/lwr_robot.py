@@ -12,7 +12,9 @@ Each tick, between the wrist sensor and the ball:
 2. **command shaper** (:meth:`LwrRobot.advance`): the lateral laws' command,
    taken relative to the stroke, through a critically damped second-order
    filter (the tilt laws step the tilts at a contact; an arm cannot follow
-   a step); the stroke itself passes exactly, with its exact derivatives;
+   a step), its horizontal position led by the filter's lag so that a ball
+   moving steadily is followed without lag; the stroke itself passes
+   exactly, with its exact derivatives;
 3. **impedance control** (:func:`controllers.impedance.impedance_torque`):
    the motor torques that pull the hand toward the shaped command, the
    commanded joint torque within the rated joint torques (the URDF's) and
@@ -367,8 +369,15 @@ class LwrRobot(Robot):
         shaped_acc = omega ** 2 * (raw - shaped) - 2 * omega * shaped_rate
         shaped_rate = shaped_rate + dt * shaped_acc
         shaped = shaped + dt * shaped_rate
-        pose = ca.vertcat(shaped[0:2], z + shaped[2], shaped[3:6])
-        rate = ca.vertcat(shaped_rate[0:2], zdot + shaped_rate[2], shaped_rate[3:6])
+        # The horizontal position leads by the shaper's own lag 2/ω
+        # ((1 + 2s/ω)/(1 + s/ω)²): a ball moving at constant speed is followed
+        # without lag (a lagging hand catches up under the sticking ball and
+        # pushes it ahead); a step still arrives smoothly, 13.5 % over. Its
+        # acceleration feed-forward leaves out the lead's jerk term.
+        lead = 2.0 / omega
+        pose = ca.vertcat(shaped[0:2] + lead * shaped_rate[0:2], z + shaped[2], shaped[3:6])
+        rate = ca.vertcat(shaped_rate[0:2] + lead * shaped_acc[0:2], zdot + shaped_rate[2],
+                          shaped_rate[3:6])
         target = {"position": pose[0:3], "rotation": euler_rotation(pose[3], pose[4], pose[5]),
                   "velocity": ca.vertcat(rate[0:3],
                                          euler_angular_velocity(pose[3], pose[4], rate[3:6])),
