@@ -464,6 +464,9 @@ class FullRobotStudy:
     """:func:`analysis.full_robot.arm_robustness` of ``params``."""
     scenarios: list[SimulationResult]
     """``regulation`` (the arm's column) and ``tracking`` on the arm, for their figures."""
+    paper_runs: list[SimulationResult]
+    """``regulation`` and ``tracking`` on the arm at the report's own parameters
+    (the paper's stroke and gains, no task file): the paper's Fig. 13-14."""
     cartesian_mass: float
     """Λ_zz, the hand's effective mass along z at the ``regulation`` pose [kg]."""
 
@@ -487,6 +490,10 @@ def full_robot(params: ParameterSet, comparison_rows=(),
 
     task = task_parameters(params)
     columns = three_columns(task)
+    paper_orbit = dribbling_orbit(params)
+    paper_runs = [simulate(params, name, orbit_start(params, paper_orbit), robot="lwr",
+                           progress=False, task_apex=task_apex(params, paper_orbit))
+                  for name in ("regulation", "tracking")]
     orbit = columns["orbit"]
     tracking = simulate(task, "tracking", orbit_start(task, orbit), robot="lwr", progress=False,
                         task_apex=task_apex(task, orbit))
@@ -499,4 +506,4 @@ def full_robot(params: ParameterSet, comparison_rows=(),
         task, columns, closed_loop_poles(linearised_arm(task)), joint_modes(task),
         stroke_tracking(task, preset.stroke_accelerations),
         trajectories_on_arm(list(comparison_rows)), arm_robustness(task, orbit=orbit),
-        [columns["runs"]["lwr"], tracking], float(effective))
+        [columns["runs"]["lwr"], tracking], paper_runs, float(effective))

@@ -199,15 +199,17 @@ def _robot_figures(study: studies.FullRobotStudy, out: Path, dpi: int) -> list[t
     """The full robot's figures: its runs (Fig. 13-15 with the arm), the
     poles of its impedance loop and the stroke it follows."""
     figs = []
-    for result in study.scenarios:
-        name = f"arm_{result.scenario.name}"
+    runs = [(r, "arm", "arm's task") for r in study.scenarios]
+    runs += [(r, "arm_paper", "the paper's setting, no task file") for r in study.paper_runs]
+    for result, prefix, setting in runs:
+        name = f"{prefix}_{result.scenario.name}"
         files = save_simulation(result, out / layout.SIMULATIONS_DIR / name, dpi=dpi,
                                 animation=False)
         for fname, caption in files.items():
             if fname.endswith(".png") and fname != "observer_error.png":
                 figs.append((f"{layout.SIMULATIONS_DIR}/{name}/{fname}", None,
-                             f"LWR 4 {result.scenario.name} {fname[:-4]}",
-                             f"{result.scenario.name} on the LWR 4 (arm's task, "
+                             f"LWR 4 {result.scenario.name} {fname[:-4]} ({setting})",
+                             f"{result.scenario.name} on the LWR 4 ({setting}, "
                              f"{result.status}): {caption}"))
     worst = max(p["magnitude"] for p in study.poles)
     figs.append(("robot_poles.png", poles_figure(study.poles), "poles of the impedance loop",

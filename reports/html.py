@@ -116,6 +116,34 @@ def _preset_note(preset) -> str:
     return f" ({_esc(preset.name)} mode: {_esc(preset.description)})" if preset.description else ""
 
 
+def _paper_setting_text(runs) -> str:
+    """The arm's runs at the report's own parameters (the paper's Fig. 13-14)."""
+    if not runs:
+        return ""
+    parts = []
+    for result in runs:
+        m = result.to_json()["metrics"]
+        text = f"<code>{_esc(result.scenario.name)}</code> <em>{_esc(result.status)}</em>"
+        if result.reason:
+            text += f" ({_esc(result.reason)})"
+        if result.status in ("kept", "degraded"):
+            arm = result.robot_metrics()
+            worst = max(range(len(arm["joint_torque_limited_share"])),
+                        key=lambda j: arm["joint_torque_limited_share"][j])
+            text += (f": observer {1e3 * m['observer_error']:.1f} mm after the first cycle, "
+                     f"lateral {1e3 * m['lateral_error']:.1f} mm, peak finger force "
+                     f"{m['peak_hand_force']:.1f} N, hand up to "
+                     f"{1e2 * arm['hand_tracking_error']:.1f} cm off its command, joint "
+                     f"{worst + 1}'s commanded torque at its rating in "
+                     f"{100 * arm['joint_torque_limited_share'][worst]:.1f} % of the ticks")
+            if m.get("peak_tracking_error") is not None:
+                text += f", peak tracking error {1e2 * m['peak_tracking_error']:.1f} cm"
+        parts.append(text)
+    return (f"<p><strong>At the paper's setting</strong> (the report's own parameters, the "
+            f"paper's stroke and no task file; the paper's Fig. 13–14, figures "
+            f"<em>arm_paper_*</em> below): {'; '.join(parts)}.</p>")
+
+
 def _robot_section(study, robot_tables) -> str:
     """Section 8: the analysis on the LWR 4."""
     columns, poles, stroke, trajectories, robustness = robot_tables
@@ -184,6 +212,7 @@ spring, and a free mass of Λ instead of an infinite one lowers the finger force
 {100 * reduction:.0f} % (√ of the reduced mass) at the same impact speed. The rest of the
 gap is not explained by the arm model; how many finger beams carry the ball moves the
 force far more (section 9).</p>
+{_paper_setting_text(study.paper_runs)}
 <p>The impedance loop linearised at the regulation pose (python-control; file
 <a href="{ROBOT_POLES_TABLE}">{ROBOT_POLES_TABLE}</a>): every pole inside the unit circle.</p>
 {_html_table(poles[0], poles[1], numeric_columns=(1, 2, 3, 4))}

@@ -72,7 +72,13 @@ def _settled(result, after: float):
     return [c for c in result.cycle_metrics() if c["start"] >= after]
 
 
-@pytest.mark.parametrize("name, settle", [("planar", 2.0), ("regulation", 2.5)])
+# The start's 2.5 cm transient is over within two cycles; the integral
+# tilt laws (integral time K_P/K_I = 2 s) then take back the last 1.3 cm they
+# wound up in it within two integral times.
+SETTLE = 4.0
+
+
+@pytest.mark.parametrize("name, settle", [("planar", SETTLE), ("regulation", SETTLE)])
 def test_the_ball_settles_at_the_set_point_and_the_observer_converges(nominal_run, name, settle):
     result = nominal_run(name)
     assert result.status == "kept", result.reason
@@ -106,7 +112,7 @@ def test_tracking_keeps_the_cycle_through_the_simultaneous_set_point_change(nomi
 @pytest.mark.parametrize("name", ["planar", "regulation", "tracking"])
 def test_the_observer_converges_for_every_draw_of_the_sensor_noise(params, start, name):
     """Not one lucky noise sequence: five seeds of the sensor noise besides the default."""
-    settle = 8.0 if name == "tracking" else 2.5
+    settle = 8.0 if name == "tracking" else SETTLE
     for seed in range(2, 7):  # the default is 1
         result = simulate(params.replace(**{"sensor.seed": seed}), name, start, progress=False)
         assert result.status == "kept", (seed, result.reason)
