@@ -199,8 +199,9 @@ def test_regulation_on_the_arm_keeps_the_cycle_and_settles():
     (``sim/robot/lwr_task.toml``: the task-tuned sine, integral lateral
     action) for 10 s: one hand and one floor contact every cycle, the apex
     within 1 cm of the 1-DoF orbit's, the ball settled on the set-point within
-    1 cm, the observer within 2 cm (the ideal robot's: 2 mm), and the
-    motors within their torque limits."""
+    1 cm, the observer within 2 cm (the ideal robot's: 2 mm), and no tick
+    at a torque bound: the commanded joint torques within the rated ones,
+    the motor torques within the motors' own bound."""
     params = load_parameters(LWR_TASK)
     run = simulate(params, "regulation", orbit_start(params), duration=10.0, robot="lwr",
                    progress=False, task_apex=task_apex(params))
@@ -210,8 +211,10 @@ def test_regulation_on_the_arm_keeps_the_cycle_and_settles():
                  "lateral_error"):
         assert checks[name].passed, (name, checks[name])
     assert checks["observer_error"].value < 0.02
-    limits = np.array([176, 176, 100, 100, 100, 38, 38.0])
-    assert np.all(np.abs(run.log["motor_torque"]) <= limits + 1e-9)
+    arm = run.robot_metrics()
+    assert arm["torque_limited_share"] == 0
+    assert max(arm["peak_joint_torque_share"]) < 1
+    assert max(arm["peak_motor_torque_share"]) < 1
 
 
 def test_the_tick_integrator_matches_pinocchio_articulated_body_dynamics():
