@@ -1,7 +1,8 @@
 """Bifurcation diagram along the hand amplitude A: continuation, flip, period doubling.
 
-On the default parameters the period-1 orbit loses stability in a flip at
-A ≈ 0.2650 m (a real multiplier crosses −1) and a stable period-2 orbit
+On the default parameters (one finger beam, K_H = 911 N/m) the period-1
+orbit loses stability in a flip at A ≈ 0.2820 m (a real multiplier crosses
+−1; 0.2650 m with three beams) and a stable period-2 orbit
 (two alternating bounce heights) is born there; both continue to the end of
 the range 0.15–0.32 m used here.
 """
@@ -31,9 +32,11 @@ STATE_AGREEMENT = 1e-7
 #: Multiplier moduli [-] and apex heights [m] of that orbit: evaluated at
 #: points up to 1e-8 apart, whose Jacobians and metrics differ by about that.
 MULTIPLIER_AGREEMENT, APEX_AGREEMENT = 1e-6, 1e-6
-#: The flip of the period-1 branch: 0.2650 m by bisection; the linear
-#: interpolation on this 12-value grid must land in this window [m].
-FLIP_WINDOW = (0.26, 0.27)
+#: The flip of the period-1 branch: 0.2820 m by bisection (best_orbit's most
+#: negative real multiplier crosses -1 between 0.282029 and 0.282030 m; 0.2650 m
+#: with three beams, window (0.26, 0.27)); the linear interpolation on this
+#: 12-value grid must land within 5 mm of it [m].
+FLIP_WINDOW = (0.277, 0.287)
 #: A period-2 orbit: P^2(x) = x to Newton's tolerance [m, m/s], and P(x)
 #: farther than this from x [m, m/s] (a genuine period 2, not the period-1 orbit).
 PERIOD_2_RESIDUAL, PERIOD_2_SEPARATION = 1e-7, 1e-3
@@ -108,7 +111,7 @@ def test_period_1_flip_gives_birth_to_a_period_2_orbit(diagram, params):
     flips = flip_values(ds, 1)
     assert len(flips) == 1
     a_flip = flips[0]
-    # 0.2650 m by bisection; 0.2656 m interpolated linearly on this 12-value grid.
+    # 0.2820 m by bisection; 0.2826 m interpolated linearly on this 12-value grid.
     assert FLIP_WINDOW[0] < a_flip < FLIP_WINDOW[1]
     p1 = ds["status"].sel(period_multiple=1).values
     np.testing.assert_array_equal(p1, np.where(VALUES < a_flip, STABLE, FLIP))

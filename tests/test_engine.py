@@ -163,10 +163,15 @@ def test_a_stop_time_that_falls_on_a_contact_switch():
     """A cycle from a touchdown of the orbit to one period later, which ends
     on the next touchdown to the last bit (a case met by the report: the step
     functions report a switch at the stop without advancing, and the
-    integration used to alternate between the modes there)."""
+    integration used to alternate between the modes there).
+
+    The case was met with three beams (``hand.fingers`` = 3, the former
+    default): the phase and speed below are that hand's orbit to the last
+    bit, so the test keeps that hand; a stop exactly on a switch is what it
+    studies, not the stiffness."""
     from analysis import FixedPointSolver
     from sim.parameters import load_parameters
-    params = load_parameters(overrides={"trajectory.shape": "sine",
+    params = load_parameters(overrides={"hand.fingers": 3, "trajectory.shape": "sine",
                                         "trajectory.amplitude": 0.10549138339404217,
                                         "trajectory.offset": 0.5364971636302681})
     solver = FixedPointSolver(params)

@@ -34,10 +34,13 @@ def test_defaults_have_every_key_of_model_md_with_unit_and_provenance():
 def test_default_values_and_derived_hand_stiffness(params):
     assert params.trajectory.shape == "paper"
     assert params.trajectory.amplitude == 0.20
-    # K_H = n_f * 3 E b h^3 / (12 l^3), MODEL.md: ~2734 N/m at l = 0.12 m
-    expected = 3 * 3 * 2.1e11 * 0.03 * 0.001**3 / 12 / 0.12**3
+    # K_H = n_f * 3 E b h^3 / (12 l^3), MODEL.md, with the default n_f = 1 (one
+    # beam, docs/model.rst): E b h^3 / (4 l^3) = 1.575 / 0.001728 = 911.458 N/m
+    # at l = 0.12 m (a third of the three beams' 2734.375 N/m)
+    assert params.hand.fingers == 1
+    expected = 1 * 3 * 2.1e11 * 0.03 * 0.001**3 / 12 / 0.12**3
     assert params.hand.stiffness == pytest.approx(expected, rel=1e-12)
-    assert params.hand.stiffness == pytest.approx(2734.375, abs=1e-9)
+    assert params.hand.stiffness == pytest.approx(2734.375 / 3, abs=1e-9)
 
 
 def test_partial_file_merges_over_defaults(tmp_path):
@@ -140,6 +143,6 @@ def test_cli_params_json_is_the_resolved_set():
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert data["trajectory"]["shape"] == "sine"
-    assert data["hand"]["fingers"] == 3
+    assert data["hand"]["fingers"] == 1  # the default n_f (sim/default_params.toml)
     toml_out = run_cli("params")
     assert toml_out.returncode == 0 and "[trajectory]" in toml_out.stdout
