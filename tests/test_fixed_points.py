@@ -138,13 +138,17 @@ def test_cli_fixed_point_json_contract():
 
 
 def test_cli_floor_section_with_guess_and_all():
-    proc = run_cli("fixed-point", "--json", "--section", "floor", "--guess", "0.358,-4.25", "--all")
+    # The default orbit touches down at phase 0.3603 s, -4.364 m/s (one finger
+    # beam; 0.3584 s, -4.25 m/s with three): the scipy baseline
+    # (analysis.scipy_baseline, written apart from sim) settles the strobe map to
+    # (0.168071, 2.913605) and its flow meets the floor at 0.360327 s.
+    proc = run_cli("fixed-point", "--json", "--section", "floor", "--guess", "0.36,-4.36", "--all")
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert len(data["orbits"]) >= 1
     best = data["orbits"][0]
     assert best["section"] == "floor" and best["status"] == "stable"
-    assert best["state"][0] == pytest.approx(0.3584, abs=1e-3)
+    assert best["state"][0] == pytest.approx(0.3603, abs=1e-3)
 
 
 def test_cli_no_orbit_exits_0():

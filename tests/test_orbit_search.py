@@ -93,10 +93,15 @@ def _cycle_states(solver, orbit):
 def test_the_issue_point_has_its_stable_orbit(params):
     orbit = best_orbit(FixedPointSolver(params.replace(**MISSED_POINT)))
     assert orbit.status == "stable"
-    np.testing.assert_allclose(orbit.state, [0.129639, -4.947914], atol=1e-6)
+    # With the default one-beam hand (three beams: (0.129639, -4.947914),
+    # 0.2573 +- 0.5340j, apex 0.660 m); the scipy baseline's settle()
+    # (analysis.scipy_baseline, independent of sim) iterates its own strobe map
+    # from (0.1648, -4.956) to (0.16182333, -5.00607719), multipliers
+    # 0.31774 +- 0.49297j by finite differences.
+    np.testing.assert_allclose(orbit.state, [0.161823, -5.006077], atol=1e-6)
     np.testing.assert_allclose(sorted(orbit.multipliers, key=lambda m: m.imag),
-                               [0.2573 - 0.5340j, 0.2573 + 0.5340j], atol=1e-4)
-    assert orbit.metrics.apex_height == pytest.approx(0.660, abs=1e-3)
+                               [0.3178 - 0.4929j, 0.3178 + 0.4929j], atol=1e-4)
+    assert orbit.metrics.apex_height == pytest.approx(0.668, abs=1e-3)
 
 
 def test_no_orbit_states_the_searched_box(params):
@@ -115,7 +120,7 @@ def test_box_bounds_follow_from_the_floor_and_the_hand(params):
     reach = np.sqrt(2 * g * (params.trajectory.lowest_height - 2 * r))
     lift = solver.model.floor_bounce(box.speed_low, solver.p)[1]
     assert lift == pytest.approx(reach, rel=1e-3)
-    # The nominal orbit's touchdown speed (4.25 m/s) lies well inside.
+    # The nominal orbit's touchdown speed (4.36 m/s; 4.25 with three beams) lies well inside.
     assert box.speed_low < 4.25 < box.speed_high / 2
 
 
@@ -143,4 +148,5 @@ def test_cli_all_returns_every_orbit_of_the_issue_point():
     assert proc.returncode == 0, proc.stderr
     orbits = json.loads(proc.stdout)["orbits"]
     assert [o["status"] for o in orbits] == ["stable", "unstable"]
-    assert orbits[0]["state"] == pytest.approx([0.129639, -4.947914], abs=1e-6)
+    # The one-beam orbit, as in test_the_issue_point_has_its_stable_orbit.
+    assert orbits[0]["state"] == pytest.approx([0.161823, -5.006077], abs=1e-6)
