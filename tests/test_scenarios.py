@@ -47,7 +47,15 @@ def test_vertical_with_an_optimum_trajectory_file(solved_optimum):
     result, path = solved_optimum("peak-power")
     file_params = load_parameters(overrides={"trajectory.shape": "file",
                                              "trajectory.file": str(path)})
-    check = validate_orbit(file_params, cycles=3)
+    # The optimum's own cycle, refined from the optimiser's prediction: with the
+    # one-beam hand the file also has a second stable period-1 cycle, 4.6 cm
+    # higher and less unstable (rho 0.6111 against the optimum's 0.6316, which
+    # sits on its stability constraint; the scipy baseline settles to both),
+    # so the least unstable orbit validate_orbit would pick is not the
+    # optimum's (with three beams it was).
+    from analysis import FixedPointSolver
+    orbit = FixedPointSolver(file_params).refine(result.state)
+    check = validate_orbit(file_params, cycles=3, orbit=orbit)
     for row in check.rows:
         assert row["passed"], row
     assert check.orbit.spectral_radius == pytest.approx(result.spectral_radius, abs=1e-6)

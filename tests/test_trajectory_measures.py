@@ -45,19 +45,35 @@ def test_a_missing_trajectory_file_names_its_key(params, tmp_path):
 
 
 def test_the_measures_of_a_file_written_by_the_optimiser(params, solved_optimum):
-    """From the file alone (no guess): the cycle the optimiser predicted, the
-    hand within the arm's limits, and the other attractors of the plain
-    peak-power optimum (a second period-1 orbit, two period-4 bounces)."""
+    """From the file and the optimiser's prediction as the guess: the cycle
+    the optimiser predicted, the hand within the arm's limits, and the other
+    attractor of the plain peak-power optimum (a second period-1 orbit).
+
+    With the default one-beam hand that second cycle, 4.6 cm higher, is the
+    least unstable (rho 0.6111 against the optimum's 0.6316, which sits on its
+    stability constraint), so the file alone (no guess) gives it; the scipy
+    baseline (analysis.scipy_baseline, apart from sim) settles the file's
+    strobe map to both, (0.38479144, 2.05412533) with |lambda| 0.63167 and
+    (0.47679609, 1.91528224) with |lambda| 0.61108 (finite differences).
+    With three beams the optimum's cycle was the least unstable and its
+    neighbours a second period-1 orbit and two period-4 bounces."""
     result, path = solved_optimum("peak-power")
     apex = result.problem.task.apex_height
-    measures = measure_trajectory(with_trajectory_file(params, path), BASIN, ROBUST,
+    played = with_trajectory_file(params, path)
+    alone = best_orbit(FixedPointSolver(played))
+    np.testing.assert_allclose(alone.state, [0.47679609, 1.91528224], atol=1e-6)
+    assert alone.spectral_radius < result.spectral_radius
+    measures = measure_trajectory(played, BASIN, ROBUST, guess=result.state,
                                   task_apex=apex, recovery=False)
     assert np.max(np.abs(measures.orbit.state - result.state)) <= STATE_TOLERANCE
     assert measures.orbit.metrics.apex_height == pytest.approx(apex, abs=1e-7)
     limits = result.problem.limits
     assert measures.peak_hand_acceleration <= limits.acceleration
     assert measures.peak_hand_speed <= limits.speed
-    assert sorted(a["period_multiple"] for a in measures.attractors) == [1, 4, 4]
+    assert [a["period_multiple"] for a in measures.attractors] == [1]
+    other = measures.attractors[0]
+    assert other["apex_height"] == pytest.approx(alone.metrics.apex_height, abs=1e-9)
+    assert other["spectral_radius"] == pytest.approx(alone.spectral_radius, abs=1e-9)
     assert 0.0 <= measures.basin.share <= 1.0 and measures.basin.curve[0] == (0.025, 1.0)
     assert measures.robustness.samples == 4 and measures.recovery is None
     json = measures.to_json()
