@@ -17,9 +17,13 @@ from sim import ParameterError
 
 
 def test_a_perturbation_of_a_period_two_orbit_decays_at_its_multipliers(params):
-    """Past the flip (A = 0.28 m) the stable orbit has period 2: the deviation
-    is taken every 2T and follows P², decaying by ρ of P² per 2T."""
-    p = params.replace(**{"trajectory.amplitude": 0.28})
+    """Past the flip (A = 0.30 m; the flip is at 0.2820 m with the default
+    one-beam hand, tests/test_bifurcation.py, 0.2650 m with three beams, where
+    this test used 0.28 m) the stable orbit has period 2: the deviation is
+    taken every 2T and follows P², decaying by ρ of P² per 2T. At 0.30 m the
+    period-1 orbit's ρ is 1.164 and P²'s 0.338 (three beams at 0.28 m: 1.153,
+    0.359)."""
+    p = params.replace(**{"trajectory.amplitude": 0.30})
     orbit = best_orbit(FixedPointSolver(p, period_multiple=2))
     assert orbit.status == "stable" and orbit.period_multiple == 2
     decay = validate_decay(p, perturbation=(0.002, 0.0), periods=4, orbit=orbit)

@@ -62,9 +62,11 @@ def test_unusable_sensing_is_not_kept(params, start, apex):
 
 
 def test_a_ball_on_a_period_two_bounce_is_not_kept(params):
-    """Past the flip (A = 0.28 m) the ball bounces on the stable period-2 orbit:
-    two apexes 7 cm apart, each cycle with one hand and one floor contact."""
-    p = params.replace(**{"trajectory.amplitude": 0.28})
+    """Past the flip (A = 0.30 m; the flip is at 0.2820 m with the default
+    one-beam hand, 0.2650 m with three beams, where this test used 0.28 m)
+    the ball bounces on the stable period-2 orbit: two apexes 7 cm apart (7.3
+    cm either way), each cycle with one hand and one floor contact."""
+    p = params.replace(**{"trajectory.amplitude": 0.30})
     period_one = best_orbit(FixedPointSolver(p))
     period_two = best_orbit(FixedPointSolver(p, period_multiple=2))
     assert period_one.status == "flip" and period_two.status == "stable"
