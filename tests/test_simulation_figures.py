@@ -97,7 +97,11 @@ def test_a_given_window_sets_the_detail_of_the_time_series_and_the_forces(runs):
 
 def test_the_time_series_shows_the_ball_touching_the_fingers(runs):
     """In a finger contact the ball's top (z + r) is at the finger plane,
-    give or take the fingers' bending; in flight it is below."""
+    give or take the fingers' bending; in flight it is below. The bending is
+    at most the run's peak finger force over K_H at the finger middle
+    (l = 0.12 m, where the ball is held): 26.0 N / 911 N/m = 28.5 mm with the
+    default one-beam hand (43.4 N / 2734 N/m = 15.9 mm with three beams, when
+    the bound was a fixed 2 cm); the largest gap drawn is 23.9 mm (13.2 mm)."""
     result = runs["regulation"]
     fig = run_plots.time_series_figure(result)
     z_axes = fig.axes[2]
@@ -109,7 +113,9 @@ def test_the_time_series_shows_the_ball_touching_the_fingers(runs):
     t = lines[canvas.HAND_COLOUR].get_xdata()
     mode = np.interp(t, result.log.time, result.log["mode"][:, 0])
     gap = top - plane
-    assert np.abs(gap[mode >= 2]).max() < 0.02
+    bending = (np.linalg.norm(result.log["hand_force"], axis=1).max()
+               / default_parameters().hand.stiffness)
+    assert np.abs(gap[mode >= 2]).max() < bending
     assert gap[mode == 0].max() < 0.0
 
 
