@@ -12,7 +12,9 @@ and estimates the ball's position and velocity:
 3. While the filtered force exceeds a threshold the ball touches the
    fingers. *Solidification* (eq. 18) gives the contact point: the line of
    action ``r_S(λ) = (f × m)/|f|² + λ·f`` of the force, where ``m = r_S × f``,
-   intersected with the finger plane. The ball centre follows (eq. 19): it
+   intersected with the finger plane as the ball bends it (δ above the
+   undeformed plane: with friction the line is tilted, and the undeformed
+   plane would put the point δ·F_t/F_n off). The ball centre follows (eq. 19): it
    lies ``r − δ`` from the contact point, δ = |F_n|/K_H(l) being the fingers'
    bending at the contact distance l. The direction is the plane's normal
    (``centre_direction = "normal"``: exact for a sphere on a plane, whatever
@@ -155,6 +157,12 @@ class ObserverModel:
     dt: float
 
 
+#: Newton steps of the solidification's bent-finger contact point (quadratic
+#: convergence from the undeformed plane's point; 4 reach rounding for a
+#: bending of a fifth of l).
+_SOLIDIFY_NEWTON_STEPS = 4
+
+
 def solidify(force, moment, model: ObserverModel, direction: str = "normal"):
     """Contact point and ball centre in the hand frame from the wrench on the
     hand (eq. 18-19).
@@ -176,13 +184,34 @@ def solidify(force, moment, model: ObserverModel, direction: str = "normal"):
     ff = ca.dot(force, force)
     safe = ca.fmax(ff, 1e-12)
     foot = ca.cross(force, moment) / safe
-    # The finger plane is z = −δ1 in the hand frame.
+    # The finger plane is z = −δ1 in the hand frame; the force acts where the
+    # bent finger carries the ball, δ above it (z = −δ1 + δ, δ = F_n·l³/c_H at
+    # that point's own l): a line of action tilted by the friction meets the
+    # undeformed plane δ·F_t/F_n away from it (some 2 cm for one beam at its
+    # 25 mm bending). Newton's method on the cubic g(λ) = z(λ) + δ1 − δ(l(λ)),
+    # from the undeformed plane's λ, finds that point.
     fz = ca.if_else(ca.fabs(force[2]) > 1e-9, force[2], 1e-9)
-    lam = (-model.plane_offset - foot[2]) / fz
-    point = foot + lam * force
-    distance = ca.fmax(point[1], 0.05 * model.finger_length)
-    stiffness = model.finger_constant / distance ** 3
     normal_force = ca.fmax(force[2], 0)  # the ball pushes the hand up (+z_H)
+    low = 0.05 * model.finger_length
+    lam = (-model.plane_offset - foot[2]) / fz
+    for _ in range(_SOLIDIFY_NEWTON_STEPS):
+        along = foot[1] + lam * force[1]
+        distance = ca.fmax(along, low)
+        bend = normal_force * distance ** 3 / model.finger_constant
+        residual = foot[2] + lam * force[2] + model.plane_offset - bend
+        slope = force[2] - ca.if_else(along > low, 3 * normal_force * distance ** 2 * force[1]
+                                      / model.finger_constant, 0)
+        # The slope is f_z·(1 − 3·(δ/l)·F_y/F_z), near f_z for any hand that
+        # bends less than a tenth of l; the guard only keeps a degenerate
+        # wrench finite.
+        slope = ca.if_else(ca.fabs(slope) > 0.1 * ca.fabs(fz), slope, fz)
+        lam = lam - residual / slope
+    loaded = foot + lam * force
+    # The contact point reported on the undeformed plane (the finger's material
+    # point under the ball), and the fingers' bending at its distance.
+    point = ca.vertcat(loaded[0], loaded[1], -model.plane_offset)
+    distance = ca.fmax(point[1], low)
+    stiffness = model.finger_constant / distance ** 3
     bending = normal_force / stiffness
     if direction == "normal":
         towards_ball = ca.vertcat(0, 0, -1)

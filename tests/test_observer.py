@@ -61,15 +61,19 @@ def test_solidification_recovers_the_contact_point_and_the_ball(params, l, acros
     np.testing.assert_allclose(origin + rot @ p_h, point, atol=1e-12)
     np.testing.assert_allclose(origin + rot @ c_h, centre, atol=1e-12)
     assert dist[0] == pytest.approx(l, abs=1e-12)
-    # With sliding friction the line of action meets the undeformed plane
-    # δ·F_t/F_n from the contact; the centre is off by about that (plus the
-    # bending taken at the shifted contact distance).
+    # With sliding friction the line of action is tilted: it meets the
+    # undeformed plane δ·F_t/F_n from the contact (δ = 6 mm, F_t/F_n > 0.5: 3 mm
+    # or more here), but the
+    # solidification intersects it with the plane as the ball bends it (δ
+    # above), so the recovery stays exact (to Newton's rounding).
     wrench, centre, point, f_n, f_t = synthetic_contact(params, l, across, 0.006, (0.3, -0.2),
                                                        angles, origin)
     assert f_t > 0.5 * f_n
-    _, c_h, _ = (np.array(v).ravel() for v in solidify(ca.DM(wrench[:3]), ca.DM(wrench[3:]),
-                                                       obs.model, "normal"))
-    assert np.linalg.norm(origin + rot @ c_h - centre) <= 1.05 * 0.006 * f_t / f_n
+    p_h, c_h, dist = (np.array(v).ravel() for v in solidify(ca.DM(wrench[:3]), ca.DM(wrench[3:]),
+                                                            obs.model, "normal"))
+    np.testing.assert_allclose(origin + rot @ p_h, point, atol=1e-12)
+    np.testing.assert_allclose(origin + rot @ c_h, centre, atol=1e-12)
+    assert dist[0] == pytest.approx(l, abs=1e-12)
     # Eq. 19 as printed (along the force) is exact only without friction.
     _, c_force, _ = (np.array(v).ravel() for v in solidify(ca.DM(wrench[:3]), ca.DM(wrench[3:]),
                                                            obs.model, "force"))
