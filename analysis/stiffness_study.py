@@ -115,7 +115,7 @@ def thickness_for_stiffness(params: ParameterSet, stiffness: float) -> float:
 
 # Finger thicknesses h [m] of the full study: K_H / K_H(1 mm) = (h / 1 mm)³ is about
 # 1/50, 1/16, 1/4, 1, 4, 16, 64, 250 and 1000 (0.27 mm: very compliant,
-# 10 mm: nearly rigid next to the floor's K_F = 2·10⁴ N/m ... 2.7·10⁶ N/m).
+# 10 mm: nearly rigid next to the floor's K_F = 2·10⁴ N/m ... 9.1·10⁵ N/m with one beam).
 _FULL_THICKNESS = (0.27e-3, 0.40e-3, 0.63e-3, 1.0e-3, 1.6e-3, 2.5e-3, 4.0e-3, 6.3e-3, 10.0e-3)
 
 
@@ -131,8 +131,8 @@ class StiffnessStudy:
     values : tuple of float
         Values of ``key`` in its SI unit ([m] for h, b and l, [Pa] for E,
         [-] for n_f). The default thicknesses 0.27 mm to 10 mm give
-        K_H ≈ 54 N/m to 2.7·10⁶ N/m, about 50× softer to 1000× stiffer than
-        the default hand (h = 1 mm, K_H ≈ 2734 N/m).
+        K_H ≈ 18 N/m to 9.1·10⁵ N/m, about 50× softer to 1000× stiffer than
+        the default hand (one beam, h = 1 mm, K_H ≈ 911 N/m).
     amplitude : (float, float)
         Range of the amplitude A [m] (x axis of both maps).
     offset : (float, float)

@@ -76,7 +76,7 @@ def test_hand_stiffness_follows_cantilever_formula(ds):
         expected = hand.fingers * 3 * hand.youngs_modulus * hand.finger_width * h**3 \
             / (12 * hand.contact_distance**3)
         assert k == pytest.approx(expected, rel=1e-12)
-    # The quick values span 1/16 to 1000 times the default hand (2734 N/m).
+    # The quick values span 1/16 to 1000 times the default hand (911 N/m).
     ratio = ds["hand_stiffness"].values / hand.stiffness
     assert ratio.min() < 0.1 and ratio.max() > 500
 
