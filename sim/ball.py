@@ -43,7 +43,7 @@ BALL_KEYS = (
     "floor.friction.sigma0", "floor.friction.sigma1", "floor.friction.sigma2",
     "floor.friction.mu_c", "floor.friction.mu_s", "floor.friction.v_s", "floor.friction.alpha",
     "hand.fingers", "hand.youngs_modulus", "hand.finger_width", "hand.finger_thickness",
-    "hand.finger_length", "hand.plane_offset",
+    "hand.finger_length", "hand.plane_offset", "hand.plane_width",
     "hand.friction.sigma0", "hand.friction.sigma1", "hand.friction.sigma2",
     "hand.friction.mu_c", "hand.friction.mu_s", "hand.friction.v_s", "hand.friction.alpha",
 )
@@ -175,7 +175,8 @@ def contact_forces(x, hand: HandPose, sym: dict, floor_on=1, hand_on=1) -> Conta
     s0, s1, s2, mu_c, mu_s, v_s, alpha = _friction("hand", sym)
     geo = finger_contact(p, r, hand, sym["hand.fingers"], sym["hand.youngs_modulus"],
                          sym["hand.finger_width"], sym["hand.finger_thickness"],
-                         sym["hand.finger_length"], sym["hand.plane_offset"])
+                         sym["hand.finger_length"], sym["hand.plane_offset"],
+                         sym["hand.plane_width"])
     n = hand.normal
     normal_hand = hand_on * spring_force(geo.penetration, geo.stiffness)
     arm_hand = geo.point - p

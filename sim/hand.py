@@ -17,7 +17,8 @@ along +y.
 The finger plane lies ``δ1`` (``hand.plane_offset``) below the {EE} origin
 along ``−z_H``; its outward normal is ``n_H = −z_H``. The fingers are clamped
 at the foot of the {EE} origin in that plane and extend ``L_f`` along
-``y_H``; the ``n_f`` fingers lie side by side, ``n_f·b`` wide in all.
+``y_H``; side by side they make a plane ``w`` wide (``hand.plane_width``),
+however many beams ``n_f`` carry the ball in the stiffness (``hand.fingers``).
 
 Written with CasADi operations, so every function accepts SX/MX expressions.
 """
@@ -97,7 +98,7 @@ class FingerContact:
     penetration : δ_H = r − n_H·(p − p_clamp) [m].
     distance : l, contact point's distance along the fingers from the clamp [m].
     lateral : the contact point's offset across the fingers from their middle line [m].
-    margin : min(δ_H, l, L_f − l, n_f·b/2 − |lateral|): positive exactly while
+    margin : min(δ_H, l, L_f − l, w/2 − |lateral|): positive exactly while
         the ball touches the fingers (the contact guard).
     point : contact point ``p − r·n_H`` [m].
     stiffness : K_H(l), the fingers' stiffness at the contact point [N/m].
@@ -112,7 +113,7 @@ class FingerContact:
 
 
 def finger_contact(ball_position, radius, hand: HandPose, fingers, youngs_modulus, width,
-                   thickness, length, plane_offset) -> FingerContact:
+                   thickness, length, plane_offset, plane_width) -> FingerContact:
     """The contact geometry of a ball with centre ``ball_position`` and the
     finger plane of ``hand`` (MODEL.md Section 4).
 
@@ -125,7 +126,7 @@ def finger_contact(ball_position, radius, hand: HandPose, fingers, youngs_modulu
     hand : HandPose
         The hand's pose.
     fingers : int, float or casadi.SX
-        n_f, number of fingers side by side [-].
+        n_f, beams of width b in parallel under the ball (in K_H) [-].
     youngs_modulus : float or casadi.SX
         E, Young's modulus of the fingers [Pa].
     width : float or casadi.SX
@@ -136,6 +137,8 @@ def finger_contact(ball_position, radius, hand: HandPose, fingers, youngs_modulu
         L_f, free finger length from the clamp [m].
     plane_offset : float or casadi.SX
         δ1, finger plane below the {EE} origin [m].
+    plane_width : float or casadi.SX
+        w, the finger plane's width across the fingers [m].
 
     Returns
     -------
@@ -150,7 +153,7 @@ def finger_contact(ball_position, radius, hand: HandPose, fingers, youngs_modulu
     offset = point - clamp
     distance = ca.dot(offset, hand.rotation[:, 1])
     lateral = ca.dot(offset, hand.rotation[:, 0])
-    half_width = 0.5 * fingers * width
+    half_width = 0.5 * plane_width
     margin = ca.fmin(ca.fmin(penetration, distance),
                      ca.fmin(length - distance, half_width - ca.fabs(lateral)))
     # K_H(l) is evaluated at a distance kept positive: outside the fingers the

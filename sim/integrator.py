@@ -166,7 +166,7 @@ def _guards(y, tau, coefficients, sym):
     geo = finger_contact(y[POSITION], sym["ball.radius"], hand, sym["hand.fingers"],
                          sym["hand.youngs_modulus"], sym["hand.finger_width"],
                          sym["hand.finger_thickness"], sym["hand.finger_length"],
-                         sym["hand.plane_offset"])
+                         sym["hand.plane_offset"], sym["hand.plane_width"])
     return sym["ball.radius"] - y[2], geo
 
 

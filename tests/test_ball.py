@@ -266,3 +266,22 @@ def test_the_tick_integrator_reproduces_the_one_dof_map(tick, params):
     assert y[17] == pytest.approx(3 * orbit.metrics.hand_work, rel=ENERGY_AGREEMENT)
     assert y[18] == pytest.approx(3 * orbit.metrics.floor_dissipation, rel=ENERGY_AGREEMENT)
     assert HAND_COEFFICIENTS == 24
+
+
+@pytest.mark.parametrize("fingers", [1, 3])
+def test_the_finger_plane_is_as_wide_as_its_width_whatever_beams_carry_the_ball(fingers):
+    """The contact guard ends at w/2 across the fingers (``hand.plane_width``),
+    not at n_f·b/2: how many beams carry the ball sets K_H, not where the
+    hand is."""
+    from sim.hand import finger_contact
+
+    width, plane_offset, radius = 0.09, 0.02, 0.1
+    hand = HandPose.from_coordinates(ca.DM([0, 0, 0.5, 0, 0, 0]), ca.DM.zeros(6))
+    margins = []
+    for across in (0.040, 0.050):  # inside and outside w/2 = 45 mm
+        ball = ca.DM([across, 0.07, 0.5 - plane_offset - radius + 0.001])
+        geo = finger_contact(ball, radius, hand, fingers, 2.1e11, 0.03, 0.001, 0.15,
+                             plane_offset, width)
+        margins.append(float(ca.evalf(geo.margin)))
+    assert margins[0] == pytest.approx(0.001, abs=1e-12)  # the penetration
+    assert margins[1] == pytest.approx(0.045 - 0.050, abs=1e-12)

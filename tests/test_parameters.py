@@ -14,8 +14,8 @@ MODEL_MD_KEYS = [
     "gravity", "ball.mass", "ball.radius", "ball.inertia_factor", "floor.stiffness",
     "floor.damping", "floor.friction.sigma0", "floor.friction.sigma1", "floor.friction.sigma2",
     "floor.friction.mu_c", "floor.friction.mu_s", "floor.friction.v_s", "floor.friction.alpha",
-    "hand.fingers", "hand.youngs_modulus", "hand.finger_width", "hand.finger_thickness",
-    "hand.finger_length", "hand.contact_distance", "hand.plane_offset",
+    "hand.fingers", "hand.youngs_modulus", "hand.finger_width", "hand.plane_width",
+    "hand.finger_thickness", "hand.finger_length", "hand.contact_distance", "hand.plane_offset",
     "hand.finger_middle_offset", "trajectory.shape", "trajectory.amplitude",
     "trajectory.period", "trajectory.offset",
 ]

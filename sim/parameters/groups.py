@@ -76,11 +76,14 @@ class HandParams:
     """The elastic hand: spring-steel fingers as cantilevers (eq. 10-14)."""
 
     fingers: int = parameter("n_f", "-", ("integer >= 1", lambda x: x >= 1), kind=int)
-    """n_f, number of fingers acting in parallel [-]."""
+    """n_f, beams of width b acting in parallel under the ball, in K_H [-]."""
     youngs_modulus: float = parameter("E", "Pa", POSITIVE)
     """E, Young's modulus of the finger material [Pa]."""
     finger_width: float = parameter("b", "m", POSITIVE)
     """b, finger width [m]."""
+    plane_width: float = parameter("w", "m", POSITIVE)
+    """w, width of the finger plane across the fingers, where the ball can
+    touch it (the contact guard) [m]."""
     finger_thickness: float = parameter("h", "m", POSITIVE)
     """h, finger thickness [m]."""
     finger_length: float = parameter("L_f", "m", POSITIVE)
