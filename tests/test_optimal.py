@@ -114,10 +114,16 @@ def test_peak_objectives_lower_their_peaks(optima, paper_orbit):
 
 
 def test_warm_start_from_a_neighbouring_optimum(params, optima):
-    result, _ = optima["peak-power"]
+    """A task 5 mm higher, started from the optimum: fewer iterations than a
+    cold start of the same problem. The energy optimum (a smooth objective);
+    the peak-power one, an epigraph whose active set the primal guess alone
+    does not carry, takes as many warm as cold (40 against 38 with one beam)."""
+    result, _ = optima["energy"]
     nearby = result.problem.with_task(apex_height=result.problem.task.apex_height + 0.005)
     warm = optimize(nearby, initial=result.values)
-    assert warm.ok and warm.iterations < 40
+    cold = optimize(nearby)
+    assert warm.ok and cold.ok
+    assert warm.iterations < 40 and warm.iterations < cold.iterations
 
 
 @pytest.mark.slow
