@@ -139,46 +139,44 @@ def test_vertical_on_the_arm_with_the_paper_stroke_dribbles_and_drifts(vertical_
     (not lost, no numerical failure), its hand within 7 cm of the stroke and
     the apex within 2.5 cm of the 1-DoF orbit; without lateral control the
     arm's sideways yield moves the ball along the finger, by more than 5 mm
-    (measured 1.4 cm with the identified links, the load compensation in step
-    with the sensor and the limits on τ_J and τ_m; 2 cm and more before)
-    but not off the fingers (less than 3 cm)."""
+    (measured 3.3 cm with the one-beam hand, whose 44 ms contact lets the arm
+    yield longer; 1.4 cm with three beams' 25 ms) but not off the fingers
+    (less than 5 cm: the clamp's rigid tenth of L_f is 10 cm away)."""
     _, run = vertical_run
     assert run.status in ("kept", "degraded"), run.reason
     log = run.log
     assert np.max(np.abs(log["hand_coordinates"][:, 2] - log["commanded_hand"][:, 2])) < 0.07
     assert run.checks["apex_error"].value < 0.025
     distance = np.hypot(log["ball_state"][:, 0], log["ball_state"][:, 1])
-    assert 0.005 < abs(distance[-1] - distance[0]) < 0.03
+    assert 0.005 < abs(distance[-1] - distance[0]) < 0.05
 
 
 @pytest.mark.slow
-def test_vertical_on_the_arm_reaches_a_periodic_cycle_below_the_one_dof_apex():
-    """``vertical --robot lwr`` with the task sine for 6 s reaches a periodic
-    cycle (the last five apexes within 0.5 mm of each other, one hand and one
-    floor contact a cycle, the period within 1 ms of T) whose apex lies 3 to
-    12 mm below the 1-DoF orbit's: the compliant arm yields under the
-    contact and lags the stroke, so the hand does some 4 % less work a cycle
-    (measured: 7.5 mm lower). The wrist is stiffened to 2000 N·m/rad for it:
-    at the paper's 200 N·m/rad the contact's moment tilts the hand at every
-    contact and, with no lateral control in ``vertical``, throws the ball off
-    the fingers within 2 s. The ball stays within 1 cm of its start along the
-    finger."""
-    params = load_parameters(LWR_TASK).replace(**{"impedance.rotational_stiffness": 2000.0})
+def test_vertical_on_the_arm_at_the_papers_wrist_stiffness_reaches_the_papers_cycle():
+    """``vertical --robot lwr`` with the task sine at the paper's 200 N·m/rad
+    for 6 s (no lateral control): a periodic cycle (the last five apexes
+    within 0.5 mm of each other, one hand and one floor contact a cycle, the
+    period within 1 ms of T), its apex within 3 mm of the 1-DoF orbit's
+    (measured 0.8 mm below: the compliant arm yields a little under the
+    contact), the ball within 2 cm of its start along the finger (measured
+    1.35 cm), and the peak finger force within 3 N of the paper's ≈20 N
+    (Fig. 14; measured 20.0 N with the one-beam hand; three beams lost the
+    ball here within 2 s)."""
+    params = load_parameters(LWR_TASK)
+    assert params.impedance.rotational_stiffness == 200.0
     apex = task_apex(params)
     run = simulate(params, "vertical", orbit_start(params), duration=6.0, robot="lwr",
                    progress=False, task_apex=apex)
-    assert run.status in ("kept", "degraded"), run.reason
+    assert run.status == "kept", run.reason
     cycles = run.cycle_metrics()[-5:]
     apexes = np.array([c["apex_height"] for c in cycles])
     assert np.ptp(apexes) < 5e-4, apexes
     assert all(c["hand_contacts"] == 1 and c["floor_contacts"] == 1 for c in cycles)
     assert all(abs(c["period"] - params.trajectory.period) < 1e-3 for c in cycles)
-    assert -0.012 < apexes.mean() - apex < -0.003, (apexes.mean(), apex)
+    assert abs(apexes.mean() - apex) < 0.003, (apexes.mean(), apex)
     distance = np.hypot(run.log["ball_state"][:, 0], run.log["ball_state"][:, 1])
-    assert np.max(np.abs(distance - distance[0])) < 0.01
-    lost = simulate(load_parameters(LWR_TASK), "vertical", orbit_start(params), duration=6.0,
-                    robot="lwr", progress=False, task_apex=apex)
-    assert lost.status == "lost" and lost.duration < 3.0
+    assert np.max(np.abs(distance - distance[0])) < 0.02
+    assert abs(run.to_json()["metrics"]["peak_hand_force"] - 20.0) < 3.0
 
 
 @pytest.mark.slow
