@@ -36,16 +36,14 @@ def nominal_orbit(params):
 # (tests/test_optimal.py, test_robust_optima.py, test_comparison_measures.py,
 # test_trajectory_measures.py and test_scenarios.py share them)
 
-@pytest.fixture(scope="session")
-def solved_optimum(params, tmp_path_factory):
-    """``solved_optimum(objective, codesign=False, robust=False)``: the optimum
-    of that problem at the default point (``for_baseline``) and its trajectory
-    file (None for a failed solve), solved at the first request and kept for
-    the rest of the run. Tests read them; none may change them."""
+def optimum_cache(params, folder):
+    """``solved(objective, codesign=False, robust=False)``: the optimum of that
+    problem at ``params`` (``for_baseline``) and its trajectory file in
+    ``folder`` (None for a failed solve), solved at the first request and
+    kept."""
     from analysis.optimal import OptimalControlProblem
     from analysis.optimal.workflow import optimize, write_optimum
 
-    folder = tmp_path_factory.mktemp("optima")
     cache = {}
 
     def solved(objective: str, codesign: bool = False, robust: bool = False):
@@ -59,6 +57,15 @@ def solved_optimum(params, tmp_path_factory):
         return cache[key]
 
     return solved
+
+
+@pytest.fixture(scope="session")
+def solved_optimum(params, tmp_path_factory):
+    """``solved_optimum(objective, codesign=False, robust=False)``: the optimum
+    of that problem at the default point and its trajectory file
+    (:func:`optimum_cache`), kept for the rest of the run. Tests read them;
+    none may change them."""
+    return optimum_cache(params, tmp_path_factory.mktemp("optima"))
 
 
 @pytest.fixture(scope="session")

@@ -18,6 +18,7 @@ from analysis.trajectory_measures import (BasinSettings, RobustnessSettings, bas
 from analysis.validation import orbit_start, task_apex
 from sim.scenarios import simulate
 from sim.vertical import HAND
+from tests.conftest import optimum_cache
 
 OBJECTIVES = ("peak-power", "peak-force")
 
@@ -34,24 +35,8 @@ def params():
 
 @pytest.fixture(scope="module")
 def solved_optimum(params, tmp_path_factory):
-    """``solved_optimum(objective, codesign=False, robust=False)`` at this
-    module's parameters, solved once per module."""
-    from analysis.optimal.workflow import optimize, write_optimum
-
-    folder = tmp_path_factory.mktemp("robust_optima")
-    cache = {}
-
-    def solved(objective: str, codesign: bool = False, robust: bool = False):
-        key = (objective, codesign, robust)
-        if key not in cache:
-            result = optimize(OptimalControlProblem.for_baseline(params, objective, codesign,
-                                                                 robust=robust))
-            name = f"{objective}{'-codesign' if codesign else ''}{'-robust' if robust else ''}"
-            cache[key] = (result, write_optimum(result, folder / f"{name}.json")
-                          if result.ok else None)
-        return cache[key]
-
-    return solved
+    """Conftest's ``solved_optimum`` at this module's parameters, once per module."""
+    return optimum_cache(params, tmp_path_factory.mktemp("robust_optima"))
 
 
 @pytest.fixture(scope="module")
