@@ -34,7 +34,7 @@ def test_defaults_have_every_key_of_model_md_with_unit_and_provenance():
 def test_default_values_and_derived_hand_stiffness(params):
     assert params.trajectory.shape == "paper"
     assert params.trajectory.amplitude == 0.20
-    # K_H = n_f * 3 E b h^3 / (12 l^3), MODEL.md, with the default n_f = 1 (one
+    # K_H = n_f * 3 E b h^3 / (12 l^3) (docs/model.rst), with the default n_f = 1 (one
     # beam, docs/model.rst): E b h^3 / (4 l^3) = 1.575 / 0.001728 = 911.458 N/m
     # at l = 0.12 m (a third of the three beams' 2734.375 N/m)
     assert params.hand.fingers == 1
