@@ -44,11 +44,12 @@ _EXPORTS = {
         "BOUNDARY_TYPES", "BoundaryPoint", "EdgeResult", "trace_boundaries",
         "boundary_segments", "hand_penetration_maxima"
     ],
-    "robot_control": ["LinkDynamicsComparison", "link_dynamics_comparison", "RobotAlone", "robot_alone", "LinearisedArm", "regulation_hand", "linearised_arm", "closed_loop_poles",
+    "robot_control": ["LinkDynamicsComparison", "link_dynamics_comparison", "StrokeDemand", "stroke_demand", "RobotAlone", "robot_alone", "LinearisedArm", "regulation_hand", "linearised_arm", "closed_loop_poles",
                       "joint_modes", "stroke_tracking"],
     "full_robot": ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
                    "CHANGE_KINDS", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
-                   "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness"],
+                   "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness",
+                   "POSTURE_HEIGHTS", "POSTURE_SCENARIOS", "PostureCase", "posture_sweep"],
     "arm_assumptions": ["AssumedValue", "ARM_ASSUMPTIONS", "NOT_ARM_ASSUMPTIONS", "ENDS",
                         "AssumptionRun", "assumption_sweep"],
     "closed_loop_robustness": [

@@ -11,6 +11,9 @@ arm's runs under disturbances.
                                   hand's tracking, the torques, the verdict
 :func:`arm_robustness`            a push, a heavier ball, more noise, a
                                   wrong joint stiffness: recovery or loss
+:func:`posture_sweep`             the stroke's joint torques and speeds
+                                  against the ratings at each base height,
+                                  and the scenarios' verdicts there
 ================================  ==========================================
 
 The three columns use ``regulation``, not ``vertical``: on the arm the ball
@@ -38,7 +41,8 @@ from sim.scenarios import simulate
 
 __all__ = ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
            "CHANGE_KINDS", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
-           "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness"]
+           "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness",
+           "POSTURE_HEIGHTS", "POSTURE_SCENARIOS", "PostureCase", "posture_sweep"]
 
 #: The metrics of the three columns, in their order (their units and labels:
 #: :data:`analysis.metrics.METRIC_LABELS`).
@@ -346,4 +350,63 @@ def arm_robustness(params: ParameterSet, cases=ROBUSTNESS_CASES,
                     recovery = float(c["start"] - result.push[0])
                     break
         out.append(ArmCase(label, result, recovery, in_flight))
+    return out
+
+
+#: The base heights of :func:`posture_sweep` [m]: the assumed range of
+#: ``robot.base_height`` (1.20–1.40 m) in 5 cm steps.
+POSTURE_HEIGHTS = (1.20, 1.25, 1.30, 1.35, 1.40)
+#: The scenarios run at each base height of :func:`posture_sweep`.
+POSTURE_SCENARIOS = ("vertical", "regulation", "tracking")
+
+
+@dataclass
+class PostureCase:
+    """The stroke at one base height: what it asks of the joints, and the
+    scenarios' verdicts there (:func:`posture_sweep`)."""
+
+    base_height: float
+    """h_0 [m]."""
+    demand: object | None
+    """:class:`analysis.robot_control.StrokeDemand`, None when the stroke is
+    out of the arm's reach there."""
+    runs: dict[str, SimulationResult]
+    """The scenarios' runs on the arm by name (empty when out of reach)."""
+    reason: str | None = None
+    """Why there is no demand or run (the inverse kinematics' message)."""
+
+
+def posture_sweep(params: ParameterSet, heights=POSTURE_HEIGHTS,
+                  scenarios=POSTURE_SCENARIOS, orbit: Orbit | None = None) -> list[PostureCase]:
+    """The commanded stroke against the arm's ratings at each base height, and
+    the scenarios on the arm there: whether a posture lets the LWR 4 play the
+    stroke within its rated joint torques and speeds
+    (:func:`analysis.robot_control.stroke_demand`), and what the closed loop
+    makes of it.
+
+    Parameters
+    ----------
+    params : the parameter set (the report's: the paper's stroke).
+    heights : base heights h_0 [m] (``robot.base_height``).
+    scenarios : the scenarios run at each (:data:`sim.scenarios.SCENARIOS`).
+    orbit : the 1-DoF orbit of ``params``, if already solved (the base
+        height does not change it).
+    """
+    from analysis.robot_control import stroke_demand
+    from sim.robot.lwr import IKError
+
+    orbit = dribbling_orbit(params, orbit)
+    start, apex = orbit_start(params, orbit), task_apex(params, orbit)
+    out = []
+    for height in heights:
+        case = params.replace(**{"robot.base_height": float(height)})
+        try:
+            demand = stroke_demand(case)
+        except IKError as error:
+            out.append(PostureCase(float(height), None, {}, str(error)))
+            continue
+        runs = {}
+        for name in scenarios:
+            runs[name] = simulate(case, name, start, robot="lwr", progress=False, task_apex=apex)
+        out.append(PostureCase(float(height), demand, runs))
     return out

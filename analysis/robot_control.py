@@ -29,8 +29,8 @@ from sim.robot.catalogue import robot_named
 from sim.robot.interface import ALONE_INPUTS, HandStart, Robot, RobotStart
 
 __all__ = ["RobotAlone", "robot_alone", "LinearisedArm", "regulation_hand", "linearised_arm",
-           "closed_loop_poles", "joint_modes", "stroke_tracking", "LinkDynamicsComparison",
-           "link_dynamics_comparison"]
+           "closed_loop_poles", "joint_modes", "stroke_tracking", "StrokeDemand",
+           "stroke_demand", "LinkDynamicsComparison", "link_dynamics_comparison"]
 
 #: Poles of |z| below this are the loop's one-tick memories (the hand's
 #: pose and the sensor's sample carried to the next tick), not modes.
@@ -328,6 +328,109 @@ def stroke_tracking(params: ParameterSet, accelerations, cycles: int = 3,
 
 
 @dataclass(frozen=True)
+class StrokeDemand:
+    """What a stroke asks of the arm's joints with rigid links and the hand
+    held level above the set-point (:func:`stroke_demand`): the demand of the
+    motion itself, before any controller, against the data sheet's limits."""
+
+    times: np.ndarray
+    """(K,) samples of one period [s]."""
+    joint_positions: np.ndarray
+    """(K, n) q(t) [rad]."""
+    joint_velocities: np.ndarray
+    """(K, n) q̇(t) = J⁺·ẋ_d [rad/s]."""
+    joint_torques: np.ndarray
+    """(K, n) τ_J(t) = M(q)·q̈ + n(q, q̇), the torque the joints carry [N·m]."""
+    rated_torque: np.ndarray
+    """(n,) τ_J,max, the rated joint torques [N·m]."""
+    speed_limit: np.ndarray
+    """(n,) q̇_max, the joint speed limits [rad/s]."""
+
+    @property
+    def peak_torque_share(self) -> np.ndarray:
+        """(n,) max |τ_J|/τ_J,max over the period [-]."""
+        return np.max(np.abs(self.joint_torques), axis=0) / self.rated_torque
+
+    @property
+    def peak_speed_share(self) -> np.ndarray:
+        """(n,) max |q̇|/q̇_max over the period [-]."""
+        return np.max(np.abs(self.joint_velocities), axis=0) / self.speed_limit
+
+    @property
+    def torque_over_share(self) -> float:
+        """Share of the period with some joint's |τ_J| above its rating [-]."""
+        return float(np.mean(np.any(np.abs(self.joint_torques) > self.rated_torque, axis=1)))
+
+    @property
+    def speed_over_share(self) -> float:
+        """Share of the period with some joint above its speed limit [-]."""
+        return float(np.mean(np.any(np.abs(self.joint_velocities) > self.speed_limit, axis=1)))
+
+
+def stroke_demand(params: ParameterSet, arm=None, samples: int = 200) -> StrokeDemand:
+    """The joint motion and torques of ``params``' stroke on the arm, rigid
+    links, without the ball or a controller: the hand held level above the
+    set-point (as :func:`regulation_hand`) moving along z_H(t); q(t) follows
+    it by Newton steps on the hand pose from the inverse kinematics at t = 0,
+    q̇ = J⁺·ż, q̈ = J⁺·(z̈ − J̇·q̇), τ_J = M(q)·q̈ + n(q, q̇).
+
+    The joints' flexibility and the motors are left out: what is measured is
+    what the motion asks of the joints that the rated torques and speed
+    limits bound, whatever controller plays it.
+
+    Parameters
+    ----------
+    params : the parameter set (the trajectory, ``robot.base_height``, the
+        set-point, the hand's offsets).
+    arm : the rigid-body model (default: the shipped LWR 4).
+    samples : K, samples of the stroke's period [-], at least 2.
+
+    Raises
+    ------
+    ValueError
+        For fewer than 2 samples (``samples``).
+    sim.robot.lwr.IKError
+        When the stroke's first pose is out of the arm's reach.
+    """
+    from controllers.hand_pose import euler_rotation
+    from controllers.trajectories import trajectory_for
+    from sim.robot.arm import arm_model
+    from sim.robot.lwr import inverse_kinematics
+
+    if samples < 2:
+        raise ValueError(f"samples: {samples} is too few; allowed: an integer of at least 2")
+    arm = arm or arm_model()
+    h0, g = params.robot.base_height, params.gravity
+    trajectory = params.trajectory
+    times = np.arange(samples) * trajectory.period / samples
+    stroke = trajectory_for(trajectory.shape).derivatives(
+        times, trajectory.amplitude, trajectory.period, trajectory.offset, 2)
+    hand = regulation_hand(params)
+    rotation = np.array(euler_rotation(*hand[3:6]), dtype=float)
+    position = hand[0:3].copy()
+    position[2] = stroke[0, 0] + params.hand.plane_offset
+    q = inverse_kinematics(position, rotation, h0, arm)
+    qs, dqs, taus = [], [], []
+    for k in range(samples):
+        position[2] = stroke[0, k] + params.hand.plane_offset
+        for _ in range(6):
+            p, r, jac = (np.array(v) for v in arm.functions["kinematics"](q, h0))
+            tilt = 0.5 * sum(np.cross(r[:, i], rotation[:, i]) for i in range(3))
+            q = q + np.linalg.pinv(jac) @ np.concatenate([position - p.ravel(), tilt])
+        pinv = np.linalg.pinv(jac)
+        dq = pinv @ np.array([0, 0, stroke[1, k], 0, 0, 0])
+        bias = np.array(arm.functions["acceleration_bias"](q, dq, h0)).ravel()
+        ddq = pinv @ (np.array([0, 0, stroke[2, k], 0, 0, 0]) - bias)
+        mass, rest = arm.functions["dynamics"](q, dq, h0, g)
+        qs.append(q.copy())
+        dqs.append(dq)
+        taus.append(np.array(mass) @ ddq + np.array(rest).ravel())
+    return StrokeDemand(times, np.array(qs), np.array(dqs), np.array(taus),
+                        np.asarray(arm.limits.torque, float),
+                        np.asarray(arm.limits.velocity, float))
+
+
+@dataclass(frozen=True)
 class LinkDynamicsComparison:
     """Two sets of link dynamics of the same arm compared
     (:func:`link_dynamics_comparison`); each field holds (first, second)."""
@@ -346,13 +449,9 @@ def link_dynamics_comparison(params: ParameterSet, first, second,
     """Two rigid-body models of the arm (the same kinematics, different link
     dynamics) at the arm's task: the effective vertical mass at the hand at
     the task's ``regulation`` posture (as :func:`analysis.studies.full_robot`),
-    and the link torques of the stroke of ``params`` by inverse dynamics.
-
-    The stroke is the hand held level above the set-point (as
-    :func:`regulation_hand`) moving along z_H(t) of ``params``' trajectory
-    (the defaults: the paper's, 77 m/s² at its peak), without the ball;
-    q(t) follows it by Newton steps on the hand pose from the inverse
-    kinematics at t = 0, q̇ = J⁺·ż, q̈ = J⁺·(z̈ − J̇·q̇), rigid joints.
+    and the link torques of the stroke of ``params`` by inverse dynamics
+    (:func:`stroke_demand`; the defaults: the paper's stroke, 77 m/s² at its
+    peak).
 
     Parameters
     ----------
@@ -363,42 +462,22 @@ def link_dynamics_comparison(params: ParameterSet, first, second,
         arm and ``ArmModel(TOOLBOX_URDF_PATH)``).
     samples : samples of the stroke's period [-].
     """
-    from controllers.hand_pose import euler_rotation
-    from controllers.trajectories import trajectory_for
-    from sim.robot.lwr import arm_start, cartesian_inertia, inverse_kinematics, task_parameters
+    from sim.robot.lwr import arm_start, cartesian_inertia, task_parameters
 
     if samples < 2:
         raise ValueError(f"samples: {samples} is too few; allowed: an integer of at least 2")
     task = task_parameters(params)
-    h0, g = params.robot.base_height, params.gravity
-    trajectory = params.trajectory
-    times = np.arange(samples) * trajectory.period / samples
-    stroke = trajectory_for(trajectory.shape).derivatives(
-        times, trajectory.amplitude, trajectory.period, trajectory.offset, 2)
-    hand = regulation_hand(params)
-    rotation = np.array(euler_rotation(*hand[3:6]), dtype=float)
-    masses, torques = [], []
+    masses, torques, acceleration = [], [], 0.0
     for arm in (first, second):
         posture = arm_start(task, regulation_hand(task), arm=arm).posture
         inertia = cartesian_inertia(arm, posture, task.robot.base_height, task.gravity)
         # Λ's z-z entry alone would leave out the coupling (as in the study).
         masses.append(float(1.0 / np.linalg.inv(inertia)[2, 2]))
-        position = hand[0:3].copy()
-        position[2] = stroke[0, 0] + params.hand.plane_offset
-        q = inverse_kinematics(position, rotation, h0, arm)
-        peak = np.zeros(q.size)
-        for k in range(samples):
-            position[2] = stroke[0, k] + params.hand.plane_offset
-            for _ in range(6):
-                p, r, jac = (np.array(v) for v in arm.functions["kinematics"](q, h0))
-                tilt = 0.5 * sum(np.cross(r[:, i], rotation[:, i]) for i in range(3))
-                q = q + np.linalg.pinv(jac) @ np.concatenate([position - p.ravel(), tilt])
-            pinv = np.linalg.pinv(jac)
-            dq = pinv @ np.array([0, 0, stroke[1, k], 0, 0, 0])
-            bias = np.array(arm.functions["acceleration_bias"](q, dq, h0)).ravel()
-            ddq = pinv @ (np.array([0, 0, stroke[2, k], 0, 0, 0]) - bias)
-            mass, rest = arm.functions["dynamics"](q, dq, h0, g)
-            peak = np.maximum(peak, np.abs(np.array(mass) @ ddq + np.array(rest).ravel()))
-        torques.append(peak)
-    return LinkDynamicsComparison((masses[0], masses[1]), np.array(torques),
-                                  float(np.max(np.abs(stroke[2]))))
+        demand = stroke_demand(params, arm, samples)
+        torques.append(np.max(np.abs(demand.joint_torques), axis=0))
+    trajectory = params.trajectory
+    times = np.arange(samples) * trajectory.period / samples
+    from controllers.trajectories import trajectory_for
+    acceleration = float(np.max(np.abs(trajectory_for(trajectory.shape).derivatives(
+        times, trajectory.amplitude, trajectory.period, trajectory.offset, 2)[2])))
+    return LinkDynamicsComparison((masses[0], masses[1]), np.array(torques), acceleration)

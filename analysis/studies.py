@@ -469,6 +469,10 @@ class FullRobotStudy:
     (the paper's stroke and gains, no task file): the paper's Fig. 13-14."""
     cartesian_mass: float
     """Λ_zz, the hand's effective mass along z at the ``regulation`` pose [kg]."""
+    postures: list
+    """:func:`analysis.full_robot.posture_sweep` at the report's own
+    parameters: the paper's stroke against the joints' ratings, and the
+    scenarios on the arm, at each base height of the assumed range."""
 
 
 def full_robot(params: ParameterSet, comparison_rows=(),
@@ -482,7 +486,8 @@ def full_robot(params: ParameterSet, comparison_rows=(),
         commanded to the arm).
     preset : its stroke sweep, ``stroke_accelerations``.
     """
-    from analysis.full_robot import arm_robustness, three_columns, trajectories_on_arm
+    from analysis.full_robot import (arm_robustness, posture_sweep, three_columns,
+                                     trajectories_on_arm)
     from analysis.robot_control import (regulation_hand, closed_loop_poles, joint_modes,
                                         linearised_arm, stroke_tracking)
     from sim.robot.arm import arm_model
@@ -506,4 +511,5 @@ def full_robot(params: ParameterSet, comparison_rows=(),
         task, columns, closed_loop_poles(linearised_arm(task)), joint_modes(task),
         stroke_tracking(task, preset.stroke_accelerations),
         trajectories_on_arm(list(comparison_rows)), arm_robustness(task, orbit=orbit),
-        [columns["runs"]["lwr"], tracking], paper_runs, float(effective))
+        [columns["runs"]["lwr"], tracking], paper_runs, float(effective),
+        posture_sweep(params, orbit=paper_orbit))

@@ -319,9 +319,11 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
                     (tables.POLES_HEADER, tables.pole_rows(robot.poles)),
                     (tables.STROKE_HEADER, tables.stroke_rows(robot.stroke)),
                     (tables.ARM_TRAJECTORY_HEADER, tables.arm_trajectory_rows(robot.trajectories)),
-                    (tables.ARM_ROBUSTNESS_HEADER, tables.arm_robustness_rows(robot.robustness)))
+                    (tables.ARM_ROBUSTNESS_HEADER, tables.arm_robustness_rows(robot.robustness)),
+                    (tables.POSTURE_HEADER, tables.posture_rows(robot.postures)))
     robot_files = (layout.ROBOT_COLUMNS_TABLE, layout.ROBOT_POLES_TABLE, layout.ROBOT_STROKE_TABLE,
-                   layout.ROBOT_TRAJECTORIES_TABLE, layout.ROBOT_ROBUSTNESS_TABLE)
+                   layout.ROBOT_TRAJECTORIES_TABLE, layout.ROBOT_ROBUSTNESS_TABLE,
+                   layout.ROBOT_POSTURE_TABLE)
     for path, (header, rows) in zip(robot_files, robot_tables):
         tables.write_csv(out / path, header, rows)
     # The arm's assumed values at the ends of their ranges, on the arm's task.

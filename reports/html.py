@@ -17,8 +17,8 @@ import numpy as np
 from reports.layout import (COMPARISON_DATA, COMPARISON_TABLE, METRICS_TABLE, MISMATCH_TABLE,
                             NOISE_DATA, NOISE_TABLE, ORBIT_DATA, PARAMETER_TABLE, RECOVERY_TABLE,
                             ROBOT_COLUMNS_TABLE, ROBOT_POLES_TABLE, ROBOT_ROBUSTNESS_TABLE,
-                            ROBOT_STROKE_TABLE, ROBOT_TRAJECTORIES_TABLE, SIMULATION_TABLE, TITLE,
-                            TRACKING_TABLE, VALIDATION_TABLE)
+                            ROBOT_POSTURE_TABLE, ROBOT_STROKE_TABLE, ROBOT_TRAJECTORIES_TABLE,
+                            SIMULATION_TABLE, TITLE, TRACKING_TABLE, VALIDATION_TABLE)
 from reports.tables import (ARM_ASSUMPTIONS_TABLE, METRIC_HEADER, PARAMETER_HEADER, metric_rows,
                             parameter_rows)
 
@@ -144,9 +144,44 @@ def _paper_setting_text(runs) -> str:
             f"<em>arm_paper_*</em> below): {'; '.join(parts)}.</p>")
 
 
+def _posture_text(study, table) -> str:
+    """The paper's stroke against the joints' ratings, by base height."""
+    demands = [c for c in study.postures if c.demand is not None]
+    if not demands:
+        return ""
+    current = study.params.robot.base_height
+    # The rigid-link demand, before any controller: whether any posture of the
+    # range lets the arm play the stroke within its data sheet.
+    torque = min(float(max(c.demand.peak_torque_share)) for c in demands)
+    speed = min(float(max(c.demand.peak_speed_share)) for c in demands)
+    kept = [c.base_height for c in demands
+            if c.runs and all(r.status == "kept" for r in c.runs.values())]
+    kept_text = (", ".join(f"{h:.2f}" for h in kept) + " m" if kept else "no base height")
+    step = min((abs(b.base_height - a.base_height) for a, b in zip(demands, demands[1:])),
+               default=0.0)
+    statuses = [{name: r.status for name, r in c.runs.items()} for c in demands]
+    changes = any(a != b for a, b in zip(statuses, statuses[1:]))
+    edge = (f" The verdicts change from one base height to the next, {1e2 * step:.0f} cm apart, "
+            "so the table shows the arm at the edge of what it can play, not a posture to "
+            "choose." if changes else "")
+    return f"""<p><strong>What the paper's stroke asks of the arm.</strong> The stroke
+of the report's own parameters played by the rigid links with the hand held level above the
+set-point, before any controller (<code>analysis.robot_control.stroke_demand</code>:
+τ_J = M(q)·q̈ + n(q, q̇) along the stroke), at each base height of the assumed range
+(the default is {current:.2f} m), with <code>vertical</code>, <code>regulation</code> and
+<code>tracking</code> on the arm there (file <a href="{ROBOT_POSTURE_TABLE}">{ROBOT_POSTURE_TABLE}</a>).
+No base height keeps every joint within its rated torque (the smallest largest share is
+{torque:.2f}) or its speed limit ({speed:.2f}): the impedance law's torque is then limited at
+its rating while the stroke accelerates the hand, and the hand strays from its command by
+centimetres. All three scenarios are kept at: {kept_text}.{edge} Trajectories the arm can
+play are the optimiser's, with the arm's limits in it.</p>
+{_html_table(table[0], table[1], numeric_columns=(0, 1, 3, 4, 6))}
+"""
+
+
 def _robot_section(study, robot_tables) -> str:
     """Section 8: the analysis on the LWR 4."""
-    columns, poles, stroke, trajectories, robustness = robot_tables
+    columns, poles, stroke, trajectories, robustness, postures = robot_tables
     rows = {r["metric"]: r for r in study.columns["rows"]}
     force = rows["peak finger force"]
     contact = rows["finger contact time"]["arm"]
@@ -213,6 +248,7 @@ spring, and a free mass of Λ instead of an infinite one lowers the finger force
 gap is not explained by the arm model; how many finger beams carry the ball moves the
 force far more (section 9).</p>
 {_paper_setting_text(study.paper_runs)}
+{_posture_text(study, postures)}
 <p>The impedance loop linearised at the regulation pose (python-control; file
 <a href="{ROBOT_POLES_TABLE}">{ROBOT_POLES_TABLE}</a>): every pole inside the unit circle.</p>
 {_html_table(poles[0], poles[1], numeric_columns=(1, 2, 3, 4))}

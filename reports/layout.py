@@ -31,7 +31,7 @@ __all__ = ["TITLE", "ORBIT_FIGURE", "MULTIPLIER_FIGURE", "METRICS_TABLE", "PARAM
            "VALIDATED_OPTIMUM", "NOISE_TABLE", "MISMATCH_TABLE",
            "TRACKING_TABLE", "NOISE_DATA", "RECOVERY_TABLE", "ROBOT_COLUMNS_TABLE",
            "ROBOT_POLES_TABLE", "ROBOT_STROKE_TABLE", "ROBOT_TRAJECTORIES_TABLE",
-           "ROBOT_ROBUSTNESS_TABLE"]
+           "ROBOT_ROBUSTNESS_TABLE", "ROBOT_POSTURE_TABLE"]
 
 TITLE = "elastic-dribbling report"
 
@@ -52,6 +52,7 @@ ROBOT_POLES_TABLE = "robot_poles.csv"
 ROBOT_STROKE_TABLE = "robot_stroke.csv"
 ROBOT_TRAJECTORIES_TABLE = "robot_trajectories.csv"
 ROBOT_ROBUSTNESS_TABLE = "robot_robustness.csv"
+ROBOT_POSTURE_TABLE = "robot_posture.csv"
 ORBIT_DATA = "orbit.json"
 COMPARISON_DATA = "comparison.json"
 MANIFEST = "manifest.json"

@@ -25,6 +25,7 @@ __all__ = ["METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
            "RECOVERY_HEADER", "recovery_rows", "COLUMNS_HEADER", "column_rows", "POLES_HEADER",
            "pole_rows", "STROKE_HEADER", "stroke_rows", "ARM_TRAJECTORY_HEADER",
            "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows",
+           "POSTURE_HEADER", "posture_rows",
            "ARM_ASSUMPTIONS_TABLE", "ARM_ASSUMPTIONS_HEADER", "arm_assumption_rows"]
 
 METRIC_HEADER = ("metric", "value", "unit", "description")
@@ -259,6 +260,10 @@ ARM_TRAJECTORY_HEADER = ("trajectory", "peak acceleration [m/s²]", "status", "h
                          "peak finger force [N]", "reason")
 ARM_ROBUSTNESS_HEADER = ("case", "outcome", "status", "lateral error [m]",
                          "observer error [m]", "recovery after the push [s]", "reason")
+POSTURE_HEADER = ("base height [m]", "largest |τ_J|/τ_J,max [-]", "at joint",
+                  "period above a rating [-]", "largest |q̇|/q̇_max [-]", "at joint",
+                  "period above a speed limit [-]", "vertical", "regulation", "tracking",
+                  "reason")
 
 
 def column_rows(columns: dict) -> list[tuple]:
@@ -311,6 +316,30 @@ def stroke_rows(stroke: list[dict]) -> list[tuple]:
     for s in stroke:
         rows.append((s["acceleration"], s["amplitude"], s["tracking_error"], s["height_error"],
                      s["tilt"], *_largest_share(s["peak_torque_share"]), s["limited_share"]))
+    return rows
+
+
+def posture_rows(cases) -> list[tuple]:
+    """Rows of :data:`POSTURE_HEADER`: the stroke's demand on the joints and
+    the scenarios' statuses at each base height; the reason names each
+    scenario that was not kept (or why the height is out of reach).
+
+    Parameters
+    ----------
+    cases : :func:`analysis.full_robot.posture_sweep`'s cases.
+    """
+    rows = []
+    for c in cases:
+        if c.demand is None:
+            rows.append((c.base_height, math.nan, None, math.nan, math.nan, None, math.nan,
+                         "", "", "", c.reason or ""))
+            continue
+        status = [c.runs[name].status if name in c.runs else "" for name in
+                  ("vertical", "regulation", "tracking")]
+        reasons = "; ".join(f"{name}: {r.reason}" for name, r in c.runs.items() if r.reason)
+        rows.append((c.base_height, *_largest_share(c.demand.peak_torque_share),
+                     c.demand.torque_over_share, *_largest_share(c.demand.peak_speed_share),
+                     c.demand.speed_over_share, *status, reasons))
     return rows
 
 

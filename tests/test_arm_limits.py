@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from controllers.impedance import impedance_torque
-from sim.parameters import ParameterError, default_parameters
+from sim.parameters import ParameterError, default_parameters, load_parameters
 from sim.robot.arm import arm_model
 from sim.robot.lwr import arm_start, controller_stiffness, impedance_gains, joint_parameters
 from sim.robot.lwr_robot import LwrRobot
@@ -182,3 +182,72 @@ def test_a_regulation_run_on_the_arm_reports_each_joint_against_its_bounds():
                 "joint_speed_exceeded_share"):
         assert all(0.0 <= v <= 1.0 for v in m[key]), key
     assert 0.0 <= m["torque_limited_share"] <= 1.0
+
+
+def test_the_stroke_demand_is_the_rigid_arms_own_motion():
+    """:func:`analysis.robot_control.stroke_demand` against independent
+    computations: the forward kinematics of q(t) put the hand on the commanded
+    stroke, level (to 1e-9 m); q̇ is q's time derivative (central differences,
+    to 1 % of its peak); and the torques balance the power,
+    Σ (τ_J − g(q))·q̇ = d/dt (½·q̇ᵀ·M(q)·q̇) (central differences of the
+    kinetic energy, to 1 % of the peak power, measured 0.4 %, away from the
+    stroke's joins): what M·q̈ + n carries is the kinetic energy's rate,
+    whatever the inverse dynamics' own arithmetic."""
+    from analysis.robot_control import regulation_hand, stroke_demand
+    from controllers.hand_pose import euler_rotation
+    from controllers.trajectories import trajectory_for
+
+    params = default_parameters()
+    arm = arm_model()
+    h0, g = params.robot.base_height, params.gravity
+    demand = stroke_demand(params, samples=200)
+    traj = params.trajectory
+    stroke = trajectory_for(traj.shape).derivatives(demand.times, traj.amplitude, traj.period,
+                                                    traj.offset, 3)
+    heights = stroke[0]
+    hand = regulation_hand(params)
+    level = np.array(euler_rotation(*hand[3:6]), dtype=float)
+    for q, z in zip(demand.joint_positions[::20], heights[::20]):
+        p, r, _ = (np.array(v) for v in arm.functions["kinematics"](q, h0))
+        np.testing.assert_allclose(p.ravel(), [hand[0], hand[1], z + params.hand.plane_offset],
+                                   atol=1e-9)
+        np.testing.assert_allclose(r, level, atol=1e-9)
+    dt = demand.times[1] - demand.times[0]
+    q, dq, tau = demand.joint_positions, demand.joint_velocities, demand.joint_torques
+    rates = (q[2:] - q[:-2]) / (2 * dt)
+    assert np.max(np.abs(rates - dq[1:-1])) <= 0.01 * np.max(np.abs(dq))
+    kinetic, gravity = [], []
+    for qk, dqk in zip(q, dq):
+        mass, _ = arm.functions["dynamics"](qk, dqk, h0, g)
+        kinetic.append(0.5 * dqk @ np.array(mass) @ dqk)
+        gravity.append(np.array(ca.evalf(arm.gravity_torques(ca.DM(qk), h0, g))).ravel())
+    power = np.sum((tau - np.array(gravity)) * dq, axis=1)
+    kinetic_rate = (np.array(kinetic)[2:] - np.array(kinetic)[:-2]) / (2 * dt)
+    # Across a join of the paper's stroke the jerk jumps, and the central
+    # difference is only first order there: those samples are left out.
+    jerk = stroke[3]
+    smooth = np.abs(jerk[2:] - jerk[:-2]) < 0.2 * np.max(np.abs(jerk))
+    assert np.count_nonzero(~smooth) <= 10
+    error = np.abs(kinetic_rate - power[1:-1])[smooth]
+    assert np.max(error) <= 0.01 * np.max(np.abs(power))
+
+
+def test_the_papers_stroke_asks_joint_4_for_more_than_its_rated_torque():
+    """The finding the report's posture table carries (measured: the paper's
+    stroke, 77 m/s² at its peak, asks joint 4 for 1.14 times its rated
+    100 N·m at the default base height of 1.30 m, over some 7 % of the
+    period, and joint 4 for 2.2 times its speed limit; the sine of the arm's
+    task file stays below half the ratings, still over the speed limits):
+    the stroke is beyond the LWR 4's data sheet before any controller plays it."""
+    from analysis.robot_control import stroke_demand
+    from sim.robot.lwr import TASK_FILE
+
+    paper = stroke_demand(default_parameters(), samples=100)
+    assert paper.peak_torque_share[3] == pytest.approx(1.14, abs=0.02)
+    assert 0.03 <= paper.torque_over_share <= 0.12
+    assert paper.peak_speed_share[3] == pytest.approx(2.23, abs=0.05)
+    sine = stroke_demand(load_parameters(TASK_FILE), samples=100)
+    assert np.max(sine.peak_torque_share) < 0.55
+    assert sine.torque_over_share == 0.0
+    with pytest.raises(ValueError, match="samples"):
+        stroke_demand(default_parameters(), samples=1)

@@ -149,7 +149,8 @@ def test_the_full_robot_section(report_dir, manifest):
     robot's cycle is the 1-DoF one; the arm's within centimetres and its verdict
     dribbles), every pole of the impedance loop is inside the unit circle, the
     arm saturates at the paper's 77 m/s² but not at 10, every comparison row
-    was commanded to the arm, and every disturbance has a verdict."""
+    was commanded to the arm, every disturbance has a verdict, and the posture
+    table shows the paper's stroke over a rating at every base height."""
     columns = {r["metric"]: r for r in _csv_rows(report_dir / "robot_columns.csv")}
     apex = columns["apex height"]
     assert abs(float(apex["6-DoF, ideal robot"]) - float(apex["1-DoF"])) < 1e-3
@@ -171,6 +172,13 @@ def test_the_full_robot_section(report_dir, manifest):
     assert sine["status"] in ("kept", "degraded") and float(sine["hand tracking error [m]"]) < 0.01
     cases = _csv_rows(report_dir / "robot_robustness.csv")
     assert len(cases) == 8 and all(c["status"] for c in cases)
+    # The paper's stroke against the ratings at each base height of the range:
+    # over joint 4's rating wherever the arm reaches it (measured 1.14-1.16).
+    postures = _csv_rows(report_dir / "robot_posture.csv")
+    assert [float(r["base height [m]"]) for r in postures] == [1.2, 1.25, 1.3, 1.35, 1.4]
+    reached = [r for r in postures if r["vertical"]]
+    assert reached and all(float(r["largest |τ_J|/τ_J,max [-]"]) > 1.0 for r in reached)
+    assert all(r["reason"] for r in postures if not r["vertical"])
     for name in ("robot_poles.png", "robot_stroke.png",
                  "simulations/arm_regulation/arm.png", "simulations/arm_tracking/forces.png"):
         assert name in manifest["figures"]

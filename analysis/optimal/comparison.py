@@ -178,7 +178,10 @@ def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, code
     result = optimize(problem)
     name = f"{objective}-robust" if robust_variant else objective
     if not result.ok:
-        orbit = Orbit(result.status, result.reason, "strobe", 1)
+        # The row has no orbit: an orbit status (fixed_points.STATUSES), the
+        # optimiser's own ("infeasible", "failed") in the reason and the record.
+        orbit = Orbit("failed", f"the optimisation ended {result.status}: {result.reason}",
+                      "strobe", 1)
         failed = TrajectoryMeasures(params, orbit, float("nan"), float("nan"))
         return ComparisonRow.from_measures(name, failed, codesign, OptimumRecord(result))
     label = f"{name}{'-codesign' if codesign else ''}"
