@@ -164,17 +164,23 @@ def _posture_text(study, table) -> str:
     edge = (f" The verdicts change from one base height to the next, {1e2 * step:.0f} cm apart, "
             "so the table shows the arm at the edge of what it can play, not a posture to "
             "choose." if changes else "")
+    if torque > 1.0:
+        within = (f"No base height keeps every joint within its rated torque (the smallest "
+                  f"largest share is {torque:.2f}; of its speed limit {speed:.2f}): the "
+                  f"impedance law's torque is then limited at its rating while the stroke "
+                  f"accelerates the hand, and the hand strays from its command by "
+                  f"centimetres. Trajectories the arm can play are the optimiser's, with the "
+                  f"arm's limits in it.")
+    else:
+        within = (f"At the best base height every joint stays within its rated torque (largest "
+                  f"share {torque:.2f}; of its speed limit {speed:.2f}).")
     return f"""<p><strong>What the paper's stroke asks of the arm.</strong> The stroke
 of the report's own parameters played by the rigid links with the hand held level above the
 set-point, before any controller (<code>analysis.robot_control.stroke_demand</code>:
 τ_J = M(q)·q̈ + n(q, q̇) along the stroke), at each base height of the assumed range
 (the default is {current:.2f} m), with <code>vertical</code>, <code>regulation</code> and
 <code>tracking</code> on the arm there (file <a href="{ROBOT_POSTURE_TABLE}">{ROBOT_POSTURE_TABLE}</a>).
-No base height keeps every joint within its rated torque (the smallest largest share is
-{torque:.2f}) or its speed limit ({speed:.2f}): the impedance law's torque is then limited at
-its rating while the stroke accelerates the hand, and the hand strays from its command by
-centimetres. All three scenarios are kept at: {kept_text}.{edge} Trajectories the arm can
-play are the optimiser's, with the arm's limits in it.</p>
+{within} All three scenarios are kept at: {kept_text}.{edge}</p>
 {_html_table(table[0], table[1], numeric_columns=(0, 1, 3, 4, 6))}
 """
 
