@@ -9,8 +9,12 @@ and estimates the ball's position and velocity:
 
 1. The raw wrench passes a PT2 low-pass (:func:`controllers.filters.pt2`).
 
-3. While the filtered force exceeds a threshold the ball touches the
-   fingers. *Solidification* (eq. 18) gives the contact point: the line of
+3. While the filtered force exceeds a threshold, pushes the fingers up and
+   acts along a line that meets them where they are elastic (from
+   0.1·L_f to L_f along them), the ball touches the fingers: a wrench the
+   ball cannot make, such as what the load compensation leaves of the
+   hand's own inertia (its line passes within a few cm of the sensor), is
+   neither a contact nor a force on the ball. *Solidification* (eq. 18) gives the contact point: the line of
    action ``r_S(λ) = (f × m)/|f|² + λ·f`` of the force, where ``m = r_S × f``,
    intersected with the finger plane as the ball bends it (δ above the
    undeformed plane: with friction the line is tilted, and the undeformed
@@ -155,6 +159,12 @@ class ObserverModel:
     force_noise: float
     torque_noise: float
     dt: float
+
+
+#: A solidified point nearer the clamp than this share of L_f is not a finger
+#: contact: the fingers are rigid there (K_H(l) = c_H/l³ is 1000 times its
+#: value at L_f), as the verdict counts a ball there as striking the clamp.
+CLAMP_SHARE = 0.1
 
 
 #: Newton steps of the solidification's bent-finger contact point (quadratic
@@ -422,12 +432,18 @@ class BallObserver:
         # Both bounds rise with the sensor's noise (σ_F per axis; the PT2
         # passes most of it), so that noise is not taken for a contact.
         threshold = ca.fmax(s.contact_threshold, 8 * mdl.force_noise)
-        in_contact = magnitude > threshold
+        point_h, centre_h, _ = solidify(force_h, moment_h, mdl, s.centre_direction)
+        # A ball can only push the fingers up (+z_H), along a line that meets
+        # them where they are elastic: a wrench that does neither is what the
+        # load compensation left of the hand's own inertia (its line passes by
+        # the hand's centre of mass, a few cm from the sensor), not the ball.
+        on_fingers = ((force_h[2] > 0) * (point_h[1] >= CLAMP_SHARE * mdl.finger_length)
+                      * (point_h[1] <= mdl.finger_length))
+        in_contact = (magnitude > threshold) * on_fingers
         # The measured force moves the ball above a quarter of the threshold
         # (a dead band against integrating the noise in flight).
-        pushing = magnitude > ca.fmax(0.25 * s.contact_threshold, 6 * mdl.force_noise)
+        pushing = (magnitude > ca.fmax(0.25 * s.contact_threshold, 6 * mdl.force_noise)) * on_fingers
         force_w = -ca.mtimes(rot, force_h) * pushing  # on the ball
-        point_h, centre_h, _ = solidify(force_h, moment_h, mdl, s.centre_direction)
         measured = hand_then + ca.mtimes(rot, centre_h)
         # Lever of the contact force about the ball centre: along the plane's
         # normal, so that the normal force turns nothing (the estimate's own

@@ -131,3 +131,42 @@ def test_the_flight_prediction_is_the_exact_parabola(params):
     exact = p0 + v0 * t + 0.5 * np.array([0, 0, -g]) * t * t
     np.testing.assert_allclose(o[0:3], exact, atol=1e-12)
     np.testing.assert_allclose(o[3:6], v0 + np.array([0, 0, -g]) * t, atol=1e-12)
+
+
+def test_a_wrench_the_ball_cannot_make_is_not_taken_for_a_contact(params):
+    """A ball can only push the fingers up, along a line that meets them where
+    they are elastic (from 0.1·L_f to L_f along them). A finger contact
+    (the plant's own wrench at l = 0.12 m) is taken; the same force pulling,
+    a line 1 cm from the sensor (what the load compensation leaves of the
+    hand's own inertia, whose centre of mass is that near) and a line beyond
+    the finger tip are not: the estimate then flies ballistically, exactly
+    as with no force at all."""
+    obs = _observer_for(params, 1e-3, IdealRobot())
+    state, wrench = ca.SX.sym("s", obs.state_size), ca.SX.sym("w", 6)
+    hand, rates = ca.SX.sym("h", 6), ca.SX.sym("r", 6)
+    step = ca.Function("step", [state, wrench, hand, rates], obs.step(state, wrench, hand, rates))
+    origin = np.array([0.0, 0.5, 0.4])
+    pose = np.r_[origin, 0.0, 0.0, 0.0]
+    contact, *_ = synthetic_contact(params, 0.12, 0.0, 0.01, (0.0, 0.0), (0.0, 0.0, 0.0), origin)
+    assert contact[2] > 5.0  # the ball pushes the hand up, some newtons
+
+    def run(measured, ticks=30):
+        s = obs.initial_state(origin + [0.0, 0.12, -0.15], np.array([0.0, 0.0, -1.0]))
+        flags = []
+        for _ in range(ticks):
+            s, o = step(s, measured, pose, np.zeros(6))
+            s, o = np.array(s).ravel(), np.array(o).ravel()
+            flags.append(o[12])
+        return np.array(flags), o[0:6]
+
+    taken, _ = run(contact)
+    assert taken[-1] == 1.0
+    _, ballistic = run(np.zeros(6))
+    force = np.array([0.0, 0.0, 10.0])
+    near_sensor = np.r_[force, np.cross([0.0, 0.01, -params.hand.plane_offset], force)]
+    beyond_tip = np.r_[force, np.cross([0.0, 1.3 * params.hand.finger_length,
+                                        -params.hand.plane_offset], force)]
+    for measured in (-contact, near_sensor, beyond_tip):
+        flags, estimate = run(measured)
+        assert np.all(flags == 0.0)
+        np.testing.assert_allclose(estimate, ballistic, atol=1e-12)
