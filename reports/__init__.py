@@ -62,7 +62,8 @@ _EXPORTS = {
         "MISMATCH_HEADER", "TRACKING_HEADER", "noise_rows", "mismatch_rows", "tracking_rows",
         "RECOVERY_HEADER", "recovery_rows", "COLUMNS_HEADER", "column_rows", "POLES_HEADER",
         "pole_rows", "STROKE_HEADER", "stroke_rows", "ARM_TRAJECTORY_HEADER",
-        "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows",
+        "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows", "POSTURE_HEADER",
+        "posture_rows",
         "ARM_ASSUMPTIONS_TABLE", "ARM_ASSUMPTIONS_HEADER", "arm_assumption_rows"
     ],
 }
