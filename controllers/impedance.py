@@ -36,7 +36,14 @@ motors accelerate). Two limits act, each where the hardware has it:
 * the rated joint torques bound τ_J, which the joints' torque sensors
   measure (the KUKA data, the URDF's ``effort``): u is limited to them before
   the torque loop turns it into τ_m (the DLR controllers limit the desired
-  joint torque the same way);
+  joint torque the same way). Where the commanded motion is what asks too
+  much, the feed-forward τ_ff of *every* joint is first scaled by the one
+  share s that brings the worst joint to its rating, u = u_fb + s·τ_ff:
+  the stroke is slowed as a whole and the hand lags along it, where a clip
+  of each joint on its own would change the direction of the hand's motion
+  and turn the hand (the paper's stroke asks joint 4 for 1.14 times its
+  rating; clipped alone, the hand tilts by some 10 mrad as the ball lands
+  and the ball drifts off the fingers in ``vertical``);
 * the motors' own bound (their peak torque through the gears, link side)
   clips τ_m: the motor also accelerates its rotor B, so τ_m = τ_J + B·θ̈
   exceeds τ_J by the rotor's share while the joint accelerates.
@@ -245,8 +252,10 @@ def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, moto
     Returns
     -------
     dict of (n,) [N·m] unless said: ``joint_torque_demand`` u, the law's
-    joint torque before its limit; ``joint_torque_command`` u limited to
-    ±τ_J,max; ``demand`` τ_m before its clip (from the limited u);
+    joint torque before its limit; ``feedforward`` τ_ff, its feed-forward
+    share; ``feedforward_scale`` s ∈ [0, 1] (a number), the share of τ_ff
+    that brings the worst joint to its rating (1 when none is over);
+    ``joint_torque_command`` u − (1 − s)·τ_ff limited to ±τ_J,max; ``demand`` τ_m before its clip (from the limited u);
     ``motor_torque`` τ_m clipped to ±τ_m,max; ``pose_error`` x̃ (6,) [m, rad],
     ``link_positions`` q̂ [rad], ``gravity`` ĝ.
     """
@@ -291,10 +300,22 @@ def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, moto
     # Dynamically consistent null-space projector I − Jᵀ·Λ·J·M⁻¹ (= I − Jᵀ·J̄ᵀ).
     projector = ca.SX.eye(n) - ca.mtimes(jac_bar.T, inverse_jac.T)
     null = ca.mtimes(projector, -k_null * (q_hat - posture) - d_null * dtheta)
-    u = ca.mtimes(jac.T, wrench) + g_hat + feedforward + null
+    rest = ca.mtimes(jac.T, wrench) + g_hat + null
+    u = rest + feedforward
+    # Where the commanded motion asks a joint for more than its rating, the
+    # feed-forward of every joint is scaled by the one share s that brings
+    # the worst joint to its rating: the commanded acceleration is slowed as
+    # a whole (the hand lags along its stroke) instead of each joint being
+    # clipped on its own, which turns the hand (a tilt under the ball).
+    # Where the rest alone is over a rating, s = 0 and the clip below acts.
+    over = ca.fabs(u) > joint_torque_limit
+    safe_ff = ca.if_else(ca.fabs(feedforward) > 1e-9, feedforward, 1e-9)
+    shares = ca.if_else(over, (ca.sign(feedforward) * joint_torque_limit - rest) / safe_ff, 1.0)
+    scale = ca.fmax(0.0, ca.fmin(1.0, ca.mmin(shares)))
     # The joint torque the torque loop is asked for stays within the rated
     # torques; the loop then asks the motor for what that takes.
-    u_limited = ca.fmin(ca.fmax(u, -joint_torque_limit), joint_torque_limit)
+    u_limited = ca.fmin(ca.fmax(rest + scale * feedforward, -joint_torque_limit),
+                        joint_torque_limit)
     demand = u_limited / b + (1 - 1 / b) * measured["tau_j"] - d_tau * measured["dtau_j"]
     if friction is not None:
         # The motors' friction at the commanded motor rates θ̇_d = J̄·ẋ_d + δ̇,
@@ -306,4 +327,5 @@ def impedance_torque(arm, measured, command, gains_vector, joint_stiffness, moto
     torque = ca.fmin(ca.fmax(demand, -motor_torque_limit), motor_torque_limit)
     return {"joint_torque_demand": u, "joint_torque_command": u_limited,
             "motor_torque": torque, "demand": demand, "pose_error": error,
-            "link_positions": q_hat, "gravity": g_hat}
+            "link_positions": q_hat, "gravity": g_hat, "feedforward": feedforward,
+            "feedforward_scale": scale}

@@ -55,6 +55,52 @@ def test_the_joint_torque_command_is_limited_at_the_rated_torques():
     assert np.allclose(law["motor_torque"], law["demand"])
 
 
+def _moving_law(joint_limit, acceleration):
+    """One tick of the law at the start pose of a hand 0.47 m high, at rest,
+    the command on the hand accelerating upward at ``acceleration`` [m/s²]."""
+    params = default_parameters()
+    arm = arm_model()
+    hand = np.zeros(12)
+    hand[0:3] = [0.0, 0.48, 0.47]
+    posture = arm_start(params, hand).posture
+    h0 = params.robot.base_height
+    kin = arm.kinematics(ca.DM(posture), h0)
+    start = arm_start(params, hand)
+    tau_j = start.joint_torque
+    measured = {"theta": ca.DM(start.state[14:21]), "dtheta": ca.DM.zeros(7),
+                "tau_j": ca.DM(tau_j), "dtau_j": ca.DM.zeros(7)}
+    command = {"position": kin.position, "rotation": kin.rotation,
+               "velocity": ca.DM.zeros(6),
+               "acceleration": ca.DM([0.0, 0.0, acceleration, 0.0, 0.0, 0.0])}
+    gains = impedance_gains(params, posture)
+    out = impedance_torque(arm, measured, command, gains.vector(), controller_stiffness(params),
+                           joint_parameters(params).motor_inertia, posture,
+                           ca.DM(joint_limit), ca.DM(np.full(7, 1e6)), h0, params.gravity)
+    return {k: np.array(ca.evalf(v), dtype=float).ravel() for k, v in out.items()}
+
+
+def test_a_motion_asking_too_much_is_slowed_as_a_whole_not_clipped_joint_by_joint():
+    """A commanded hand acceleration of 150 m/s² asks some joint for more
+    than its rating: the feed-forward of every joint is scaled by one share
+    s < 1, so the command is u − (1 − s)·τ_ff (the feedback and gravity
+    whole), its worst joint exactly at its rating and every other within;
+    the command's change is along τ_ff (the direction of the commanded
+    motion kept). At 10 m/s² nothing is over and s = 1."""
+    rated = arm_model().limits.torque
+    law = _moving_law(rated, 150.0)
+    s, ff, u = law["feedforward_scale"][0], law["feedforward"], law["joint_torque_demand"]
+    assert np.any(np.abs(u) > rated) and 0.0 < s < 1.0
+    command = law["joint_torque_command"]
+    np.testing.assert_allclose(command, u - (1 - s) * ff, rtol=0, atol=1e-9)
+    shares = np.abs(command) / rated
+    assert shares.max() == pytest.approx(1.0, abs=1e-9)
+    assert np.all(shares <= 1.0 + 1e-9)
+    gentle = _moving_law(rated, 10.0)
+    assert gentle["feedforward_scale"][0] == 1.0
+    np.testing.assert_allclose(gentle["joint_torque_command"], gentle["joint_torque_demand"],
+                               atol=1e-9)
+
+
 def test_the_motor_torque_is_clipped_at_the_motors_bound():
     """With the rated torques out of reach u passes whole; a motor bound at
     half the demand of joints 1-4 and twice that of joints 5-7 clips the
@@ -81,7 +127,8 @@ def _synthetic_log():
            "true_load": np.zeros((rows, 6)), "load_estimate": np.zeros((rows, 6)),
            "joint_torque": np.zeros((rows, n)), "joint_torque_demand": np.zeros((rows, n)),
            "motor_torque": np.zeros((rows, n)), "torque_demand": np.zeros((rows, n)),
-           "motor_torque_limit": motor_bound, "joint_velocities": np.zeros((rows, n))}
+           "motor_torque_limit": motor_bound, "joint_velocities": np.zeros((rows, n)),
+           "feedforward_scale": np.ones((rows, 1))}
     log["hand_coordinates"][1:, 2] = [0.001, -0.003, 0.002]
     log["true_load"][1:, 0] = [1.0, -1.0, 2.0]
     # A tick's sample is compensated at the next tick: row k's load against

@@ -104,7 +104,8 @@ class LwrRobot(Robot):
         ("torque_demand", JOINTS), ("pose_error", 6), ("load_estimate", 6),
         ("estimated_hand_acceleration", 6), ("true_load", 6), ("hand_acceleration", 6),
         ("joint_velocities", JOINTS), ("joint_torque_demand", JOINTS),
-        ("joint_torque_command", JOINTS), ("motor_torque_limit", JOINTS)])
+        ("joint_torque_command", JOINTS), ("motor_torque_limit", JOINTS),
+        ("feedforward_scale", 1)])
 
     # --- numbers, once per run ------------------------------------------------
 
@@ -238,7 +239,10 @@ class LwrRobot(Robot):
         shares [-]), ``torque_limited_share`` (one number: the share of ticks
         with some joint at a torque bound, τ_J's or τ_m's [-]);
         ``load_residual`` (RMS of the true minus the estimated hand load on the
-        sensor, per force axis in {H} [N]).
+        sensor, per force axis in {H} [N]); ``feedforward_scale_min`` (one
+        number: the smallest share s of the feed-forward the rated torques
+        let through, 1 when the commanded motion never asked too much [-])
+        and ``feedforward_scaled_share`` (the share of ticks with s < 1 [-]).
         """
         limits = arm_model().limits
         rows = slice(1, None)
@@ -270,7 +274,10 @@ class LwrRobot(Robot):
                 "peak_torque_share": listed(np.maximum(joint["share"], motor["share"])),
                 "torque_limited_share": float(np.mean(np.any(joint["at_bound"] |
                                                              motor["at_bound"], axis=1))),
-                "load_residual": listed(np.sqrt(np.mean(residual ** 2, axis=0)))}
+                "load_residual": listed(np.sqrt(np.mean(residual ** 2, axis=0))),
+                "feedforward_scale_min": float(np.min(log["feedforward_scale"][rows])),
+                "feedforward_scaled_share": float(np.mean(log["feedforward_scale"][rows]
+                                                          < 1.0 - 1e-12))}
 
     def dataset_variables(self, log) -> dict:
         """The command, the joints and their rates, the torques and the hand's load.
@@ -413,7 +420,8 @@ class LwrRobot(Robot):
                "estimated_hand_acceleration": carried["acceleration"],
                "joint_velocities": link["dq"], "joint_torque_demand": law["joint_torque_demand"],
                "joint_torque_command": law["joint_torque_command"],
-               "motor_torque_limit": c["motor_torque_limit"]}
+               "motor_torque_limit": c["motor_torque_limit"],
+               "feedforward_scale": law["feedforward_scale"]}
         return RobotMotion(hand, hand_rate, state, pose, log)
 
     def sensor_load(self, signals: TickSignals, start: HandPose, end: HandPose):
