@@ -108,7 +108,7 @@ def test_the_impedance_step_response_matches_its_linearisation():
 @pytest.fixture(scope="module")
 def vertical_run():
     params = default_parameters()
-    return params, simulate(params, "vertical", orbit_start(params), duration=2.0, robot="lwr",
+    return params, simulate(params, "vertical", orbit_start(params), robot="lwr",
                             progress=False, task_apex=task_apex(params))
 
 
@@ -133,22 +133,44 @@ def test_the_load_observer_sees_the_hand_accelerate(vertical_run):
 
 
 @pytest.mark.slow
-def test_vertical_on_the_arm_with_the_paper_stroke_dribbles_and_drifts(vertical_run):
-    """``vertical --robot lwr`` for 2 s with the defaults (the paper's stroke,
-    77 m/s², and its 200 N·m/rad wrist): the arm keeps the ball bouncing
-    (not lost, no numerical failure), its hand within 7 cm of the stroke and
-    the apex within 2.5 cm of the 1-DoF orbit; without lateral control the
-    arm's sideways yield moves the ball along the finger, by more than 5 mm
-    (measured 3.3 cm with the one-beam hand, whose 44 ms contact lets the arm
-    yield longer; 1.4 cm with three beams' 25 ms) but not off the fingers
-    (less than 5 cm: the clamp's rigid tenth of L_f is 10 cm away)."""
+def test_vertical_on_the_arm_with_the_paper_stroke_is_kept(vertical_run):
+    """``vertical --robot lwr`` with the defaults (the paper's stroke, 77 m/s²
+    at its peak, which asks joint 4 for 1.14 times its rated torque, and the
+    paper's 200 N·m/rad wrist) over the scenario's 4 s: ``kept``. Where the
+    stroke asks too much the feed-forward is slowed as a whole (its share s
+    down to about a half, measured 0.51, in some 12 % of the ticks): the
+    hand lags along the stroke (within 5 cm; measured 3.8 cm) but does not
+    turn, so the ball stays where it started along the finger within 1.5 cm
+    (measured 6 mm; with each joint clipped on its own, 5.4 cm and
+    ``degraded``), and the peak finger force is within 3 N of the paper's
+    ≈20 N (Fig. 14; measured 21.7 N)."""
     _, run = vertical_run
-    assert run.status in ("kept", "degraded"), run.reason
+    assert run.status == "kept", run.reason
     log = run.log
-    assert np.max(np.abs(log["hand_coordinates"][:, 2] - log["commanded_hand"][:, 2])) < 0.07
-    assert run.checks["apex_error"].value < 0.025
+    assert np.max(np.abs(log["hand_coordinates"][:, 2] - log["commanded_hand"][:, 2])) < 0.05
+    arm = run.robot_metrics()
+    assert 0.3 < arm["feedforward_scale_min"] < 0.8
+    assert 0.05 < arm["feedforward_scaled_share"] < 0.2
     distance = np.hypot(log["ball_state"][:, 0], log["ball_state"][:, 1])
-    assert 0.005 < abs(distance[-1] - distance[0]) < 0.05
+    assert np.max(np.abs(distance - distance[0])) < 0.015
+    assert abs(run.to_json()["metrics"]["peak_hand_force"] - 20.0) < 3.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["regulation", "tracking"])
+def test_the_papers_setting_is_kept_on_the_arm(name):
+    """``regulation`` and ``tracking`` (45° and 7 cm at once along 4 s ramps)
+    on the arm with the defaults, no task file (the paper's Sec. IV-C,
+    Fig. 13-15): ``kept``, every check of the verdict passed, the tracking
+    within its 3 cm (measured: regulation lateral 0.9 mm, observer 1.6 mm;
+    tracking peak 1.9 cm, final lateral 9.2 mm, observer 2.6 mm)."""
+    params = default_parameters()
+    run = simulate(params, name, orbit_start(params), robot="lwr", progress=False,
+                   task_apex=task_apex(params))
+    assert run.status == "kept", run.reason
+    assert all(c.passed for c in run.checks.values())
+    if name == "tracking":
+        assert run.checks["tracking_error"].value <= params.verdict.tracking_tolerance
 
 
 @pytest.mark.slow
