@@ -136,6 +136,9 @@ def _paper_setting_text(runs) -> str:
                      f"{1e2 * arm['hand_tracking_error']:.1f} cm off its command, joint "
                      f"{worst + 1}'s commanded torque at its rating in "
                      f"{100 * arm['joint_torque_limited_share'][worst]:.1f} % of the ticks")
+            if arm.get("feedforward_scaled_share"):
+                text += (f" (the feed-forward slowed there, to "
+                         f"{arm['feedforward_scale_min']:.2f} of itself at most)")
             if m.get("peak_tracking_error") is not None:
                 text += f", peak tracking error {1e2 * m['peak_tracking_error']:.1f} cm"
         parts.append(text)
@@ -166,9 +169,9 @@ def _posture_text(study, table) -> str:
             "choose." if changes else "")
     if torque > 1.0:
         within = (f"No base height keeps every joint within its rated torque (the smallest "
-                  f"largest share is {torque:.2f}; of its speed limit {speed:.2f}): the "
-                  f"impedance law's torque is then limited at its rating while the stroke "
-                  f"accelerates the hand, and the hand strays from its command by "
+                  f"largest share is {torque:.2f}; of its speed limit {speed:.2f}): where a "
+                  f"joint reaches its rating the impedance law slows the feed-forward of "
+                  f"every joint by one share, and the hand lags along the stroke by "
                   f"centimetres. Trajectories the arm can play are the optimiser's, with the "
                   f"arm's limits in it.")
     else:
