@@ -64,7 +64,8 @@ _EXPORTS = {
         "pole_rows", "STROKE_HEADER", "stroke_rows", "ARM_TRAJECTORY_HEADER",
         "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows", "POSTURE_HEADER",
         "posture_rows",
-        "ARM_ASSUMPTIONS_TABLE", "ARM_ASSUMPTIONS_HEADER", "arm_assumption_rows"
+        "ARM_ASSUMPTIONS_TABLE", "ARM_ASSUMPTIONS_PAPER_TABLE", "ARM_ASSUMPTIONS_HEADER",
+        "arm_assumption_rows"
     ],
 }
 

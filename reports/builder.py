@@ -326,11 +326,19 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
                    layout.ROBOT_POSTURE_TABLE)
     for path, (header, rows) in zip(robot_files, robot_tables):
         tables.write_csv(out / path, header, rows)
-    # The arm's assumed values at the ends of their ranges, on the arm's task.
-    assumptions = (tables.ARM_ASSUMPTIONS_HEADER, tables.arm_assumption_rows(
-        assumption_sweep(robot.params, duration=preset.assumption_duration,
-                         orbit=robot.columns["orbit"])))
-    tables.write_csv(out / tables.ARM_ASSUMPTIONS_TABLE, *assumptions)
+    # The arm's assumed values at the ends of their ranges: on the arm's task,
+    # and at the paper's setting (the report's own parameters), which the arm
+    # plays at the edge of its ratings.
+    assumption_settings = []
+    for setting, sweep_params, orbit, file_name in (
+            ("on the arm's task", robot.params, robot.columns["orbit"],
+             tables.ARM_ASSUMPTIONS_TABLE),
+            ("at the paper's setting (the report's own parameters, no task file)", params,
+             nominal.orbit, tables.ARM_ASSUMPTIONS_PAPER_TABLE)):
+        table = (tables.ARM_ASSUMPTIONS_HEADER, tables.arm_assumption_rows(
+            assumption_sweep(sweep_params, duration=preset.assumption_duration, orbit=orbit)))
+        tables.write_csv(out / file_name, *table)
+        assumption_settings.append((table, preset.assumption_duration, setting, file_name))
 
     fingers = finger_reading_study(params, preset)
     name, fig, alt, caption = _finger_figure(fingers)
@@ -379,7 +387,8 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
                            layout.VALIDATION_TABLE, layout.SIMULATION_TABLE, layout.NOISE_TABLE,
                            layout.RECOVERY_TABLE,
                            layout.MISMATCH_TABLE, layout.TRACKING_TABLE, *robot_files,
-                           tables.ARM_ASSUMPTIONS_TABLE, FINGER_TABLE],
+                           tables.ARM_ASSUMPTIONS_TABLE, tables.ARM_ASSUMPTIONS_PAPER_TABLE,
+                           FINGER_TABLE],
                 "data": data_files, "index": layout.INDEX}
     (out / layout.MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
     # The page last: its presence means that everything it links to exists.
@@ -388,7 +397,7 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
                                   ((tables.VALIDATION_HEADER, validation_rows),
                                    (tables.SIMULATION_HEADER, simulation_rows)),
                                   closed_tables, recovery_table, (robot, robot_tables),
-                                  (assumptions, preset.assumption_duration),
+                                  assumption_settings,
                                   (fingers, finger_table, FINGER_TABLE)),
                      encoding="utf-8")
     return index

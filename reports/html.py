@@ -279,7 +279,8 @@ names the failing checks, and for the push when the lateral error came back.</p>
 """
 
 
-def _assumption_section(table, duration: float) -> str:
+def _assumption_section(table, duration: float, setting: str = "on the arm's task",
+                        file_name: str = ARM_ASSUMPTIONS_TABLE) -> str:
     """Section 8's table of the arm's assumed values at the ends of their
     ranges (:func:`analysis.arm_assumptions.assumption_sweep`).
 
@@ -287,6 +288,9 @@ def _assumption_section(table, duration: float) -> str:
     ----------
     table : (header, rows) of :func:`reports.tables.arm_assumption_rows`.
     duration : each run's simulated time [s].
+    setting : where the sweep ran, as the text says it (the arm's task, or
+        the paper's setting).
+    file_name : the table's CSV file.
     """
     header, rows = table
     col = {name: i for i, name in enumerate(header)}
@@ -318,8 +322,8 @@ def _assumption_section(table, duration: float) -> str:
 <p>The arm's assumed values (not published for the LWR 4;
 <code>analysis.arm_assumptions.ARM_ASSUMPTIONS</code> declares each with the range that its
 provenance in the parameter table states, and why) swept one at a time to each end of its range, every other value at
-its default, on the arm's task in <code>regulation</code> ({duration:g} s a run; file
-<a href="{ARM_ASSUMPTIONS_TABLE}">{ARM_ASSUMPTIONS_TABLE}</a>). {nominal_text}Verdicts at
+its default, {_esc(setting)} in <code>regulation</code> ({duration:g} s a run; file
+<a href="{file_name}">{file_name}</a>). {nominal_text}Verdicts at
 the {len(ends)} ends: {_esc(summary)}. Where an end's verdict or its failing checks differ
 from the nominal run's: {_esc(moved_text)}.</p>
 {_html_table(*shown, numeric_columns=(3, 6, 7, 8))}
@@ -399,8 +403,9 @@ def render_index(nominal, figure_captions, generated: str, preset, comparison=No
     recovery : (header, rows) of the comparison's 6-DoF replays, or None.
     robot : (:class:`analysis.studies.FullRobotStudy`, its five (header, rows)
         tables: columns, poles, strokes, trajectories, disturbances), or None.
-    arm_assumptions : ((header, rows) of the arm's assumed values at the ends
-        of their ranges, each run's simulated time [s]), shown in the full
+    arm_assumptions : list of ((header, rows) of the arm's assumed values at
+        the ends of their ranges, each run's simulated time [s], where the
+        sweep ran, its file name), one per setting, shown in the full
         robot's section; or None.
     fingers : (:class:`analysis.finger_reading.FingerReadingStudy`, its
         (header, rows) table, the table's file name), or None.
@@ -518,7 +523,7 @@ provenance is the comment of the shipped defaults ("paper" = Haddadin et al., IR
 {simulation_html}
 {closed_loop_html}
 {"" if robot is None else _robot_section(*robot)}
-{"" if arm_assumptions is None else _assumption_section(*arm_assumptions)}
+{"".join(_assumption_section(*sweep) for sweep in (arm_assumptions or ()))}
 {"" if fingers is None else _finger_section(*fingers, nominal.params.hand.fingers)}
 </body>
 </html>

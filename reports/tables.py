@@ -26,7 +26,8 @@ __all__ = ["METRIC_HEADER", "PARAMETER_HEADER", "VALIDATION_HEADER",
            "pole_rows", "STROKE_HEADER", "stroke_rows", "ARM_TRAJECTORY_HEADER",
            "arm_trajectory_rows", "ARM_ROBUSTNESS_HEADER", "arm_robustness_rows",
            "POSTURE_HEADER", "posture_rows",
-           "ARM_ASSUMPTIONS_TABLE", "ARM_ASSUMPTIONS_HEADER", "arm_assumption_rows"]
+           "ARM_ASSUMPTIONS_TABLE", "ARM_ASSUMPTIONS_PAPER_TABLE", "ARM_ASSUMPTIONS_HEADER",
+           "arm_assumption_rows"]
 
 METRIC_HEADER = ("metric", "value", "unit", "description")
 PARAMETER_HEADER = ("key", "symbol", "value", "unit", "provenance")
@@ -391,6 +392,8 @@ def arm_robustness_rows(cases) -> list[tuple]:
 
 #: The file of :func:`arm_assumption_rows` in the report directory.
 ARM_ASSUMPTIONS_TABLE = "robot_assumptions.csv"
+#: The same sweep at the paper's setting (the report's own parameters, no task file).
+ARM_ASSUMPTIONS_PAPER_TABLE = "robot_assumptions_paper.csv"
 ARM_ASSUMPTIONS_HEADER = ("assumed value", "unit", "end", "value", "status", "failed checks",
                           "observer error [m]", "lateral error [m]", "peak finger force [N]",
                           "reason", "the range's reasoning")

@@ -152,18 +152,20 @@ def test_the_report_tabulates_every_declared_value_at_both_ends(quick_report):
     import csv
     import json
 
-    from reports.tables import ARM_ASSUMPTIONS_TABLE
+    from reports.tables import ARM_ASSUMPTIONS_PAPER_TABLE, ARM_ASSUMPTIONS_TABLE
 
     manifest = json.loads((quick_report / "manifest.json").read_text(encoding="utf-8"))
-    assert ARM_ASSUMPTIONS_TABLE in manifest["tables"]
-    with (quick_report / ARM_ASSUMPTIONS_TABLE).open(newline="", encoding="utf-8") as fh:
-        rows = list(csv.DictReader(fh))
-    assert [r["end"] for r in rows[:1]] == ["nominal"]
-    assert [(r["assumed value"], r["end"]) for r in rows[1:]] == \
-        [(a.key, end) for a in ARM_ASSUMPTIONS for end in ENDS]
-    assert all(r["status"] in ("kept", "degraded", "lost", "failed") for r in rows)
-    assert all((r["status"] == "kept") == (r["reason"] == "") for r in rows)
     page = (quick_report / "index.html").read_text(encoding="utf-8")
-    assert f'href="{ARM_ASSUMPTIONS_TABLE}"' in page
+    # The arm's task, and the paper's setting (the report's own parameters).
+    for table in (ARM_ASSUMPTIONS_TABLE, ARM_ASSUMPTIONS_PAPER_TABLE):
+        assert table in manifest["tables"]
+        with (quick_report / table).open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.DictReader(fh))
+        assert [r["end"] for r in rows[:1]] == ["nominal"]
+        assert [(r["assumed value"], r["end"]) for r in rows[1:]] == \
+            [(a.key, end) for a in ARM_ASSUMPTIONS for end in ENDS]
+        assert all(r["status"] in ("kept", "degraded", "lost", "failed") for r in rows)
+        assert all((r["status"] == "kept") == (r["reason"] == "") for r in rows)
+        assert f'href="{table}"' in page
     robustness = (quick_report / "robot_robustness.csv").read_text(encoding="utf-8")
     assert robustness.splitlines()[0].startswith("case,outcome,status")
