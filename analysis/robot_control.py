@@ -341,6 +341,8 @@ class StrokeDemand:
     """(K, n) q̇(t) = J⁺·ẋ_d [rad/s]."""
     joint_torques: np.ndarray
     """(K, n) τ_J(t) = M(q)·q̈ + n(q, q̇), the torque the joints carry [N·m]."""
+    hand_acceleration: np.ndarray
+    """(K,) z̈_H(t), the stroke's commanded acceleration [m/s²]."""
     rated_torque: np.ndarray
     """(n,) τ_J,max, the rated joint torques [N·m]."""
     speed_limit: np.ndarray
@@ -425,7 +427,7 @@ def stroke_demand(params: ParameterSet, arm=None, samples: int = 200) -> StrokeD
         qs.append(q.copy())
         dqs.append(dq)
         taus.append(np.array(mass) @ ddq + np.array(rest).ravel())
-    return StrokeDemand(times, np.array(qs), np.array(dqs), np.array(taus),
+    return StrokeDemand(times, np.array(qs), np.array(dqs), np.array(taus), stroke[2].copy(),
                         np.asarray(arm.limits.torque, float),
                         np.asarray(arm.limits.velocity, float))
 
@@ -464,10 +466,8 @@ def link_dynamics_comparison(params: ParameterSet, first, second,
     """
     from sim.robot.lwr import arm_start, cartesian_inertia, task_parameters
 
-    if samples < 2:
-        raise ValueError(f"samples: {samples} is too few; allowed: an integer of at least 2")
     task = task_parameters(params)
-    masses, torques, acceleration = [], [], 0.0
+    masses, torques = [], []
     for arm in (first, second):
         posture = arm_start(task, regulation_hand(task), arm=arm).posture
         inertia = cartesian_inertia(arm, posture, task.robot.base_height, task.gravity)
@@ -475,9 +475,5 @@ def link_dynamics_comparison(params: ParameterSet, first, second,
         masses.append(float(1.0 / np.linalg.inv(inertia)[2, 2]))
         demand = stroke_demand(params, arm, samples)
         torques.append(np.max(np.abs(demand.joint_torques), axis=0))
-    trajectory = params.trajectory
-    times = np.arange(samples) * trajectory.period / samples
-    from controllers.trajectories import trajectory_for
-    acceleration = float(np.max(np.abs(trajectory_for(trajectory.shape).derivatives(
-        times, trajectory.amplitude, trajectory.period, trajectory.offset, 2)[2])))
+    acceleration = float(np.max(np.abs(demand.hand_acceleration)))
     return LinkDynamicsComparison((masses[0], masses[1]), np.array(torques), acceleration)

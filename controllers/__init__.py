@@ -39,7 +39,7 @@ _EXPORTS = {
                 "radial_direction", "polar_position", "polar_coordinates"],
     "observer": [
         "ObserverSettings", "ObserverModel", "BallObserver", "solidify", "CENTRE_DIRECTIONS",
-        "OBSERVER_METHODS", "OBSERVER_OUTPUTS"
+        "OBSERVER_METHODS", "OBSERVER_OUTPUTS", "CLAMP_SHARE"
     ],
     "ports": ["Layout", "LayoutError"],
     "trajectories": [

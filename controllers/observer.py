@@ -71,7 +71,7 @@ from controllers.filters import (coefficient_count, filter_step, group_delay, pt
 from controllers.hand_pose import euler_rotation
 from controllers.ports import Layout
 
-__all__ = ["ObserverSettings", "ObserverModel", "BallObserver", "solidify",
+__all__ = ["ObserverSettings", "ObserverModel", "BallObserver", "solidify", "CLAMP_SHARE",
            "CENTRE_DIRECTIONS", "OBSERVER_METHODS", "OBSERVER_OUTPUTS"]
 
 CENTRE_DIRECTIONS = ("normal", "force")

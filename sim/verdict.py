@@ -35,6 +35,9 @@ import numpy as np
 
 from controllers.hand_pose import euler_rotation
 from controllers.lateral import polar_coordinates, polar_position
+# A finger contact within this share of L_f from the clamp strikes the hand
+# itself; the observer refuses a wrench there for the same reason.
+from controllers.observer import CLAMP_SHARE
 from sim.integrator import TICK_STATUS
 
 __all__ = ["Check", "STATUS_ORDER", "judge", "tracking_metrics", "severity", "lost_reason",
@@ -201,9 +204,6 @@ def tracking_metrics(result) -> dict:
             "tracking_lag_by_coordinate": by_coordinate}
 
 
-#: A finger contact within this share of L_f from the clamp strikes the hand
-#: itself (K_H(l) = c_H/l³ is 1000 times its value at l = L_f there).
-CLAMP_SHARE = 0.1
 
 
 def _finger_coordinate(row: np.ndarray, layout, plane_offset: float) -> float:

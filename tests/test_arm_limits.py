@@ -14,28 +14,42 @@ from sim.robot.lwr import arm_start, controller_stiffness, impedance_gains, join
 from sim.robot.lwr_robot import LwrRobot
 
 
-def _law(joint_limit, motor_limit, lift=0.5):
-    """One tick of the law at rest at the start pose of a hand 0.47 m high,
-    the command ``lift`` above the hand (K_x = 1500 N/m asks for 750 N at
-    0.5 m), the joint-torque sensors at 40 N·m."""
+def _one_tick(joint_limit, motor_limit, lift=0.0, acceleration=0.0, sensed_torque=None):
+    """One tick of the law at the start pose of a hand 0.47 m high, the arm at
+    rest: the command ``lift`` above the hand and accelerating upward at
+    ``acceleration`` [m/s²]; the joint-torque sensors at ``sensed_torque``
+    (the motors at the links' positions), or by default at the start's own
+    torques (the motors where those torques put them). Returns the law's
+    outputs as numbers, the torque loop's b and the sensed τ_J."""
     params = default_parameters()
     arm = arm_model()
     hand = np.zeros(12)
     hand[0:3] = [0.0, 0.48, 0.47]
-    posture = arm_start(params, hand).posture
+    start = arm_start(params, hand)
+    posture = start.posture
     h0 = params.robot.base_height
     kin = arm.kinematics(ca.DM(posture), h0)
-    tau_j = np.full(posture.size, 40.0)
-    measured = {"theta": ca.DM(posture), "dtheta": ca.DM.zeros(posture.size),
+    if sensed_torque is None:
+        theta, tau_j = start.state[14:21], start.joint_torque
+    else:
+        theta, tau_j = posture, np.full(posture.size, sensed_torque)
+    measured = {"theta": ca.DM(theta), "dtheta": ca.DM.zeros(posture.size),
                 "tau_j": ca.DM(tau_j), "dtau_j": ca.DM.zeros(posture.size)}
     command = {"position": kin.position + ca.DM([0.0, 0.0, lift]), "rotation": kin.rotation,
-               "velocity": ca.DM.zeros(6), "acceleration": ca.DM.zeros(6)}
+               "velocity": ca.DM.zeros(6),
+               "acceleration": ca.DM([0.0, 0.0, acceleration, 0.0, 0.0, 0.0])}
     gains = impedance_gains(params, posture)
     out = impedance_torque(arm, measured, command, gains.vector(), controller_stiffness(params),
                            joint_parameters(params).motor_inertia, posture,
                            ca.DM(joint_limit), ca.DM(motor_limit), h0, params.gravity)
     numbers = {k: np.array(ca.evalf(v), dtype=float).ravel() for k, v in out.items()}
     return numbers, gains.inertia_share, tau_j
+
+
+def _law(joint_limit, motor_limit, lift=0.5):
+    """One tick at rest, the command ``lift`` above the hand (K_x = 1500 N/m
+    asks for 750 N at 0.5 m), the joint-torque sensors at 40 N·m."""
+    return _one_tick(joint_limit, motor_limit, lift=lift, sensed_torque=40.0)
 
 
 def test_the_joint_torque_command_is_limited_at_the_rated_torques():
@@ -56,27 +70,10 @@ def test_the_joint_torque_command_is_limited_at_the_rated_torques():
 
 
 def _moving_law(joint_limit, acceleration):
-    """One tick of the law at the start pose of a hand 0.47 m high, at rest,
-    the command on the hand accelerating upward at ``acceleration`` [m/s²]."""
-    params = default_parameters()
-    arm = arm_model()
-    hand = np.zeros(12)
-    hand[0:3] = [0.0, 0.48, 0.47]
-    posture = arm_start(params, hand).posture
-    h0 = params.robot.base_height
-    kin = arm.kinematics(ca.DM(posture), h0)
-    start = arm_start(params, hand)
-    tau_j = start.joint_torque
-    measured = {"theta": ca.DM(start.state[14:21]), "dtheta": ca.DM.zeros(7),
-                "tau_j": ca.DM(tau_j), "dtau_j": ca.DM.zeros(7)}
-    command = {"position": kin.position, "rotation": kin.rotation,
-               "velocity": ca.DM.zeros(6),
-               "acceleration": ca.DM([0.0, 0.0, acceleration, 0.0, 0.0, 0.0])}
-    gains = impedance_gains(params, posture)
-    out = impedance_torque(arm, measured, command, gains.vector(), controller_stiffness(params),
-                           joint_parameters(params).motor_inertia, posture,
-                           ca.DM(joint_limit), ca.DM(np.full(7, 1e6)), h0, params.gravity)
-    return {k: np.array(ca.evalf(v), dtype=float).ravel() for k, v in out.items()}
+    """One tick at rest, the command on the hand accelerating upward at
+    ``acceleration`` [m/s²], the motors' bound out of reach."""
+    law, _, _ = _one_tick(joint_limit, np.full(7, 1e6), acceleration=acceleration)
+    return law
 
 
 def test_a_motion_asking_too_much_is_slowed_as_a_whole_not_clipped_joint_by_joint():
