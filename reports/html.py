@@ -168,15 +168,17 @@ def _posture_text(study, table) -> str:
             "so the table shows the arm at the edge of what it can play, not a posture to "
             "choose." if changes else "")
     if torque > 1.0:
-        within = (f"No base height keeps every joint within its rated torque (the smallest "
-                  f"largest share is {torque:.2f}; of its speed limit {speed:.2f}): where a "
+        within = (f"No base height keeps every joint within its rated torque (the most "
+                  f"loaded joint asks at least {torque:.2f} times its rating at every "
+                  f"height, and at least {speed:.2f} times its speed limit): where a "
                   f"joint reaches its rating the impedance law slows the feed-forward of "
                   f"every joint by one share, and the hand lags along the stroke by "
                   f"centimetres. Trajectories the arm can play are the optimiser's, with the "
                   f"arm's limits in it.")
     else:
-        within = (f"At the best base height every joint stays within its rated torque (largest "
-                  f"share {torque:.2f}; of its speed limit {speed:.2f}).")
+        within = (f"At the best base height every joint stays within its rated torque (the "
+                  f"most loaded at {torque:.2f} of its rating; the fastest at {speed:.2f} of "
+                  f"its speed limit).")
     return f"""<p><strong>What the paper's stroke asks of the arm.</strong> The stroke
 of the report's own parameters played by the rigid links with the hand held level above the
 set-point, before any controller (<code>analysis.robot_control.stroke_demand</code>:
@@ -184,7 +186,7 @@ set-point, before any controller (<code>analysis.robot_control.stroke_demand</co
 (the default is {current:.2f} m), with <code>vertical</code>, <code>regulation</code> and
 <code>tracking</code> on the arm there (file <a href="{ROBOT_POSTURE_TABLE}">{ROBOT_POSTURE_TABLE}</a>).
 {within} All three scenarios are kept at: {kept_text}.{edge}</p>
-{_html_table(table[0], table[1], numeric_columns=(0, 1, 3, 4, 6))}
+{_html_table(table[0], table[1], numeric_columns=(0, 1, 2, 3, 4, 5, 6))}
 """
 
 
