@@ -277,7 +277,7 @@ def robustness_settings(preset: ReportPreset = FULL_PRESET) -> RobustnessSetting
 
 
 def comparison(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRESET,
-               workers: int = 2, progress=None) -> Comparison:
+               workers: int = 2, progress=None, robot: str = "ideal") -> Comparison:
     """Every optimum against the sinusoids (:func:`analysis.optimal.comparison.compare`);
     the trajectory files are written into ``out_dir``.
 
@@ -293,9 +293,12 @@ def comparison(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRESET
         Local processes for the comparison's rows [-].
     progress : callable, optional
         Called with a one-line message per row (as :func:`~analysis.optimal.comparison.compare`).
+    robot : {"ideal", "lwr"}
+        The robot the optima are solved for and, for ``"lwr"``, played on.
     """
     return compare(params, out_dir, basin=basin_settings(preset),
-                   robust=robustness_settings(preset), workers=workers, progress=progress)
+                   robust=robustness_settings(preset), workers=workers, progress=progress,
+                   robot=robot)
 
 
 # --- the 6-DoF simulation ---------------------------------------------------------------

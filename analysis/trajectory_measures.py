@@ -47,8 +47,8 @@ from sim.robot.interface import Robot
 
 __all__ = ["BasinSettings", "RobustnessSettings", "Basin", "Robustness", "Recovery",
            "RECOVERY_STARTS", "TrajectoryMeasures", "basin_of_attraction", "robustness",
-           "recovery_6dof", "other_attractors", "cycle_series", "measure_trajectory",
-           "with_trajectory_file"]
+           "recovery_6dof", "ArmReplay", "arm_replay", "other_attractors", "cycle_series",
+           "measure_trajectory", "with_trajectory_file"]
 
 
 @dataclass(frozen=True)
@@ -371,6 +371,28 @@ def robustness(params: ParameterSet, orbit: Orbit,
     return Robustness(stable / settings.samples, worst, missing, settings.samples)
 
 
+def _replays(params: ParameterSet, orbit: Orbit, task_apex: float, starts, robot) -> list:
+    """``regulation`` runs from the cycle's state at phase 0 and from each start."""
+    from sim.scenarios import simulate
+
+    x = np.asarray(orbit.strobe_state, dtype=float)
+    return [simulate(params, "regulation", (float(x[0] + dz), float(x[1] + dv)), robot=robot,
+                     progress=False, task_apex=task_apex) for dz, dv in ((0.0, 0.0), *starts)]
+
+
+def _on_task(result) -> bool:
+    """The ball ends on the task cycle: not lost, and every check of the cycle passed."""
+    checks = result.checks or {}
+    return result.status in ("kept", "degraded") and all(
+        checks[name].passed for name in _CYCLE_CHECKS if name in checks)
+
+
+def _recovery(results) -> Recovery:
+    flags = [_on_task(r) for r in results]
+    outcomes = [r.status if on else f"{r.status}: {r.reason}" for r, on in zip(results, flags)]
+    return Recovery(len(results) - 1, int(sum(flags[1:])), bool(flags[0]), outcomes)
+
+
 def recovery_6dof(params: ParameterSet, orbit: Orbit, task_apex: float,
                   starts=RECOVERY_STARTS, robot: "str | Robot" = "ideal") -> Recovery:
     """Replay a trajectory in the 6-DoF ``regulation`` scenario
@@ -392,19 +414,64 @@ def recovery_6dof(params: ParameterSet, orbit: Orbit, task_apex: float,
         The robot that moves the hand (:func:`sim.robot.catalogue.robot_named`):
         ``"ideal"`` (the hand follows the command exactly), ``"lwr"``, or a robot.
     """
-    from sim.scenarios import simulate
+    return _recovery(_replays(params, orbit, task_apex, starts, robot))
 
-    x = np.asarray(orbit.strobe_state, dtype=float)
-    outcomes, flags = [], []
-    for dz, dv in ((0.0, 0.0), *starts):
-        result = simulate(params, "regulation", (float(x[0] + dz), float(x[1] + dv)),
-                          robot=robot, progress=False, task_apex=task_apex)
-        checks = result.checks or {}
-        on = result.status in ("kept", "degraded") and all(
-            checks[name].passed for name in _CYCLE_CHECKS if name in checks)
-        flags.append(on)
-        outcomes.append(result.status if on else f"{result.status}: {result.reason}")
-    return Recovery(len(starts), int(sum(flags[1:])), bool(flags[0]), outcomes)
+
+@dataclass
+class ArmReplay:
+    """A trajectory played on the arm (the LWR 4 under impedance control) in
+    ``regulation``, from its cycle and from the perturbed starts of
+    :data:`RECOVERY_STARTS` (:func:`arm_replay`)."""
+
+    status: str
+    """The verdict of the run from the cycle (``kept``, ``degraded``, ``lost``, ``failed``)."""
+    reason: str
+    """Why it is not ``kept`` ("" when kept)."""
+    recovery: Recovery
+    """The runs from the cycle and the perturbed starts."""
+    peak_torque_share: float | None
+    """The largest |τ| / limit over all joints and ticks of the run from the
+    cycle, τ_J against the rated torques and τ_m against the motors' bound [-]."""
+    metrics: dict
+    """The run's :meth:`~sim.results.SimulationResult.metrics` with the arm's
+    (:meth:`~sim.results.SimulationResult.robot_metrics`)."""
+
+    def to_json(self) -> dict:
+        """``status``, ``reason``, ``on_task`` (perturbed starts back on the task
+        cycle), ``starts``, ``peak_torque_share`` [-], ``peak_hand_force`` [N],
+        ``hand_work`` [J], ``apex_height`` [m] and ``hand_tracking_error`` [m]
+        of the run from the cycle."""
+        m = self.metrics
+        return {"status": self.status, "reason": self.reason,
+                "on_task": self.recovery.on_task, "starts": self.recovery.starts,
+                "peak_torque_share": self.peak_torque_share,
+                "peak_hand_force": m.get("peak_hand_force"), "hand_work": m.get("hand_work"),
+                "apex_height": m.get("apex_height"),
+                "hand_tracking_error": m.get("hand_tracking_error")}
+
+
+def arm_replay(params: ParameterSet, orbit: Orbit, task_apex: float,
+               starts=RECOVERY_STARTS) -> ArmReplay:
+    """Play a trajectory on the arm in ``regulation`` (:func:`sim.scenarios.simulate`
+    with ``robot="lwr"``) from its cycle and from perturbed starts.
+
+    Parameters
+    ----------
+    params : ParameterSet
+        The parameter point as played back (trajectory file and fingers).
+    orbit : Orbit
+        Its period-1 strobe orbit (the start).
+    task_apex : float
+        The task's apex height [m], which the verdict judges.
+    starts : sequence of (Δz [m], Δv [m/s])
+        The perturbations of the start.
+    """
+    results = _replays(params, orbit, task_apex, starts, "lwr")
+    nominal = results[0]
+    metrics = {**nominal.metrics(), **nominal.robot_metrics()}
+    shares = metrics.get("peak_torque_share")
+    return ArmReplay(nominal.status, nominal.reason or "", _recovery(results),
+                     None if not shares else float(max(shares)), metrics)
 
 
 def other_attractors(params: ParameterSet, orbit: Orbit, period_multiples=(1, 2, 4)) -> list[dict]:
@@ -470,14 +537,18 @@ class TrajectoryMeasures:
     attractors: list[dict] | None = None
     """Other stable orbits of period 1, 2 and 4 at the point
     (:func:`other_attractors`); None without an orbit or when not searched."""
+    arm: ArmReplay | None = None
+    """The trajectory played on the arm (:func:`arm_replay`); None when not
+    played (``robot="ideal"``) or without an orbit."""
 
     def to_json(self) -> dict:
         """The measures as JSON values, keyed as in a row of ``dribble compare``:
         ``metrics``, ``spectral_radius``, ``multipliers`` ([re, im] each),
         ``status``, ``peak_hand_acceleration`` [m/s²], ``peak_hand_speed``
         [m/s], ``basin_share``, ``basin_curve``, ``robust_share``,
-        ``robust_worst_spectral_radius``, ``other_attractors`` and
-        ``recovery_6dof`` (None for a measure not taken)."""
+        ``robust_worst_spectral_radius``, ``other_attractors``,
+        ``recovery_6dof`` and ``arm`` (:meth:`ArmReplay.to_json`) (None for a
+        measure not taken)."""
         o = self.orbit
         return {
             "metrics": o.metrics.to_dict() if o.metrics is not None else None,
@@ -497,6 +568,7 @@ class TrajectoryMeasures:
             {"starts": self.recovery.starts, "on_task": self.recovery.on_task,
              "nominal_on_task": self.recovery.nominal_on_task,
              "outcomes": self.recovery.outcomes},
+            "arm": None if self.arm is None else self.arm.to_json(),
         }
 
 
@@ -504,7 +576,7 @@ def measure_trajectory(params: ParameterSet, basin: BasinSettings | None = Basin
                        robust: RobustnessSettings | None = RobustnessSettings(), guess=None,
                        task_apex: float | None = None, recovery: bool = True,
                        attractors: bool = True,
-                       robot: "str | Robot" = "ideal") -> TrajectoryMeasures:
+                       robot: "str | Robot" = "ideal", arm: bool = False) -> TrajectoryMeasures:
     """Find the cycle of a trajectory and take every measure of it.
 
     Parameters
@@ -531,6 +603,8 @@ def measure_trajectory(params: ParameterSet, basin: BasinSettings | None = Basin
         Search the other stable orbits (:func:`other_attractors`).
     robot : str or Robot
         The robot of the 6-DoF recovery (:func:`recovery_6dof`).
+    arm : bool
+        Also play the trajectory on the arm (:func:`arm_replay`).
 
     Returns
     -------
@@ -548,6 +622,8 @@ def measure_trajectory(params: ParameterSet, basin: BasinSettings | None = Basin
     apex = orbit.metrics.apex_height if task_apex is None else task_apex
     if recovery:
         out.recovery = recovery_6dof(params, orbit, apex, robot=robot)
+    if arm:
+        out.arm = arm_replay(params, orbit, apex)
     if attractors:
         out.attractors = other_attractors(params, orbit)
     if basin is not None:

@@ -89,6 +89,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--harmonics", type=_positive(int, "--harmonics"), metavar="K",
                    help="harmonics of the Fourier series of the hand motion (default 10, "
                         "robust 4)")
+    p.add_argument("--robot", default="ideal", choices=("ideal", "lwr"),
+                   help="ideal (the hand-acceleration proxy, the default) or lwr (the LWR 4's "
+                        "joint torques, motor torques and joint speeds along the stroke)")
 
     p = sub.add_parser("compare", help="every optimum against the sinusoidal feed-forward")
     _common(p)
@@ -97,6 +100,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="coarse basin grid and fewer samples")
     p.add_argument("--workers", type=_positive(int, "--workers"), default=1, metavar="N",
                    help="local processes")
+    p.add_argument("--robot", default="ideal", choices=("ideal", "lwr"),
+                   help="ideal (the default) or lwr: the optima under the LWR 4's limits, "
+                        "every row also played on the arm in regulation")
 
     p = sub.add_parser("simulate", help="run a closed-loop scenario of the 6-DoF ball")
     _common(p)
@@ -258,10 +264,11 @@ def _cmd_optimize(args) -> int:
     params = _resolve_params(args)
     extra = {} if args.harmonics is None else {"harmonics": args.harmonics}
     problem = OptimalControlProblem.for_baseline(params, args.objective, args.codesign,
-                                                 robust=args.robust, **extra)
+                                                 robust=args.robust, robot=args.robot, **extra)
     result = optimize(problem)
     payload = {"status": result.status, "reason": result.reason, "objective": args.objective,
-               "codesign": args.codesign, "robust": args.robust, "problem": problem.describe(),
+               "codesign": args.codesign, "robust": args.robust, "robot": args.robot,
+               "problem": problem.describe(),
                "task": {"period": problem.task.period, "apex_height": problem.task.apex_height},
                "solve_seconds": result.solve_seconds, "iterations": result.iterations,
                "ipopt_status": result.ipopt_status, "file": None,
@@ -292,6 +299,14 @@ def _cmd_optimize(args) -> int:
                   f"{check.monodromy_error:.2g})" if check.state_error is not None else
                   f"  playback: NOT verified: {check.reason}",
                   f"  trajectory file: {path}"]
+        if problem.arm is not None and check.orbit.is_orbit:
+            from analysis.optimal.arm_limits import played_arm_demand
+            from analysis.optimal.workflow import playback_parameters
+            demand = played_arm_demand(problem.arm, playback_parameters(result, path), check.orbit)
+            payload["arm_limits_replay"] = demand.to_json()
+            lines.append(f"  arm, dense replay: joint torque {demand.peak_torque_share:.3f}, "
+                         f"motor torque {demand.peak_motor_share:.3f}, joint speed "
+                         f"{demand.peak_speed_share:.3f} of their limits")
         if result.hand:
             lines.append("  fingers: " + ", ".join(f"{k} = {1e3 * v:.4g} mm"
                                                    for k, v in result.hand.items()))
@@ -310,7 +325,8 @@ def _cmd_compare(args) -> int:
     params = _resolve_params(args)
     say = (lambda m: print(m, file=sys.stderr)) if sys.stderr.isatty() else None
     preset = QUICK_PRESET if args.quick else FULL_PRESET
-    comparison = studies.comparison(params, args.out, preset, workers=args.workers, progress=say)
+    comparison = studies.comparison(params, args.out, preset, workers=args.workers, progress=say,
+                                    robot=args.robot)
     figures = save_comparison_figures(comparison, args.out, params)
     payload = comparison.to_json()
     payload["out"] = str(args.out)

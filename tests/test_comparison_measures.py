@@ -19,7 +19,7 @@ from analysis.trajectory_measures import (BasinSettings, RobustnessSettings, Tra
 ROW_KEYS = ["trajectory", "metrics", "spectral_radius", "multipliers", "verified_in_simulation",
             "file", "status", "peak_hand_acceleration", "peak_hand_speed", "basin_share",
             "basin_curve", "robust_share", "robust_worst_spectral_radius", "other_attractors",
-            "recovery_6dof", "codesign"]
+            "recovery_6dof", "arm", "codesign"]
 #: ... and those of an optimum's row after them.
 OPTIMUM_KEYS = ["objective_value", "solve_seconds", "ipopt_status", "hand", "limit_violation",
                 "playback_state_error", "playback_monodromy_error", "playback_problem"]

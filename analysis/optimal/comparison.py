@@ -26,8 +26,8 @@ from pathlib import Path
 
 from analysis.fixed_points import Orbit
 from analysis.optimal.initial_guess import sine_for_task
-from analysis.optimal.problem import (OBJECTIVES, DribblingTask, HandLimits, OptimalControlProblem,
-                                      RobustSettings)
+from analysis.optimal.problem import (OBJECTIVES, ROBOTS, DribblingTask, HandLimits,
+                                      OptimalControlProblem, RobustSettings)
 from analysis.optimal.transcription import OptimalResult
 from analysis.optimal.workflow import Verification, optimize, playback_parameters, verify, write_optimum
 from analysis.trajectory_measures import (BasinSettings, RobustnessSettings, TrajectoryMeasures,
@@ -49,6 +49,10 @@ class OptimumRecord:
     verification: Verification | None = None
     """The playback check of the file (:func:`~analysis.optimal.workflow.verify`);
     None when the solve failed."""
+    arm_demand: object = None
+    """For the arm's problem: the dense replay of the played orbit's joint
+    torques, motor torques and joint speeds
+    (:func:`~analysis.optimal.arm_limits.played_arm_demand`); None otherwise."""
 
 
 @dataclass(kw_only=True)
@@ -136,6 +140,8 @@ class ComparisonRow(TrajectoryMeasures):
             out.update(playback_state_error=check.state_error,
                        playback_monodromy_error=check.monodromy_error,
                        playback_problem=check.reason)
+        if self.optimum is not None and self.optimum.arm_demand is not None:
+            out["arm_limits_replay"] = self.optimum.arm_demand.to_json()
         if self.name == "sine":
             out["sine"] = {"amplitude": self.params.trajectory.amplitude,
                            "offset": self.params.trajectory.offset}
@@ -166,15 +172,25 @@ class Comparison:
                                                         "apex_height": self.task.apex_height}}
 
 
+def _arm_of(params: ParameterSet, robot: str):
+    if robot not in ROBOTS:
+        raise ValueError(f"--robot: unknown robot {robot!r}; allowed: {', '.join(ROBOTS)}")
+    if robot == "ideal":
+        return None
+    from analysis.optimal.arm_limits import arm_limits_of
+    return arm_limits_of(params)
+
+
 def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, codesign: bool,
                  out_dir: str, basin: BasinSettings | None,
                  robust: RobustnessSettings | None,
-                 robust_variant: bool = False) -> ComparisonRow:
+                 robust_variant: bool = False, robot: str = "ideal") -> ComparisonRow:
     """Solve, write, verify and measure one optimum (an independent task)."""
     settings = RobustSettings() if robust_variant else None
-    problem = OptimalControlProblem(params, objective, task, HandLimits.of(params), codesign,
+    arm = _arm_of(params, robot)
+    problem = OptimalControlProblem(params, objective, task, HandLimits.of(params, arm), codesign,
                                     harmonics=settings.harmonics if settings else 10,
-                                    robust=settings)
+                                    robust=settings, arm=arm)
     result = optimize(problem)
     name = f"{objective}-robust" if robust_variant else objective
     if not result.ok:
@@ -187,24 +203,31 @@ def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, code
     label = f"{name}{'-codesign' if codesign else ''}"
     path = write_optimum(result, Path(out_dir) / f"{label}.json")
     check = verify(result, path)
-    measures = measure_trajectory(playback_parameters(result, path), basin, robust,
-                                  guess=result.state, task_apex=task.apex_height)
+    played = playback_parameters(result, path)
+    measures = measure_trajectory(played, basin, robust, guess=result.state,
+                                  task_apex=task.apex_height, arm=arm is not None)
+    demand = None
+    if arm is not None and measures.orbit.is_orbit:
+        from analysis.optimal.arm_limits import played_arm_demand
+        demand = played_arm_demand(arm, played, measures.orbit)
     return ComparisonRow.from_measures(name, measures, codesign,
-                                       OptimumRecord(result, str(path), check))
+                                       OptimumRecord(result, str(path), check, demand))
 
 
-def _sine_row(params: ParameterSet, apex: float, basin, robust) -> ComparisonRow | None:
+def _sine_row(params: ParameterSet, apex: float, basin, robust,
+              robot: str = "ideal") -> ComparisonRow | None:
     """The ``sine`` row: the sinusoid tuned to the task, measured; None without one."""
     sine = sine_for_task(params, apex)
     return None if sine is None else \
-        ComparisonRow.from_measures("sine", measure_trajectory(sine, basin, robust, task_apex=apex))
+        ComparisonRow.from_measures("sine", measure_trajectory(sine, basin, robust, task_apex=apex,
+                                                               arm=robot == "lwr"))
 
 
 def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
             codesign_objectives=("energy", "stability"), robust_objectives=OBJECTIVES,
             basin: BasinSettings | None = BasinSettings(),
             robust: RobustnessSettings | None = RobustnessSettings(), workers: int = 1,
-            progress=None) -> Comparison:
+            progress=None, robot: str = "ideal") -> Comparison:
     """Solve every objective (and the co-design ones), write their trajectory
     files into ``out_dir``, verify them, and tabulate them with the sinusoids.
 
@@ -234,20 +257,30 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
     progress : callable, optional
         Called with a one-line message per row: as it starts, or with
         ``workers`` > 1 as it ends (the ``paper`` row always as it starts).
+    robot : {"ideal", "lwr"}
+        ``"lwr"``: every optimum solved under the arm's limits
+        (:mod:`analysis.optimal.arm_limits`) instead of the hand-acceleration
+        proxy, and every row also played on the arm
+        (:func:`~analysis.trajectory_measures.arm_replay`).
 
     Raises
     ------
     sim.ParameterError
         When the ``paper`` trajectory has no orbit at ``params``.
+    ValueError
+        For an unknown ``robot``.
     """
     import concurrent.futures as cf
 
+    if robot not in ROBOTS:
+        raise ValueError(f"--robot: unknown robot {robot!r}; allowed: {', '.join(ROBOTS)}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     say = progress or (lambda message: None)
     paper = params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
     say("paper sinusoid")
-    paper_row = ComparisonRow.from_measures("paper", measure_trajectory(paper, basin, robust))
+    paper_row = ComparisonRow.from_measures("paper", measure_trajectory(paper, basin, robust,
+                                                                        arm=robot == "lwr"))
     if not paper_row.orbit.is_orbit:
         raise ParameterError("trajectory", f"the paper trajectory has no orbit: "
                                            f"{paper_row.orbit.reason}")
@@ -255,13 +288,14 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
     # The paper orbit's period and apex (DribblingTask.of_baseline, solved once).
     task = DribblingTask(paper.trajectory.period, apex)
     # (role, function, arguments, message): the role places the row.
-    tasks = [("sine", _sine_row, (params, apex, basin, robust), "sine sinusoid for the same task")]
+    tasks = [("sine", _sine_row, (params, apex, basin, robust, robot),
+              "sine sinusoid for the same task")]
     for codesign, variant, names in ((False, False, objectives), (False, True, robust_objectives),
                                      (True, False, codesign_objectives)):
         for objective in names:
             tasks.append(("codesign" if codesign else "optimum", _optimum_row,
                           (params, task, objective, codesign, str(out_dir), basin, robust,
-                           variant),
+                           variant, robot),
                           f"optimum: {objective}{' (robust)' if variant else ''}"
                           f"{' with co-design' if codesign else ''}"))
     if workers > 1:

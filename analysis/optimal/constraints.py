@@ -3,7 +3,8 @@
 robust problem's corner orbits and deceleration window, and the co-designed
 fingers' box and strength (the problem: :mod:`analysis.optimal.problem`).
 
-* the **hand limits** (workspace, speed, acceleration) at
+* the **hand limits** (workspace, speed, and for the ideal robot the
+  acceleration proxy; the arm's own are :mod:`analysis.optimal.arm_limits`) at
   :attr:`~analysis.optimal.transcription.Discretisation.limit_samples`
   phases of the period, slightly tightened so that they hold between the
   samples (the optimum is checked afterwards on a 20 times finer grid);
@@ -60,8 +61,9 @@ def hand_limits(opti: ca.Opti, limits: HandLimits, disc, hand: ca.Function, c, p
     tight = 1 - disc.limit_tightening
     opti.subject_to(opti.bounded(limits.height_min / tight, hz.T, limits.height_max * tight))
     opti.subject_to(opti.bounded(-limits.speed * tight, hv.T, limits.speed * tight))
-    opti.subject_to(opti.bounded(-limits.acceleration * tight, ha.T,
-                                 limits.acceleration * tight))
+    if limits.acceleration_imposed:
+        opti.subject_to(opti.bounded(-limits.acceleration * tight, ha.T,
+                                     limits.acceleration * tight))
     return ha
 
 

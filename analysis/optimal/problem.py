@@ -62,7 +62,11 @@ from analysis.orbit_search import best_orbit
 from sim import ParameterError, ParameterSet
 
 __all__ = ["OBJECTIVES", "PHASES", "DribblingTask", "HandLimits", "CodesignBounds",
-           "OptimalControlProblem", "ObjectiveError", "RobustSettings", "ROBUST_CORNERS"]
+           "OptimalControlProblem", "ObjectiveError", "RobustSettings", "ROBUST_CORNERS", "ROBOTS"]
+
+#: The robots a problem is posed for (``--robot``): the ideal hand, bounded by
+#: the hand-acceleration proxy, or the LWR 4 with its joint limits.
+ROBOTS = ("ideal", "lwr")
 
 #: Objective names (INTERFACE.md, ``dribble optimize --objective``).
 OBJECTIVES = ("energy", "peak-power", "peak-force", "stability")
@@ -129,10 +133,14 @@ class HandLimits:
     speed: float
     """Largest |dz_H/dt| [m/s]."""
     acceleration: float
-    """Largest |d²z_H/dt²| [m/s²]."""
+    """Largest |d²z_H/dt²| [m/s²]: the ideal robot's proxy for its joints."""
+    acceleration_imposed: bool = True
+    """The proxy is a constraint (the ideal robot); False where the arm's own
+    limits replace it (:mod:`analysis.optimal.arm_limits`); it still scales
+    the regularisation."""
 
     @classmethod
-    def of(cls, params: ParameterSet) -> "HandLimits":
+    def of(cls, params: ParameterSet, arm=None) -> "HandLimits":
         """The limits of a parameter point.
 
         Parameters
@@ -140,10 +148,17 @@ class HandLimits:
         params : ParameterSet
             Its ``robot.*`` values (clearance c_H, z_H,max, v_max, a_max) and
             the ball radius r (``height_min = 2r + c_H``).
+        arm : ArmLimits, optional
+            The arm's limits (:func:`~analysis.optimal.arm_limits.arm_limits_of`):
+            the heights narrowed to its joint path's domain, the acceleration
+            proxy not imposed.
         """
         robot = params.robot
-        return cls(2 * params.ball.radius + robot.hand_clearance, robot.hand_height_max,
-                   robot.hand_speed_limit, robot.hand_acceleration_limit)
+        low, high = 2 * params.ball.radius + robot.hand_clearance, robot.hand_height_max
+        if arm is None:
+            return cls(low, high, robot.hand_speed_limit, robot.hand_acceleration_limit)
+        return cls(max(low, arm.path.lower), min(high, arm.path.upper), robot.hand_speed_limit,
+                   robot.hand_acceleration_limit, acceleration_imposed=False)
 
 
 @dataclass(frozen=True)
@@ -228,6 +243,9 @@ class OptimalControlProblem:
     harmonics : K of the Fourier series.
     stability_margin : every optimum keeps ρ(M) ≤ 1 − margin [-], in [0, 1).
     robust : the robust variant's settings (:class:`RobustSettings`), or None.
+    arm : the arm's joint-torque, motor-torque and joint-speed limits along
+        the stroke (:class:`~analysis.optimal.arm_limits.ArmLimits`), or None
+        for the ideal robot.
     """
 
     params: ParameterSet
@@ -239,6 +257,12 @@ class OptimalControlProblem:
     harmonics: int = 10
     stability_margin: float = 0.05
     robust: RobustSettings | None = None
+    arm: object = None
+
+    @property
+    def robot(self) -> str:
+        """``"lwr"`` with the arm's limits, else ``"ideal"``."""
+        return "ideal" if self.arm is None else "lwr"
 
     def __post_init__(self):
         if self.objective not in OBJECTIVES:
@@ -250,7 +274,7 @@ class OptimalControlProblem:
 
     @classmethod
     def for_baseline(cls, params: ParameterSet, objective: str, codesign: bool = False,
-                     robust: "bool | RobustSettings" = False,
+                     robust: "bool | RobustSettings" = False, robot: str = "ideal",
                      **changes) -> "OptimalControlProblem":
         """The problem of the paper's task at a parameter point.
 
@@ -267,6 +291,9 @@ class OptimalControlProblem:
         robust : bool or RobustSettings
             The robust variant: True for the :class:`RobustSettings` defaults,
             or the settings (the problem takes their harmonics).
+        robot : {"ideal", "lwr"}
+            ``"lwr"``: the arm's limits (:func:`~analysis.optimal.arm_limits.arm_limits_of`)
+            instead of the hand-acceleration proxy.
         **changes
             Further fields (``bounds``, ``harmonics``, ``stability_margin``,
             ``robust`` settings).
@@ -286,8 +313,14 @@ class OptimalControlProblem:
             changes["robust"] = RobustSettings()
         if changes.get("robust") is not None:
             changes.setdefault("harmonics", changes["robust"].harmonics)
-        return cls(params, objective, DribblingTask.of_baseline(params), HandLimits.of(params),
-                   codesign, **changes)
+        if robot not in ROBOTS:
+            raise ValueError(f"--robot: unknown robot {robot!r}; allowed: {', '.join(ROBOTS)}")
+        arm = None
+        if robot == "lwr":
+            from analysis.optimal.arm_limits import arm_limits_of
+            arm = arm_limits_of(params)
+        return cls(params, objective, DribblingTask.of_baseline(params),
+                   HandLimits.of(params, arm), codesign, arm=arm, **changes)
 
     def with_task(self, **changes) -> "OptimalControlProblem":
         """The same problem with other task values, e.g. ``apex_height=0.6``
@@ -298,8 +331,10 @@ class OptimalControlProblem:
         """One line for messages: objective, task, hand limits, ρ bound and K."""
         extra = (" with finger co-design" if self.codesign else "") + \
             (f", robust over {len(self.robust.corners)} corners" if self.robust else "")
+        reach = f"|d2z_H/dt2| <= {self.limits.acceleration:g} m/s^2" if self.arm is None else \
+            "the LWR 4's joint torques, motor torques and joint speeds"
         return (f"{self.objective}{extra}: T = {self.task.period:g} s, apex "
                 f"{self.task.apex_height:.4g} m, |dz_H/dt| <= {self.limits.speed:g} m/s, "
-                f"|d2z_H/dt2| <= {self.limits.acceleration:g} m/s^2, z_H in "
+                f"{reach}, z_H in "
                 f"[{self.limits.height_min:.3g}, {self.limits.height_max:.3g}] m, "
                 f"rho <= {1 - self.stability_margin:g}, K = {self.harmonics}")

@@ -237,6 +237,10 @@ class Cycle:
     """The hand stiffness K_H [N/m] of the orbit's parameters."""
     apex_state: ca.MX
     """The state at the apex (the end of phase 4)."""
+    force_times: ca.MX = None
+    """The times of :attr:`forces`' samples, on the hand series' clock [s]."""
+    velocities: ca.MX = None
+    """The ball's velocity at those samples [m/s]."""
 
 
 def periodic_cycle(opti: ca.Opti, problem: OptimalControlProblem, disc,
@@ -343,7 +347,7 @@ def periodic_cycle(opti: ca.Opti, problem: OptimalControlProblem, disc,
     monodromy = ca.mtimes(ca.vertcat(ca.horzcat(1, d[2]), ca.horzcat(0, 1)), monodromy)
     t = t + d[2]
     # 4, 5. Hand contact, rising to the apex, then falling to the exit.
-    forces, powers, work = [], [], 0
+    forces, powers, work, force_times, velocities = [], [], 0, [], []
     k_hand = hand_stiffness(parameter_symbols(p))
     for nodes, steps, duration, sign in ((x_rise, disc.rise_steps, d[3], 1),
                                          (None, disc.fall_steps, d[4], -1)):
@@ -364,6 +368,8 @@ def periodic_cycle(opti: ca.Opti, problem: OptimalControlProblem, disc,
             monodromy = ca.mtimes(ca.reshape(phi, 2, 2), monodromy)
             forces.append(force)
             powers.append(power)
+            velocities.append(vel)
+            force_times += [shift(t + j * h + h * (k + 1) / (n + 1)) for k in range(n)]
             work = work + w_step
             if nodes is not None and j == steps - 1:
                 opti.subject_to(x1[1] == 0)                           # the apex
@@ -374,4 +380,4 @@ def periodic_cycle(opti: ca.Opti, problem: OptimalControlProblem, disc,
     opti.subject_to(d >= 1e-4)
     return Cycle(monodromy, dissipation, work, ca.vertcat(*forces), ca.vertcat(*powers),
                  ca.vertcat(*peaks_floor), origin_time, origin_state, to_origin, k_hand,
-                 x_rise[:, -1])
+                 x_rise[:, -1], ca.vertcat(*force_times), ca.vertcat(*velocities))

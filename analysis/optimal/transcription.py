@@ -30,16 +30,20 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from analysis.optimal.arm_limits import arm_limit_constraints
 from analysis.optimal.constraints import (CodesignDecisions, codesign_constraints, corner_cycles,
                                           hand_limits, jury_conditions)
 from analysis.optimal.initial_guess import baseline_guess
 from analysis.optimal.objectives import objective_cost, regularised, spectral_radius_bound
 from analysis.optimal.problem import OptimalControlProblem
-from analysis.optimal.shooting import CycleDecisions, CycleFunctions, periodic_cycle
+from analysis.optimal.shooting import CycleDecisions, CycleFunctions, fourier_series, periodic_cycle
 from controllers.trajectories import FourierTrajectory
 from sim.vertical.steps import MODEL_KEYS, TaylorSettings
 
 __all__ = ["Discretisation", "OptimalResult", "solve", "Transcription"]
+
+#: Key of a solution's multipliers (λ_x, λ_g) in ``OptimalResult.values``.
+_MULTIPLIERS = "_multipliers"
 
 
 @dataclass(frozen=True)
@@ -179,6 +183,14 @@ class Transcription:
         functions = CycleFunctions.build(self.K, disc.samples, self.settings)
         cycle = periodic_cycle(opti, prob, disc, functions, self.c, p, self.nominal, self.apex)
         accelerations = hand_limits(opti, prob.limits, disc, functions.hand, self.c, period)
+        #: Lifted variables and the expressions they equal (initialised from them).
+        self.lifted = []
+        if prob.arm is not None:
+            k = MODEL_KEYS.index("ball.mass")
+            self.lifted = arm_limit_constraints(opti, prob.arm, fourier_series(self.c, self.K), period,
+                                  {"times": cycle.force_times, "forces": cycle.forces,
+                                   "velocities": cycle.velocities, "stiffness": cycle.k_hand,
+                                   "mass": p[k]})
         rho, self.epigraph = spectral_radius_bound(opti, prob.objective, prob.stability_margin)
         jury_conditions(opti, cycle.monodromy, rho)
         self.corners = [] if prob.robust is None else \
@@ -234,7 +246,24 @@ class Transcription:
             # directions (measured: 50-70 iterations from the fixed-hand optimum,
             # against about 200 with BFGS updates).
             options["ipopt.limited_memory_update_type"] = "sr1"
+        if self.problem.arm is not None:
+            options.update(self.ARM_OPTIONS)
         self._solver = ca.nlpsol("ocp", "ipopt", self._nlp, options)
+
+    #: IPOPT's further options for the arm's problem (``robot="lwr"``), whose
+    #: bounds are many and near-active. The exact Hessian: quasi-Newton steps
+    #: took 257-408 iterations cold and as many warm, the exact Hessian 91-134
+    #: cold, for a longer build (measured at the default point). A warm start
+    #: takes the neighbouring solution's multipliers and leaves its iterates
+    #: where they are (a primal start alone was pushed off the active bounds
+    #: and took 1500 iterations; with them, 16). One solver serves both: the
+    #: build is most of a cold solve.
+    ARM_OPTIONS = {"ipopt.hessian_approximation": "exact",
+                   "ipopt.warm_start_init_point": "yes",
+                   "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_bound_frac": 1e-9,
+                   "ipopt.warm_start_slack_bound_push": 1e-9,
+                   "ipopt.warm_start_slack_bound_frac": 1e-9,
+                   "ipopt.warm_start_mult_bound_push": 1e-9}
 
     def set_problem_values(self, params=None, apex_height: float | None = None) -> None:
         """New parameter values and task apex for the same NLP (co-design keys
@@ -291,18 +320,26 @@ class Transcription:
                 opti.set_initial(var, initial[name.split("_", 1)[1]])
             elif name.startswith("corner") and name.endswith("_offset"):
                 opti.set_initial(var, 0.0)
+        for var, expression in self.lifted:
+            opti.set_initial(var, opti.debug.value(expression, opti.initial()))
         x0 = np.array(opti.debug.value(opti.x, opti.initial())).ravel()
         p0 = self.parameter_values()
         lbg, ubg = (np.array(b).ravel() for b in self._bounds(p0))
-        solver = self._solver
+        solver, start = self._solver, {}
+        multipliers = initial.get(_MULTIPLIERS)
+        if self.problem.arm is not None and multipliers is not None and multipliers[0] == id(self):
+            start = {"lam_x0": multipliers[1], "lam_g0": multipliers[2]}
         t0 = time.perf_counter()
-        out = solver(x0=x0, p=p0, lbg=lbg, ubg=ubg)
+        out = solver(x0=x0, p=p0, lbg=lbg, ubg=ubg, **start)
         seconds = time.perf_counter() - t0
         stats = solver.stats()
         ipopt_status = str(stats.get("return_status", "unknown"))
         x = np.array(out["x"]).ravel()
         read = self._read(x, p0)
         values = {n: np.array(v) for n, v in zip(self._names, read[:len(self._names)])}
+        # (this NLP, λ_x, λ_g): a warm start of the same NLP takes them.
+        values[_MULTIPLIERS] = (id(self), np.array(out["lam_x"]).ravel(),
+                                np.array(out["lam_g"]).ravel())
         (cost, work, forces, powers, floor_forces, monodromy, dissipation, origin_time,
          origin_state, to_origin, corner_monodromies, corner_apexes) = \
             (np.array(v) for v in read[len(self._names):])
@@ -363,9 +400,10 @@ def _limit_violation(trajectory: FourierTrajectory, prob: OptimalControlProblem,
     z = trajectory.evaluate(tau, T, 0)
     v = trajectory.evaluate(tau, T, 1)
     a = trajectory.evaluate(tau, T, 2)
+    accel = np.max(np.abs(a) / lim.acceleration - 1) if lim.acceleration_imposed else -np.inf
     return float(max(np.max((lim.height_min - z) / lim.height_min),
                      np.max((z - lim.height_max) / lim.height_max),
-                     np.max(np.abs(v) / lim.speed - 1), np.max(np.abs(a) / lim.acceleration - 1)))
+                     np.max(np.abs(v) / lim.speed - 1), accel))
 
 
 def solve(problem: OptimalControlProblem, initial: dict | None = None,

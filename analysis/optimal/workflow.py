@@ -44,7 +44,8 @@ def _structure(problem: OptimalControlProblem, disc: Discretisation) -> tuple:
     """What an NLP fixes; everything else (parameters, apex) is an NLP parameter."""
     return (problem.objective, problem.codesign, problem.harmonics, problem.stability_margin,
             problem.limits, problem.bounds, problem.task.period, disc,
-            problem.params.hand.fingers, problem.params.hand.finger_width, problem.robust)
+            problem.params.hand.fingers, problem.params.hand.finger_width, problem.robust,
+            None if problem.arm is None else problem.arm.identity)
 
 
 def transcription_for(problem: OptimalControlProblem,
