@@ -70,6 +70,9 @@ _EXPORTS = {
     "metrics": ["OrbitMetrics", "MetricLabel", "METRIC_LABELS", "orbit_metrics",
                 "polynomial_maximum", "period_apexes"],
     "optimal.ablation": ["ABLATIONS", "robust_ablation"],
+    "optimal.arm_limits": ["ArmLimitSettings", "StrokePath", "stroke_path", "ArmLimits",
+                           "arm_limits_of", "arm_limit_constraints", "ArmDemand", "arm_demand",
+                           "played_arm_demand", "series_derivatives"],
     "optimal.comparison": ["OptimumRecord", "ComparisonRow", "Comparison", "compare"],
     "optimal.constraints": ["hand_limits", "jury_conditions", "corner_cycles", "CodesignDecisions",
                             "codesign_box", "codesign_constraints"],
@@ -78,7 +81,7 @@ _EXPORTS = {
                            "regularised"],
     "optimal.problem": [
         "OBJECTIVES", "PHASES", "DribblingTask", "HandLimits", "CodesignBounds",
-        "OptimalControlProblem", "ObjectiveError", "RobustSettings", "ROBUST_CORNERS"
+        "OptimalControlProblem", "ObjectiveError", "RobustSettings", "ROBUST_CORNERS", "ROBOTS"
     ],
     "optimal.shooting": ["fourier_series", "hand_motion_function", "contact_step_function",
                          "CycleFunctions", "CycleDecisions", "Cycle", "periodic_cycle"],
@@ -113,8 +116,8 @@ _EXPORTS = {
     "trajectory_measures": [
         "BasinSettings", "RobustnessSettings", "Basin", "Robustness", "Recovery",
         "RECOVERY_STARTS", "TrajectoryMeasures", "basin_of_attraction", "robustness",
-        "recovery_6dof", "other_attractors", "cycle_series", "measure_trajectory",
-        "with_trajectory_file"
+        "recovery_6dof", "ArmReplay", "arm_replay", "other_attractors", "cycle_series",
+        "measure_trajectory", "with_trajectory_file"
     ],
     "validation": [
         "TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "task_apex",

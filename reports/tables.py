@@ -114,15 +114,35 @@ _COMPARISON_COLUMNS = (
 )
 
 
+#: The columns of the rows played on the arm (``compare --robot lwr``).
+_ARM_COLUMNS = (
+    ("on the arm", lambda r, m: None if r.arm is None else r.arm.status, "{}"),
+    ("arm on task", lambda r, m: None if r.arm is None else
+     f"{r.arm.recovery.on_task}/{r.arm.recovery.starts}", "{}"),
+    ("arm max|τ|/τ_max", lambda r, m: None if r.arm is None else r.arm.peak_torque_share,
+     "{:.2f}"),
+    ("arm max|F_H| [N]", lambda r, m: None if r.arm is None else
+     r.arm.metrics.get("peak_hand_force"), "{:.1f}"),
+    ("dense replay max|τ|/τ_max", lambda r, m: None if r.optimum is None
+     or r.optimum.arm_demand is None else
+     max(r.optimum.arm_demand.peak_torque_share, r.optimum.arm_demand.peak_motor_share),
+     "{:.2f}"),
+)
+
+
 def comparison_table(rows) -> tuple[list[str], list[list[str]]]:
     """(header, rows of formatted cells) of the comparison's rows
-    (:class:`analysis.optimal.comparison.ComparisonRow`)."""
-    header = [h for h, _, _ in _COMPARISON_COLUMNS]
+    (:class:`analysis.optimal.comparison.ComparisonRow`); with the arm's
+    columns when a row was played on the arm."""
+    columns = _COMPARISON_COLUMNS
+    if any(getattr(row, "arm", None) is not None for row in rows):
+        columns = columns + _ARM_COLUMNS
+    header = [h for h, _, _ in columns]
     body = []
     for row in rows:
         m = row.orbit.metrics if row.orbit.is_orbit else None
         cells = []
-        for _, value, fmt in _COMPARISON_COLUMNS:
+        for _, value, fmt in columns:
             v = value(row, m)
             cells.append("—" if v is None or (isinstance(v, float) and not np.isfinite(v))
                          else fmt.format(v))

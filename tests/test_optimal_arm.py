@@ -62,27 +62,22 @@ def test_the_joint_path_holds_the_hand_on_the_stroke(params, limits):
         assert abs(path.null_direction @ (q - path.posture)) < 1e-9
 
 
-def test_the_path_form_is_pinocchios_inverse_dynamics(params, limits):
-    """τ_J = a·z̈ + b·ż² + c + d·F, the NLP's torques, against Pinocchio's
-    recursive Newton-Euler algorithm with the finger wrench through its own
-    frame Jacobian, along a stroke with a contact-like force: equal to 1e-8
-    N·m (the interpolated a, b, c, d are exact at their nodes)."""
+def _pinocchio_torques(params, limits, trajectory, period, times, force):
+    """τ_J of Pinocchio's recursive Newton-Euler algorithm along the stroke at
+    q = Q(z_H), with the finger wrench through its own frame Jacobian, and
+    our q̇ there: ((K, n) torques, (K, n) joint speeds)."""
+    from numpy.polynomial import chebyshev
     pin, model, data = _pinocchio(params)
-    period = params.trajectory.period
-    times = np.linspace(0, period, 41)
-    force = _synthetic_force(times, period)
-    demand = arm_demand(limits, STROKE, period, times, force)
     frame = model.getFrameId("hand_ee")
     base = np.diag([1.0, -1.0, -1.0])  # world axes in {0}
     lever = limits.path.hand_rotation @ np.array([0.0, limits.contact_offset,
                                                   -limits.plane_offset])
-    z = [np.array(v, float).ravel() for v in
-         series_derivatives(STROKE, ca.DM(times).T, period, 2)]
+    z = [np.array(v, float).ravel() * np.ones(len(times)) for v in
+         series_derivatives(trajectory, ca.DM(times).T, period, 2)]
     path = limits.path
     scale = 2 / (path.upper - path.lower)
-    from numpy.polynomial import chebyshev
-    worst = 0.0
-    for k, t in enumerate(times):
+    torques, speeds = [], []
+    for k in range(len(times)):
         s = (2 * z[0][k] - path.lower - path.upper) / (path.upper - path.lower)
         q = chebyshev.chebval(s, path.coefficients)
         d1 = chebyshev.chebval(s, chebyshev.chebder(path.coefficients, 1)) * scale
@@ -94,10 +89,24 @@ def test_the_path_form_is_pinocchios_inverse_dynamics(params, limits):
         jac = pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         f = np.array([0.0, 0.0, force[0][k]])
         wrench = np.concatenate([base.T @ f, base.T @ np.cross(lever, f)])
-        worst = max(worst, np.max(np.abs(tau - jac.T @ wrench - demand.joint_torques[k])))
-        np.testing.assert_allclose(demand.joint_speeds[k], dq, atol=1e-12)
+        torques.append(tau - jac.T @ wrench)
+        speeds.append(dq)
+    return np.array(torques), np.array(speeds)
+
+
+def test_the_path_form_is_pinocchios_inverse_dynamics(params, limits):
+    """τ_J = a·z̈ + b·ż² + c + d·F, the NLP's torques, against Pinocchio's
+    recursive Newton-Euler algorithm with the finger wrench through its own
+    frame Jacobian, along a stroke with a contact-like force: equal to 1e-8
+    N·m (the interpolated a, b, c, d are exact at their nodes)."""
+    period = params.trajectory.period
+    times = np.linspace(0, period, 41)
+    force = _synthetic_force(times, period)
+    demand = arm_demand(limits, STROKE, period, times, force)
+    torques, speeds = _pinocchio_torques(params, limits, STROKE, period, times, force)
+    np.testing.assert_allclose(demand.joint_speeds, speeds, atol=1e-12)
     assert np.max(np.abs(demand.joint_torques)) > 10.0
-    assert worst < 1e-8
+    assert np.max(np.abs(torques - demand.joint_torques)) < 1e-8
 
 
 def test_the_motor_torque_uses_exact_torque_rates(params, limits):
@@ -142,3 +151,32 @@ def test_the_problem_for_the_arm_drops_the_acceleration_proxy(params):
     assert "joint torques" in problem.describe()
     with pytest.raises(ValueError, match="allowed: ideal, lwr"):
         OptimalControlProblem.for_baseline(params, "peak-force", robot="puma")
+
+
+@pytest.mark.slow
+def test_an_optimum_for_the_arm_keeps_its_limits(params, tmp_path):
+    """``peak-force`` under the arm's limits: optimal, verified in playback,
+    its joint torques at the played orbit's samples those of Pinocchio to
+    1e-8 N·m, a dense replay (64 samples per engine step, the played force)
+    within every limit, and a warm re-solve 5 mm higher in under 40
+    iterations."""
+    from analysis.optimal import OptimalControlProblem
+    from analysis.optimal.arm_limits import played_arm_demand
+    from analysis.optimal.workflow import optimize, playback_parameters, verify, write_optimum
+    problem = OptimalControlProblem.for_baseline(params, "peak-force", robot="lwr")
+    result = optimize(problem)
+    assert result.ok, result.reason
+    path = write_optimum(result, tmp_path / "trajectory.json")
+    check = verify(result, path)
+    assert check.verified, check.reason
+    played = playback_parameters(result, path)
+    demand = played_arm_demand(problem.arm, played, check.orbit)
+    assert demand.within, demand.to_json()
+    picked = np.arange(0, demand.times.size, 37)
+    assert np.count_nonzero(demand.forces[picked, 0]) > 3  # some samples in contact
+    torques, _ = _pinocchio_torques(params, problem.arm, played.trajectory.hand_trajectory(),
+                                    problem.task.period, demand.times[picked],
+                                    demand.forces[picked].T)
+    assert np.max(np.abs(torques - demand.joint_torques[picked])) < 1e-8
+    warm = optimize(problem.with_task(apex_height=problem.task.apex_height + 0.005), result.values)
+    assert warm.ok and warm.iterations < 40

@@ -7,7 +7,9 @@
   :mod:`analysis.optimal.shooting` (the cycle: closed-form flights,
   Taylor-series multiple shooting of the contacts, the monodromy matrix from
   the steps' sensitivities), :mod:`analysis.optimal.constraints` (hand limits,
-  stability, robust corners, co-design) and :mod:`analysis.optimal.objectives`;
+  stability, robust corners, co-design), :mod:`analysis.optimal.arm_limits`
+  (the LWR 4's joint torques, motor torques and joint speeds along the
+  stroke, ``--robot lwr``) and :mod:`analysis.optimal.objectives`;
 * :mod:`analysis.optimal.initial_guess` — the paper's orbit as a cold start;
 * :mod:`analysis.optimal.workflow` — solve, write and verify a trajectory file;
 * :mod:`analysis.optimal.comparison` — the optima against the sinusoids

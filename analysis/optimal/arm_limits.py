@@ -244,7 +244,19 @@ def stroke_path(params: ParameterSet, arm=None,
 def series_derivatives(trajectory, t, period, order: int = 4) -> list:
     """z_H and its time derivatives up to ``order`` at t (CasADi or numbers):
     exact, from the series' closed-form Taylor coefficients
-    (:meth:`controllers.trajectories.FourierTrajectory.taylor`)."""
+    (:meth:`controllers.trajectories.FourierTrajectory.taylor`).
+
+    Parameters
+    ----------
+    trajectory : FourierTrajectory
+        The hand series (numbers or symbols).
+    t : float or casadi expression
+        The time(s) [s].
+    period : float
+        T [s].
+    order : int
+        The highest derivative [-].
+    """
     coeffs = trajectory.taylor(t, None, order, None, period, None)
     return [coeffs[n] * float(np.prod(np.arange(1, n + 1))) for n in range(order + 1)]
 
@@ -277,8 +289,21 @@ class ArmLimits:
     gravity: float
     """g [m/s²]."""
     settings: ArmLimitSettings = field(default_factory=ArmLimitSettings)
+    """How the limits are sampled and checked."""
     arm: object = None
     """The rigid-body model (:class:`sim.robot.arm.ArmModel`)."""
+
+    #: Cached CasADi functions and the rigid-body model: rebuilt, not pickled
+    #: (a comparison's rows come back from worker processes).
+    _TRANSIENT = ("load", "shares", "_path_series", "arm")
+
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k not in self._TRANSIENT}
+
+    def __setstate__(self, state: dict) -> None:
+        from sim.robot.arm import arm_model
+        self.__dict__.update(state)
+        self.arm = arm_model()
 
     @cached_property
     def identity(self) -> str:
@@ -527,6 +552,10 @@ class ArmDemand:
     joint_speeds: np.ndarray
     """(K, n) q̇ [rad/s]."""
     limits: ArmLimits
+    """The limits the shares are taken against."""
+    forces: np.ndarray | None = None
+    """(K, 3) the finger force up on the hand and its rates (F, Ḟ, F̈) [N, N/s,
+    N/s²]; None for the motion alone."""
 
     @property
     def peak_torque_share(self) -> float:
@@ -586,7 +615,8 @@ def arm_demand(limits: ArmLimits, trajectory, period: float, times=None,
     tau, tau_m, dq = (np.array(v).T for v in load(np.vstack([z[0], z[1], z[2], f]),
                                                  np.vstack([z[1], z[2], z[3], fd]),
                                                  np.vstack([z[2], z[3], z[4], fdd])))
-    return ArmDemand(times, tau, tau_m, dq, limits)
+    return ArmDemand(times, tau, tau_m, dq, limits,
+                     None if force is None else np.column_stack([f, fd, fdd]))
 
 
 def played_arm_demand(limits: ArmLimits, params: ParameterSet, orbit,

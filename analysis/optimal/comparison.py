@@ -70,6 +70,8 @@ class ComparisonRow(TrajectoryMeasures):
     peak_hand_acceleration, peak_hand_speed
         max |d²z_H/dt²| [m/s²] and max |dz_H/dt| [m/s] over a period (NaN for
         a failed solve).
+    arm
+        The row played on the arm (``compare --robot lwr``), or None.
     """
 
     name: str

@@ -32,7 +32,10 @@ the state at the start of phase 1, after T); no contact where a phase has
 none and contact where it has one; the hand's workspace (above a resting
 ball by :attr:`~sim.parameters.RobotParams.hand_clearance`, below
 :attr:`~sim.parameters.RobotParams.hand_height_max`) and its speed and
-acceleration limits (``robot.*``); a stable cycle: the monodromy matrix M of
+acceleration limits (``robot.*``), or for the arm (``robot="lwr"``) the
+LWR 4's joint torques, motor torques and joint speeds along the stroke in
+place of the acceleration proxy (:mod:`analysis.optimal.arm_limits`); a
+stable cycle: the monodromy matrix M of
 the cycle (the Jacobian of the stroboscopic map) inside the circle of radius
 1 − :attr:`OptimalControlProblem.stability_margin` by the Jury conditions
 for a 2×2 matrix, ``|det M| ≤ ρ²`` and ``ρ·|tr M| ≤ ρ² + det M``. With
