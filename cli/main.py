@@ -190,9 +190,21 @@ def _parse_guess(text: str, section: str, params) -> list[float]:
     return values
 
 
+def _json_values(value):
+    """``value`` with every non-finite float replaced by None (JSON null): a
+    value not measured (a failed row's peaks), whose reason the status gives."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _json_values(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_values(v) for v in value]
+    return value
+
+
 def _emit(args, payload: dict, text: str) -> None:
     if args.json:
-        sys.stdout.write(json.dumps(payload, allow_nan=False) + "\n")
+        sys.stdout.write(json.dumps(_json_values(payload), allow_nan=False) + "\n")
     else:
         sys.stdout.write(text.rstrip("\n") + "\n")
 

@@ -180,3 +180,14 @@ def test_an_optimum_for_the_arm_keeps_its_limits(params, tmp_path):
     assert np.max(np.abs(torques - demand.joint_torques[picked])) < 1e-8
     warm = optimize(problem.with_task(apex_height=problem.task.apex_height + 0.005), result.values)
     assert warm.ok and warm.iterations < 40
+
+
+def test_the_limits_travel_to_worker_processes(limits):
+    """Pickled (a comparison's rows come back from worker processes) without
+    their CasADi functions, rebuilt on arrival: the same identity and loads."""
+    import pickle
+    copy = pickle.loads(pickle.dumps(limits))
+    assert copy.identity == limits.identity
+    y = [0.5, 1.0, -20.0, 10.0]
+    for ours, theirs in zip(copy.load(y, y, y), limits.load(y, y, y)):
+        np.testing.assert_array_equal(np.array(ours), np.array(theirs))

@@ -68,6 +68,9 @@ class ArmLimitSettings:
     :attr:`check_samples` phases) [-]."""
     check_samples: int = 4000
     """Phases of the dense replay [-]."""
+    joint_speeds: bool = True
+    """Bound the joint speeds too (the data sheet's q̇_max, at which the real
+    arm stops); False bounds the torques alone (to tell which limit decides)."""
     path_degree: int = 28
     """Degree of the Chebyshev series of the joint path Q(z_H) [-]: the
     hand within 1e-9 m of the stroke at the default point."""
@@ -533,7 +536,8 @@ def arm_limit_constraints(opti: ca.Opti, limits: ArmLimits, trajectory, period: 
     y = ca.vertcat(heights, values[1, :], values[2, :], values[5, :])
     yd = ca.vertcat(values[1, :], values[2, :], values[3, :], values[6, :])
     ydd = ca.vertcat(values[2, :], values[3, :], values[4, :], values[7, :])
-    for share in limits.shares.map(values.shape[1])(y, yd, ydd):
+    shares = limits.shares.map(values.shape[1])(y, yd, ydd)
+    for share in shares if settings.joint_speeds else shares[:2]:
         _bounded(opti, share, settings.tightening)
     return [(heights, values[0, :])]
 

@@ -246,7 +246,9 @@ class Transcription:
             # directions (measured: 50-70 iterations from the fixed-hand optimum,
             # against about 200 with BFGS updates).
             options["ipopt.limited_memory_update_type"] = "sr1"
-        if self.problem.arm is not None:
+        if self.problem.arm is not None and self.problem.robust is None:
+            # (the robust problem's exact Hessian, of nine orbits' Taylor steps
+            # and their sensitivities, took more than 12 GB to build: measured)
             options.update(self.ARM_OPTIONS)
         self._solver = ca.nlpsol("ocp", "ipopt", self._nlp, options)
 
@@ -327,7 +329,8 @@ class Transcription:
         lbg, ubg = (np.array(b).ravel() for b in self._bounds(p0))
         solver, start = self._solver, {}
         multipliers = initial.get(_MULTIPLIERS)
-        if self.problem.arm is not None and multipliers is not None and multipliers[0] == id(self):
+        if self.problem.arm is not None and self.problem.robust is None \
+                and multipliers is not None and multipliers[0] == id(self):
             start = {"lam_x0": multipliers[1], "lam_g0": multipliers[2]}
         t0 = time.perf_counter()
         out = solver(x0=x0, p=p0, lbg=lbg, ubg=ubg, **start)
