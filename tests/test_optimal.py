@@ -177,6 +177,22 @@ def test_cli_infeasible_task_exits_0_with_the_result():
     assert data["status"] == "infeasible" and data["file"] is None
 
 
+def test_a_value_not_measured_is_null_in_the_json():
+    """A failed row's peaks are NaN in Python; the JSON of the command line,
+    which allows no NaN, carries null there (the status says why)."""
+    from cli.main import _json_values
+    payload = {"status": "infeasible", "peak": float("nan"),
+               "rows": [{"share": np.float64("inf"), "n": 3, "name": "x"}]}
+    assert json.loads(json.dumps(_json_values(payload), allow_nan=False)) == \
+        {"status": "infeasible", "peak": None, "rows": [{"share": None, "n": 3, "name": "x"}]}
+
+
+def test_cli_bad_robot_exits_2_naming_it():
+    proc = run_cli("optimize", "--objective", "energy", "--robot", "puma")
+    assert proc.returncode == 2
+    assert "--robot" in proc.stderr and "lwr" in proc.stderr
+
+
 def test_cli_bad_objective_exits_2_naming_it():
     proc = run_cli("optimize", "--objective", "speed")
     assert proc.returncode == 2
