@@ -436,6 +436,19 @@ class ArmReplay:
     """The run's :meth:`~sim.results.SimulationResult.metrics` with the arm's
     (:meth:`~sim.results.SimulationResult.robot_metrics`)."""
 
+    @classmethod
+    def failed(cls, reason: str, starts: int = len(RECOVERY_STARTS)) -> "ArmReplay":
+        """The replay of a row with nothing to play (no orbit, a failed solve).
+
+        Parameters
+        ----------
+        reason : str
+            Why there is nothing to play.
+        starts : int
+            The perturbed starts that were not played [-].
+        """
+        return cls("failed", reason, Recovery(starts, 0, False, []), None, {})
+
     def to_json(self) -> dict:
         """``status``, ``reason``, ``on_task`` (perturbed starts back on the task
         cycle), ``starts``, ``peak_torque_share`` [-], ``peak_hand_force`` [N],
@@ -618,6 +631,8 @@ def measure_trajectory(params: ParameterSet, basin: BasinSettings | None = Basin
     speed, accel = _hand_extremes(solver)
     out = TrajectoryMeasures(params, orbit, accel, speed)
     if not orbit.is_orbit:
+        if arm:
+            out.arm = ArmReplay.failed(f"no orbit to play: {orbit.reason}")
         return out
     apex = orbit.metrics.apex_height if task_apex is None else task_apex
     if recovery:

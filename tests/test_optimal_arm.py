@@ -9,12 +9,7 @@ import pytest
 
 from analysis.optimal.arm_limits import arm_demand, arm_limits_of, series_derivatives
 from controllers.trajectories import FourierTrajectory
-from sim import ParameterError, load_parameters
-
-
-@pytest.fixture(scope="module")
-def params():
-    return load_parameters()
+from sim import ParameterError
 
 
 @pytest.fixture(scope="module")
@@ -191,3 +186,13 @@ def test_the_limits_travel_to_worker_processes(limits):
     y = [0.5, 1.0, -20.0, 10.0]
     for ours, theirs in zip(copy.load(y, y, y), limits.load(y, y, y)):
         np.testing.assert_array_equal(np.array(ours), np.array(theirs))
+
+
+def test_a_row_with_nothing_to_play_is_a_failed_arm_replay():
+    """A failed solve's row still carries the contract's ``arm`` keys: status
+    ``failed``, none of the starts on task, no torque share."""
+    from analysis.trajectory_measures import RECOVERY_STARTS, ArmReplay
+    data = ArmReplay.failed("the optimisation ended infeasible").to_json()
+    assert {k: data[k] for k in ("status", "on_task", "starts", "peak_torque_share")} == \
+        {"status": "failed", "on_task": 0, "starts": len(RECOVERY_STARTS),
+         "peak_torque_share": None}

@@ -201,6 +201,9 @@ def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, code
         orbit = Orbit("failed", f"the optimisation ended {result.status}: {result.reason}",
                       "strobe", 1)
         failed = TrajectoryMeasures(params, orbit, float("nan"), float("nan"))
+        if arm is not None:
+            from analysis.trajectory_measures import ArmReplay
+            failed.arm = ArmReplay.failed(orbit.reason)
         return ComparisonRow.from_measures(name, failed, codesign, OptimumRecord(result))
     label = f"{name}{'-codesign' if codesign else ''}"
     path = write_optimum(result, Path(out_dir) / f"{label}.json")
