@@ -153,9 +153,10 @@ class FixedPointSolver:
     # --- Newton -------------------------------------------------------------
 
     def _max_step(self) -> np.ndarray:
+        hand = [0.05, 1.0] if self.model.n_x == 4 else []  # the arm's e [m], ė [m/s]
         if self.section == "strobe":
-            return np.array([0.1, 1.0])
-        return np.array([self.period / 8, 1.0])
+            return np.array([0.1, 1.0, *hand])
+        return np.array([self.period / 8, 1.0, *hand])
 
     #: Below this residual the next Newton evaluation is likely the last one:
     #: it keeps its dense trajectory, which :meth:`orbit_from` then reuses.
@@ -203,13 +204,13 @@ class FixedPointSolver:
         for it in range(1, max_iterations + 1):
             if norm < self.tolerance:
                 return y, ev, it - 1
-            step = -np.linalg.solve(ev.jacobian - np.eye(2), ev.residual)
+            step = -np.linalg.solve(ev.jacobian - np.eye(y.size), ev.residual)
             if not np.all(np.isfinite(step)):
                 raise NewtonFailure("singular Jacobian")
             if np.max(np.abs(step)) < self.step_tolerance:
                 y = y + step
                 if self.section == "floor":
-                    y = np.array([y[0] % self.period, y[1]])
+                    y = np.r_[y[0] % self.period, y[1:]]
                 return y, ev, it
             scale = np.max(np.abs(step) / self._max_step())
             if scale > 1:
@@ -233,7 +234,7 @@ class FixedPointSolver:
                 # Keep the phase in [0, T). The model is T-periodic and the
                 # residual lifted, so the trial's evaluation is the wrapped
                 # point's: kept, not repeated.
-                y = np.array([y[0] % self.period, y[1]])
+                y = np.r_[y[0] % self.period, y[1:]]
                 ev = dataclasses.replace(ev, point=y)
         if norm < self.tolerance:
             return y, ev, max_iterations
@@ -352,7 +353,7 @@ class FixedPointSolver:
             coordinates.
         """
         ev = self.map.evaluate(orbit.state, jacobian=True, parameters=True)
-        return -np.linalg.solve(ev.jacobian - np.eye(2), ev.parameter_jacobian)
+        return -np.linalg.solve(ev.jacobian - np.eye(ev.jacobian.shape[0]), ev.parameter_jacobian)
 
     def _lower_period(self, strobe) -> int | None:
         for d in range(1, self.k):
@@ -390,7 +391,8 @@ def same_orbit(orbit: Orbit, y, solver: FixedPointSolver) -> bool:
     if orbit.state is None:
         return False
     y = np.asarray(y)
-    scale = np.array([solver.period if solver.section == "floor" else 1.0, 1.0])
+    scale = np.ones(np.size(y))
+    scale[0] = solver.period if solver.section == "floor" else 1.0
     point = orbit.state
     for _ in range(solver.k):
         diff = np.abs(point - y)

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from analysis.arm_aware import arm_aware_decay, arm_aware_orbits
 from analysis.closed_loop_robustness import MODEL_SCALE_KEYS, mismatched_plant
 from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.metrics import METRIC_LABELS
@@ -40,7 +41,7 @@ from sim.results import SimulationResult
 from sim.scenarios import simulate
 
 __all__ = ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
-           "CHANGE_KINDS", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
+           "CHANGE_KINDS", "fitted_rate", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
            "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness",
            "POSTURE_HEIGHTS", "POSTURE_SCENARIOS", "PostureCase", "posture_sweep"]
 
@@ -80,9 +81,14 @@ ROBUSTNESS_CASES = (
 )
 
 
-def _fitted_rate(delta: np.ndarray) -> float:
+def fitted_rate(delta: np.ndarray) -> float:
     """exp of the least-squares slope of log|δ_k| over k; NaN with fewer than
-    three entries above 1e-7 m."""
+    three entries above 1e-7 m.
+
+    Parameters
+    ----------
+    delta : (K + 1,) δ_k, a perturbation's size at the strobe times [m].
+    """
     keep = np.abs(delta) > 1e-7
     if keep.sum() < 3:
         return math.nan
@@ -116,7 +122,7 @@ def decay_rate(nominal: SimulationResult, perturbed: SimulationResult,
         # multiple of the control period.
         out.append(vertical_state_at(run, np.minimum(strobe, run.log.time[-1]))[:, 0])
     delta = out[1] - out[0]
-    return _fitted_rate(delta), delta
+    return fitted_rate(delta), delta
 
 
 def one_dof_decay(params: ParameterSet, orbit: Orbit, perturbation: float = DECAY_PERTURBATION,
@@ -139,13 +145,16 @@ def one_dof_decay(params: ParameterSet, orbit: Orbit, perturbation: float = DECA
         x = np.asarray(solver.model.integrate(x, 0.0, solver.p, periods=1).x_end, dtype=float)
         delta.append(x[0] - x_star[0])
     delta = np.array(delta)
-    return _fitted_rate(delta), delta
+    return fitted_rate(delta), delta
 
 
 def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
     """The 1-DoF orbit, the ideal robot's ``regulation`` and the arm's, metric
     by metric (6-DoF: means over the last five cycles), and the decay of a
-    δz = :data:`DECAY_PERTURBATION` perturbation of the start.
+    δz = :data:`DECAY_PERTURBATION` perturbation of the start; with a fourth
+    column, the arm-aware 1-DoF model's prediction of the arm's
+    (:mod:`analysis.arm_aware`: its orbit continued from the 1-DoF one, its ρ
+    and the same decay on its return map).
 
     Parameters
     ----------
@@ -156,8 +165,10 @@ def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
     Returns
     -------
     dict: ``rows`` (per metric: ``metric``, ``unit``, ``one_dof``, ``ideal``,
-    ``arm``), ``runs`` {robot: SimulationResult}, ``decay`` {``ideal``, ``lwr``,
-    ``vertical``, ``one_dof``: δ_k},
+    ``arm``, ``arm_aware``), ``runs`` {robot: SimulationResult}, ``decay``
+    {``ideal``, ``lwr``, ``vertical``, ``one_dof``, ``arm_aware``: δ_k},
+    ``arm_aware`` the arm-aware :class:`~analysis.fixed_points.Orbit` (or its
+    ``no-orbit`` result),
     ``hand_yield`` the arm's largest hand height error [m], ``orbit``,
     ``statuses`` {``ideal``, ``arm``: the verdicts}.
     """
@@ -173,15 +184,27 @@ def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
                           robot=robot, progress=False, task_apex=apex)
         rates[robot], deltas[robot] = decay_rate(runs[robot], pushed)
     ideal, arm = runs["ideal"].metrics(), runs["lwr"].metrics()
+    aware = arm_aware_orbits(params, guess=orbit.strobe_state)
+    aware = aware.orbits[0] if aware.orbits else aware.explanation
+    predicted = {}
+    if aware.is_orbit:
+        predicted = aware.metrics.to_dict()
+        predicted["period"] = ref["period"]
     rows = [{"metric": METRIC_LABELS[key].label, "unit": METRIC_LABELS[key].unit,
-             "one_dof": float(ref[key]), "ideal": ideal.get(key), "arm": arm.get(key)}
+             "one_dof": float(ref[key]), "ideal": ideal.get(key), "arm": arm.get(key),
+             "arm_aware": predicted.get(key)}
             for key in COLUMN_METRICS]
     one_rate, deltas["one_dof"] = one_dof_decay(params, orbit)
+    aware_rate = None
+    if aware.is_orbit:
+        aware_rate, deltas["arm_aware"] = arm_aware_decay(params, aware, DECAY_PERTURBATION,
+                                                          DECAY_CYCLES)
     rows.append({"metric": "ρ, the largest multiplier modulus", "unit": "-",
-                 "one_dof": float(orbit.spectral_radius), "ideal": None, "arm": None})
+                 "one_dof": float(orbit.spectral_radius), "ideal": None, "arm": None,
+                 "arm_aware": aware.spectral_radius})
     rows.append({"metric": f"decay of a {1e3 * DECAY_PERTURBATION:g} mm perturbation per period "
                            f"(fitted over {DECAY_CYCLES})", "unit": "-", "one_dof": one_rate,
-                 "ideal": rates["ideal"], "arm": rates["lwr"]})
+                 "ideal": rates["ideal"], "arm": rates["lwr"], "arm_aware": aware_rate})
     # The same decay with the lateral laws off (the 1-DoF model's exact
     # restriction), which the arm cannot run.
     vertical = [simulate(params, "vertical", s0, progress=False, duration=(DECAY_CYCLES + 2)
@@ -189,8 +212,8 @@ def three_columns(params: ParameterSet, orbit: Orbit | None = None) -> dict:
                                                              start[1]))]
     rate, deltas["vertical"] = decay_rate(*vertical)
     rows.append({"metric": "the same in vertical (lateral laws off)", "unit": "-",
-                 "one_dof": one_rate, "ideal": rate, "arm": None})
-    return {"rows": rows, "runs": runs, "decay": deltas, "orbit": orbit,
+                 "one_dof": one_rate, "ideal": rate, "arm": None, "arm_aware": None})
+    return {"rows": rows, "runs": runs, "decay": deltas, "orbit": orbit, "arm_aware": aware,
             "hand_yield": runs["lwr"].robot_metrics()["hand_height_error"], "statuses":
             {"ideal": runs["ideal"].status, "arm": runs["lwr"].status}}
 

@@ -4,6 +4,10 @@
 * :class:`TouchdownMap` ``P_F^k`` on the floor-touchdown section ``z = r, v < 0``,
   in coordinates ``(phase, v)``: the k-th next touchdown.
 
+With the arm's hand (``VerticalModel(hand_model="arm")``) both sections add
+the hand's deflection from its command and its rate, ``(e, ė)``: the maps are
+4-dimensional, their Jacobians 4×4.
+
 Both return a :class:`MapEvaluation` with the image, the Jacobian with
 respect to the section coordinates and with respect to the parameter vector
 (ordered as :data:`sim.MODEL_KEYS`), obtained from the event-aware
@@ -75,7 +79,15 @@ class ReturnMap:
     """
 
     section = "none"
-    coordinates: tuple[str, str] = ("", "")
+    #: Names of the section coordinates with the ideal hand; the arm's hand
+    #: adds its deflection (:attr:`coordinates`).
+    base_coordinates: tuple[str, str] = ("", "")
+
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        """Names and units of the section coordinates: the ideal hand's two, and
+        with the arm's hand also its deflection e [m] and rate ė [m/s]."""
+        return self.base_coordinates + (("e [m]", "de/dt [m/s]") if self.model.n_x == 4 else ())
 
     def __init__(self, model: VerticalModel, p: np.ndarray, period_multiple: int = 1):
         if int(period_multiple) != period_multiple or period_multiple < 1:
@@ -127,7 +139,7 @@ class StroboscopicMap(ReturnMap):
     """P_S^k: ``(z, v)`` at t = 0 ↦ ``(z, v)`` at t = kT (hand phase 0)."""
 
     section = "strobe"
-    coordinates = ("z [m]", "v [m/s]")
+    base_coordinates = ("z [m]", "v [m/s]")
 
     def evaluate(self, point, jacobian: bool = False, parameters: bool = False,
                  dense: bool = False) -> MapEvaluation:
@@ -161,7 +173,7 @@ class TouchdownMap(ReturnMap):
     """
 
     section = "floor"
-    coordinates = ("phase [s]", "v [m/s]")
+    base_coordinates = ("phase [s]", "v [m/s]")
 
     def evaluate(self, point, jacobian: bool = False, parameters: bool = False,
                  dense: bool = False) -> MapEvaluation:
@@ -177,38 +189,41 @@ class TouchdownMap(ReturnMap):
         sim.IntegrationFailure
             If the k-th next touchdown does not come within (k + 4)·T.
         """
-        phase, v0 = (float(c) for c in point)
+        point = np.asarray(point, dtype=float).ravel()
+        phase, v0 = float(point[0]), float(point[1])
         if not v0 < 0:
             raise SectionError(f"touchdown velocity must be negative, got {v0!r} m/s")
         r = self.p[_RADIUS]
-        traj = self.model.integrate([r, v0], phase, self.p, floor_entries=self.k,
+        traj = self.model.integrate(np.r_[r, point[1:]], phase, self.p, floor_entries=self.k,
                                     t_max=phase + (self.k + 4) * self.period,
                                     jacobian=_jacobian_variant(jacobian, parameters), dense=dense)
         t_return = traj.t_end
-        v_return = traj.final_state[1]
-        image = np.array([t_return % self.period, v_return])
-        residual = np.array([t_return - self.k * self.period - phase, v_return - v0])
+        rest = traj.final_state[1:]  # v, and the arm's hand (e, ė)
+        image = np.r_[t_return % self.period, rest]
+        residual = np.r_[t_return - self.k * self.period - phase, rest - point[1:]]
         jac = jac_p = None
         if jacobian or parameters:
             s = traj.sensitivity
-            jac = np.array([[s.dt_dt0, s.dt_dx0[1]],
-                            [s.dx_dt0[1], s.dx_dx0[1, 1]]])
+            jac = np.block([[np.array([[s.dt_dt0]]), s.dt_dx0[None, 1:]],
+                            [s.dx_dt0[1:, None], s.dx_dx0[1:, 1:]]])
             if parameters:
                 # The start height is r itself, so r also acts through x0.
-                jac_p = np.vstack([s.dt_dp, s.dx_dp[1]])
+                jac_p = np.vstack([s.dt_dp, s.dx_dp[1:]])
                 jac_p[0, _RADIUS] += s.dt_dx0[0]
-                jac_p[1, _RADIUS] += s.dx_dx0[1, 0]
+                jac_p[1:, _RADIUS] += s.dx_dx0[1:, 0]
                 jac_p[0, _PERIOD] -= self.k  # lifted phase t_return − kT
-        return MapEvaluation(np.array([phase, v0]), image, residual, jac, jac_p, traj)
+        return MapEvaluation(np.r_[phase, point[1:]], image, residual, jac, jac_p, traj)
 
     def to_strobe(self, point) -> np.ndarray:
         """The state (z, v) [m, m/s] at the first multiple of T after the touchdown
         ``point`` = (phase, v) [s, m/s], i.e. at the next hand phase 0."""
-        phase, v0 = (float(c) for c in point)
+        point = np.asarray(point, dtype=float).ravel()
+        phase = float(point[0])
         cycles = np.ceil(phase / self.period + 1e-12)
         if cycles * self.period <= phase:
             cycles += 1
-        traj = self.model.integrate([self.p[_RADIUS], v0], phase, self.p, periods=cycles)
+        traj = self.model.integrate(np.r_[self.p[_RADIUS], point[1:]], phase, self.p,
+                                    periods=cycles)
         return traj.final_state
 
     def from_strobe(self, state) -> np.ndarray:
@@ -216,7 +231,7 @@ class TouchdownMap(ReturnMap):
         ``state`` = (z, v) [m, m/s] at t = 0 (phase taken modulo T)."""
         traj = self.model.integrate(np.asarray(state, dtype=float), 0.0, self.p,
                                     floor_entries=1, t_max=(self.k + 4) * self.period)
-        return np.array([traj.t_end % self.period, traj.final_state[1]])
+        return np.r_[traj.t_end % self.period, traj.final_state[1:]]
 
 
 def _jacobian_variant(jacobian: bool, parameters: bool) -> str | None:

@@ -471,7 +471,8 @@ class FullRobotStudy:
     """``regulation`` and ``tracking`` on the arm at the report's own parameters
     (the paper's stroke and gains, no task file): the paper's Fig. 13-14."""
     cartesian_mass: float
-    """Λ_zz, the hand's effective mass along z at the ``regulation`` pose [kg]."""
+    """Λ_z, the hand's effective mass along z at the ``regulation`` pose, the
+    arm-aware model's (:func:`sim.robot.lwr.vertical_impedance`) [kg]."""
     postures: list
     """:func:`analysis.full_robot.posture_sweep` at the report's own
     parameters: the paper's stroke against the joints' ratings, and the
@@ -491,10 +492,9 @@ def full_robot(params: ParameterSet, comparison_rows=(),
     """
     from analysis.full_robot import (arm_robustness, posture_sweep, three_columns,
                                      trajectories_on_arm)
-    from analysis.robot_control import (regulation_hand, closed_loop_poles, joint_modes,
+    from analysis.robot_control import (closed_loop_poles, joint_modes,
                                         linearised_arm, stroke_tracking)
-    from sim.robot.arm import arm_model
-    from sim.robot.lwr import arm_start, cartesian_inertia, task_parameters
+    from sim.robot.lwr import task_parameters, vertical_impedance
 
     task = task_parameters(params)
     columns = three_columns(task)
@@ -505,11 +505,7 @@ def full_robot(params: ParameterSet, comparison_rows=(),
     orbit = columns["orbit"]
     tracking = simulate(task, "tracking", orbit_start(task, orbit), robot="lwr", progress=False,
                         task_apex=task_apex(task, orbit))
-    posture = arm_start(task, regulation_hand(task)).posture
-    mass = cartesian_inertia(arm_model(), posture, task.robot.base_height, task.gravity)
-    # Λ's z-z entry alone would leave out the coupling: the mass a vertical
-    # force meets is 1/(Λ⁻¹)_zz.
-    effective = 1.0 / np.linalg.inv(mass)[2, 2]
+    effective = vertical_impedance(task).effective_mass
     return FullRobotStudy(
         task, columns, closed_loop_poles(linearised_arm(task)), joint_modes(task),
         stroke_tracking(task, preset.stroke_accelerations),

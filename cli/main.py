@@ -56,8 +56,14 @@ def _parser() -> argparse.ArgumentParser:
                    help="Poincaré section: hand phase 0 (t = kT) or the floor touchdown")
     p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1,
                    metavar="K", help="orbits of period K·T")
-    p.add_argument("--guess", metavar="A,B", help="start point in section coordinates")
+    p.add_argument("--guess", metavar="A,B", help="start point in section coordinates (with "
+                                                  "--robot lwr also A,B,E,DE: the hand's "
+                                                  "deflection [m] and its rate [m/s])")
     p.add_argument("--all", action="store_true", help="every distinct dribbling orbit found")
+    p.add_argument("--robot", default="ideal", choices=("ideal", "lwr"),
+                   help="ideal (the hand on its command, the default) or lwr: the arm-aware "
+                        "1-DoF model, the hand as the LWR 4's effective mass behind its "
+                        "impedance (state with the hand's deflection e and its rate)")
 
     p = sub.add_parser("region", help="classify a grid of parameter points, with exact boundaries")
     _common(p)
@@ -172,14 +178,15 @@ def _resolve_params(args):
     return load_parameters(args.params, overrides)
 
 
-def _parse_guess(text: str, section: str, params) -> list[float]:
+def _parse_guess(text: str, section: str, params, lengths=(2,)) -> list[float]:
     parts = text.split(",")
     try:
         values = [float(s) for s in parts]
     except ValueError:
         values = []
-    if len(values) != 2 or not all(math.isfinite(v) for v in values):
-        raise UsageError(f"--guess: expected two numbers A,B, got {text!r}")
+    if len(values) not in lengths or not all(math.isfinite(v) for v in values):
+        allowed = " or ".join(("two numbers A,B", "four numbers A,B,E,DE")[:len(lengths)])
+        raise UsageError(f"--guess: expected {allowed}, got {text!r}")
     if section == "floor":
         period = params.trajectory.period
         if not 0 <= values[0] < period:
@@ -218,7 +225,8 @@ def _cmd_params(args) -> int:
 def _orbit_text(o: dict) -> str:
     lines = [f"status: {o['status']}" + (f" ({o['reason']})" if o["reason"] else "")]
     if o["state"] is not None:
-        names = ("z [m]", "v [m/s]") if o["section"] == "strobe" else ("phase [s]", "v [m/s]")
+        names = (("z [m]", "v [m/s]") if o["section"] == "strobe" else ("phase [s]", "v [m/s]")) \
+            + ("e [m]", "de/dt [m/s]")
         lines.append(f"section: {o['section']}, period multiple {o['period_multiple']}")
         lines.append("state: " + ", ".join(f"{n} = {v:.10g}" for n, v in zip(names, o["state"])))
         lines.append("multipliers: " + ", ".join(f"{re:.8g}{im:+.8g}j" for re, im in o["multipliers"]))
@@ -231,7 +239,11 @@ def _orbit_text(o: dict) -> str:
 def _cmd_fixed_point(args) -> int:
     from analysis import FixedPointSolver, best_orbit, search_orbits
     params = _resolve_params(args)
-    guess = _parse_guess(args.guess, args.section, params) if args.guess else None
+    arm = args.robot == "lwr"
+    guess = _parse_guess(args.guess, args.section, params, (2, 4) if arm else (2,)) \
+        if args.guess else None
+    if arm:
+        return _arm_aware_fixed_point(args, params, guess)
     solver = FixedPointSolver(params, args.section, args.period_multiple)
     if args.all:
         result = search_orbits(solver, guess=guess)
@@ -240,6 +252,25 @@ def _cmd_fixed_point(args) -> int:
     else:
         payload = best_orbit(solver, guess).to_json(params)
         _emit(args, payload, _orbit_text(payload))
+    return 0
+
+
+def _arm_aware_fixed_point(args, params, guess) -> int:
+    """``fixed-point --robot lwr``: the arm-aware model's orbits, each JSON object
+    with ``"robot": "lwr"`` and the arm's hand (``"arm_hand"``)."""
+    from analysis.arm_aware import arm_aware_orbits
+    from sim.robot.lwr import vertical_impedance
+    hand = vertical_impedance(params)
+    extra = {"robot": "lwr", "arm_hand": {
+        "effective_mass": hand.effective_mass, "stiffness": hand.stiffness,
+        "damping": hand.damping, "damping_ratio": hand.damping_ratio,
+        "natural_frequency": hand.natural_frequency}}
+    result = arm_aware_orbits(params, args.section, args.period_multiple, guess, every=args.all)
+    payloads = [{**o.to_json(params), **extra} for o in (result.orbits or [result.explanation])]
+    if args.all:
+        _emit(args, {"orbits": payloads}, "\n\n".join(_orbit_text(o) for o in payloads))
+    else:
+        _emit(args, payloads[0], _orbit_text(payloads[0]))
     return 0
 
 

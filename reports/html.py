@@ -190,6 +190,51 @@ set-point, before any controller (<code>analysis.robot_control.stroke_demand</co
 """
 
 
+def _arm_aware_text(study) -> str:
+    """The fourth column: what the arm-aware 1-DoF model predicts of the arm."""
+    from sim.robot.lwr import vertical_impedance
+
+    aware = study.columns["arm_aware"]
+    hand = vertical_impedance(study.params)
+    model = (f"the 1-DoF model with the hand as the arm's effective vertical mass "
+             f"Λ_z = {hand.effective_mass:.2f} kg behind the impedance's K_z = {hand.stiffness:g} N/m "
+             f"and D_z = {hand.damping:.1f} N·s/m (ζ_z = {hand.damping_ratio:.2f}; Λ_z with the "
+             f"other five directions free, {hand.held_mass:.2f} kg with them held), the "
+             "commanded motion fed forward as the controller does, so that the hand yields "
+             "under the finger force")
+    if not aware.is_orbit:
+        return f"<p>The fourth column would be {model}; it has no orbit here: {_esc(aware.reason)}.</p>"
+    rows = {r["metric"]: r for r in study.columns["rows"]}
+    apex, work = rows["apex height"], rows["hand work per cycle"]
+    period = rows["period"]
+    decay = next(r for r in study.columns["rows"] if r["metric"].startswith("decay"))
+    rho = rows["ρ, the largest multiplier modulus"]["arm_aware"]
+
+    def share(row, column):
+        return 100 * abs(row[column] / row["arm"] - 1)
+
+    return f"""<p>The fourth column is {model} (its state adds the hand's deflection from the
+command and its rate; four multipliers). Against the arm: apex
+{1e3 * abs(apex['arm_aware'] - apex['arm']):.2f} mm off (the 1-DoF model
+{1e3 * abs(apex['one_dof'] - apex['arm']):.2f} mm), period
+{1e3 * abs(period['arm_aware'] - period['arm']):.2f} ms, hand work {share(work, 'arm_aware'):.2f} %
+off (the 1-DoF model {share(work, 'one_dof'):.2f} %). Its ρ = {_fmt(rho)} and the decay
+of the same perturbation on its map, {_fmt(decay['arm_aware'])} a period, against the arm's
+measured {_fmt(decay['arm'])}{_decay_comparison(decay)}.</p>"""
+
+
+def _decay_comparison(decay: dict) -> str:
+    """How the arm's measured decay compares with the arm-aware prediction."""
+    if decay["arm"] is None or decay["arm_aware"] is None or not (
+            math.isfinite(decay["arm"]) and math.isfinite(decay["arm_aware"])):
+        return ""
+    if abs(decay["arm"] - decay["arm_aware"]) <= 0.05:
+        return ": the prediction holds within 0.05"
+    faster = decay["arm"] < decay["arm_aware"]
+    return (f": the arm damps a perturbation {'faster' if faster else 'more slowly'} than the "
+            "yielding hand alone explains")
+
+
 def _robot_section(study, robot_tables) -> str:
     """Section 8: the analysis on the LWR 4."""
     columns, poles, stroke, trajectories, robustness, postures = robot_tables
@@ -237,7 +282,8 @@ the last five cycles; the decay is that of a 5 mm higher start: the ball's heigh
 strobe times kT less the unperturbed run's, its log fitted over six periods, and for the
 1-DoF column the same fit on the return map's iterates, which a near-double multiplier
 makes slower than ρ over six periods):</p>
-{_html_table(columns[0], columns[1], numeric_columns=(2, 3, 4, 5))}
+{_html_table(columns[0], columns[1], numeric_columns=(2, 3, 4, 5, 6, 7))}
+{_arm_aware_text(study)}
 <p>Where the arm differs: its apex is {1e3 * (apex['ideal'] - apex['arm']):.1f} mm lower
 and its hand does {100 * (1 - rows['hand work per cycle']['arm'] / rows['hand work per cycle']['ideal']):.0f} %
 less work per cycle: its hand stays up to {1e3 * study.columns['hand_yield']:.1f} mm from

@@ -269,7 +269,7 @@ def recovery_rows(rows) -> list[tuple]:
 
 
 COLUMNS_HEADER = ("metric", "unit", "1-DoF", "6-DoF, ideal robot", "6-DoF, LWR 4",
-                  "arm − ideal")
+                  "arm − ideal", "arm-aware 1-DoF", "arm-aware − arm")
 POLES_HEADER = ("mode", "natural frequency [Hz]", "damped frequency [Hz]", "damping ratio [-]",
                 "|z| [-]")
 STROKE_HEADER = ("peak acceleration [m/s²]", "amplitude [m]", "tracking error [m]",
@@ -294,12 +294,12 @@ def column_rows(columns: dict) -> list[tuple]:
     ----------
     columns : :func:`analysis.full_robot.three_columns`'s dict.
     """
-    rows = []
-    for r in columns["rows"]:
-        diff = (r["arm"] - r["ideal"] if r["arm"] is not None and r["ideal"] is not None
-                else None)
-        rows.append((r["metric"], r["unit"], r["one_dof"], r["ideal"], r["arm"], diff))
-    return rows
+    def difference(a, b):
+        return a - b if a is not None and b is not None else None
+
+    return [(r["metric"], r["unit"], r["one_dof"], r["ideal"], r["arm"],
+             difference(r["arm"], r["ideal"]), r["arm_aware"],
+             difference(r["arm_aware"], r["arm"])) for r in columns["rows"]]
 
 
 def pole_rows(poles: list[dict]) -> list[tuple]:

@@ -25,7 +25,8 @@ from sim.robot.joints import ARM_STATE_SIZE, JointParameters
 
 __all__ = ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters",
            "motor_torque_limits", "controller_stiffness", "impedance_gains", "cartesian_inertia", "inverse_kinematics",
-           "ArmStart", "arm_start", "IKError", "static_hand_load"]
+           "ArmStart", "arm_start", "IKError", "static_hand_load",
+           "VerticalImpedance", "vertical_impedance"]
 
 #: The shipped task the LWR 4 can dribble: a sine within its torques and
 #: integral lateral gains (its comments say why).
@@ -314,3 +315,112 @@ def static_hand_load(params: ParameterSet, hand: np.ndarray, arm: ArmModel | Non
     load = hand_load_wrench(np.zeros(6), np.zeros(3), rotation, body.mass, body.centre,
                             body.inertia, params.gravity)
     return np.array(load, dtype=float).ravel()
+
+
+@dataclass(frozen=True)
+class VerticalImpedance:
+    """The arm's hand along the vertical at the task pose, as the arm-aware
+    1-DoF model sees it (hand model ``"arm"`` of :class:`sim.VerticalModel`):
+    ``Λ_z·ë + D_z·ė + K_z·e = F`` for the deflection e = z_H − z_c under the
+    finger force F, the commanded motion fed forward exactly.
+
+    Λ_z is the mobility's inverse, 1/(J_z·M_θ⁻¹·J_zᵀ) with M_θ = M + b·B
+    (the links and the motors' apparent inertia b·B behind the torque loop)
+    and J_z the vertical row of the compliance centre's Jacobian: the mass a
+    vertical force meets when the other five directions, held by their own
+    springs of a few hertz, are free over a contact of some 40 ms. With those
+    directions held rigid it would be Λ_zz, :attr:`held_mass` (the other end
+    of the assumption, reported beside it). Left out: the joints'
+    compliance (their modes lie at 12-214 Hz, above the contact's 11 Hz), the
+    motors' friction, the change of Λ along the stroke (:attr:`stroke_masses`)
+    and the 1 kHz sampling.
+    """
+
+    effective_mass: float
+    """Λ_z [kg]."""
+    stiffness: float
+    """K_z, the impedance's vertical stiffness (``impedance.translational_stiffness``) [N/m]."""
+    damping: float
+    """D_z, the vertical entry of D_x as the controller designs it [N·s/m]."""
+    held_mass: float
+    """Λ_zz of the 6×6 Cartesian inertia (the other directions held) [kg]."""
+    stroke_masses: tuple[float | None, float | None]
+    """Λ_z at the stroke's lowest and highest command, z_c = offset ∓ amplitude
+    (None where the arm does not reach it) [kg]."""
+    posture: np.ndarray
+    """(n,) the set-point's joint positions, where Λ_z and D_x are taken [rad]."""
+
+    @property
+    def damping_ratio(self) -> float:
+        """ζ_z = D_z/(2·√(K_z·Λ_z)) [-]."""
+        return float(self.damping / (2 * np.sqrt(self.stiffness * self.effective_mass)))
+
+    @property
+    def natural_frequency(self) -> float:
+        """ω_z = √(K_z/Λ_z) [rad/s]."""
+        return float(np.sqrt(self.stiffness / self.effective_mass))
+
+    def values(self) -> np.ndarray:
+        """(Λ_z, K_z, D_z), the order of :data:`sim.vertical.steps.ARM_KEYS`."""
+        return np.array([self.effective_mass, self.stiffness, self.damping])
+
+
+def _vertical_mobility(arm: ArmModel, q, params: ParameterSet, centre) -> tuple[float, np.ndarray]:
+    """(J_z·M_θ⁻¹·J_zᵀ, Λ_θ) at q: the vertical mobility and the 6×6 inertia
+    with M_θ = M + b·B at the compliance centre."""
+    h0, g = params.robot.base_height, params.gravity
+    mass, _ = arm.functions["dynamics"](q, np.zeros(JOINTS), h0, g)
+    _, rotation, jac = arm.functions["kinematics"](q, h0)
+    lever = np.array(rotation) @ np.asarray(centre, dtype=float)
+    jac = np.array(centre_jacobian(ca.DM(np.array(jac)), ca.DM(lever)))
+    m_theta = np.array(mass) + np.diag(params.impedance.inertia_share
+                                       * joint_parameters(params).motor_inertia)
+    mobility = jac @ np.linalg.solve(m_theta, jac.T)
+    return float(mobility[2, 2]), np.linalg.inv(mobility)
+
+
+def vertical_impedance(params: ParameterSet, arm: ArmModel | None = None) -> VerticalImpedance:
+    """The arm's hand at the task pose along the vertical (see :class:`VerticalImpedance`).
+
+    The task pose is the set-point's (``regulation``'s start: the hand level
+    above ``lateral.*`` at ``trajectory.offset``), the compliance centre that
+    of ``impedance.compliance_centre`` at the contact distance l.
+
+    Parameters
+    ----------
+    params : the parameter set.
+    arm : the rigid-body model (default: the shipped LWR 4).
+
+    Raises
+    ------
+    sim.ParameterError
+        Naming ``trajectory.offset`` when the arm does not reach the set-point.
+    """
+    from analysis.robot_control import regulation_hand
+    from sim.parameters import ParameterError
+
+    arm = arm or arm_model()
+    h0 = params.robot.base_height
+    hand = regulation_hand(params)
+    rotation = np.array(euler_rotation(*hand[3:6]), dtype=float)
+    try:
+        posture = inverse_kinematics(hand[0:3], rotation, h0, arm)
+    except IKError as exc:
+        raise ParameterError("trajectory.offset",
+                             f"the arm does not reach the set-point: {exc}") from None
+    centre = compliance_centre(params, params.hand.contact_distance)
+    gains = impedance_gains(params, posture, arm, centre)
+    mobility, inertia = _vertical_mobility(arm, posture, params, centre)
+    masses = []
+    for sign in (-1.0, 1.0):
+        target = hand[0:3].copy()
+        target[2] += sign * params.trajectory.amplitude
+        try:
+            q = inverse_kinematics(target, rotation, h0, arm)
+            masses.append(1.0 / _vertical_mobility(arm, q, params, centre)[0])
+        except IKError:
+            masses.append(None)
+    result = VerticalImpedance(1.0 / mobility, float(gains.stiffness[2]),
+                               float(gains.damping[2, 2]), float(inertia[2, 2]),
+                               (masses[0], masses[1]), posture)
+    return result

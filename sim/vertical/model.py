@@ -66,11 +66,16 @@ class VerticalModel:
     compile : bool, optional
         Evaluate compiled step functions (default: unless ``DRIBBLE_COMPILE=0``
         or no C compiler is found; see :mod:`sim.compiled`).
+    hand_model : {"ideal", "arm"}, optional
+        The hand (:data:`sim.vertical.steps.HAND_MODELS`): the ideal velocity
+        source (state (z, v)) or the arm's hand behind its impedance (state
+        (z, v, e, ė); its parameters :data:`~sim.vertical.steps.ARM_KEYS`
+        end the parameter vector).
     """
 
     def __init__(self, shape: str | HandTrajectory = "paper",
                  contacts: tuple[str, ...] = CONTACTS, settings: TaylorSettings | None = None,
-                 compile: bool | None = None):
+                 compile: bool | None = None, hand_model: str = "ideal"):
         trajectory = trajectory_for(shape) if isinstance(shape, str) else shape
         unknown = set(contacts) - set(CONTACTS)
         if unknown:
@@ -78,10 +83,13 @@ class VerticalModel:
         self.enabled = tuple(c in contacts for c in CONTACTS)
         self.settings = settings or TaylorSettings()
         #: The symbolic step functions and signals.
-        self.steps = StepBuilder(trajectory, self.enabled, self.settings)
+        self.steps = StepBuilder(trajectory, self.enabled, self.settings, hand_model)
         self.trajectory = trajectory
+        self.hand_model = hand_model
         self.n_p = self.steps.n_p
-        self._head = 4 + self.n_p  # packed step input: z, v, t, limit (in periods), p
+        #: Length of the state: 2 (z, v), or 4 (z, v, e, ė) with the arm's hand.
+        self.n_x = self.steps.n_x
+        self._head = self.n_x + 2 + self.n_p  # packed step input: x, t, limit (in periods), p
         self.compile = compilation_enabled() if compile is None else bool(compile)
         self._coefficient_length = self.steps.coefficient_length
         self._aux_sx = self.steps.signal_function()
@@ -129,8 +137,9 @@ class VerticalModel:
         sources = source_digest(steps, sim.taylor, sim.events, sim.contact, sim.contact_metrics,
                                 controllers.trajectories)
         identity = self.trajectory.template_identity()
-        recipe = f"{sources}|{identity}|{self.enabled}|{self.settings}|{group}"
-        label = f"vertical-{identity}{'' if self.enabled[HAND] else '-nohand'}-{group}"
+        recipe = f"{sources}|{identity}|{self.enabled}|{self.settings}|{self.hand_model}|{group}"
+        label = (f"vertical-{identity}{'' if self.enabled[HAND] else '-nohand'}"
+                 f"{'-arm' if self.steps.arm else ''}-{group}")
         return compile_functions([self.steps.function_name(*v) for v in variants],
                                  lambda: [self.step_function(*v) for v in variants], label, recipe)
 
@@ -154,7 +163,9 @@ class VerticalModel:
 
     def parameter_vector(self, params: ParameterSet) -> np.ndarray:
         """The parameter vector p of a set: the values of :data:`MODEL_KEYS`, then
-        the data of its trajectory (the coefficients of a trajectory file).
+        the data of its trajectory (the coefficients of a trajectory file),
+        then, with the arm's hand, Λ_z, K_z and D_z of the arm at the set's task
+        pose (:func:`sim.robot.lwr.vertical_impedance`).
 
         Parameters
         ----------
@@ -163,14 +174,19 @@ class VerticalModel:
             (same number of data values), else ``ValueError``.
         """
         values = np.array([float(get(params)) for get in MODEL_GETTERS])
+        arm = np.zeros(0)
+        if self.steps.arm:
+            from sim.robot.lwr import vertical_impedance
+
+            arm = vertical_impedance(params).values()
         if not self.trajectory.data_size:
-            return values
+            return np.concatenate([values, arm])
         data = params.trajectory.loaded_file().trajectory.data() \
             if params.trajectory.shape == "file" else self.trajectory.data()
         if data.size != self.trajectory.data_size:
             raise ValueError(f"the trajectory of the parameter set has {data.size} data values, "
                              f"this model takes {self.trajectory.data_size}")
-        return np.concatenate([values, data])
+        return np.concatenate([values, data, arm])
 
     def signals(self, times: np.ndarray, states: np.ndarray, p: np.ndarray) -> dict:
         """Contact forces and hand motion on a time grid.
@@ -191,7 +207,7 @@ class VerticalModel:
             Parameter vector (:meth:`parameter_vector`).
         """
         times = np.asarray(times, dtype=float)
-        aux = self._aux_on(times.size)(states[:2], times, p)
+        aux = self._aux_on(times.size)(states[:self.n_x], times, p)
         in_floor = (aux[0] > 0) & self.enabled[0]
         in_hand = (aux[1] > 0) & self.enabled[1]
         return {
@@ -235,7 +251,8 @@ class VerticalModel:
     def _aux_on(self, size: int) -> FastFunction:
         """The auxiliary signals mapped over ``size`` samples (cached per size)."""
         if size not in self._aux_maps:
-            self._aux_maps[size] = FastFunction(self._aux_sx.map("aux_map", "serial", size, [2], []))
+            self._aux_maps[size] = FastFunction(self._aux_sx.map("aux_map", "serial", size, [2],
+                                                                 []))
         return self._aux_maps[size]
 
     def stiffnesses(self, p: np.ndarray) -> np.ndarray:
@@ -383,47 +400,46 @@ class VerticalModel:
         else:
             stop = periods if periods is not None else t_end / period
         cols = self.columns(jacobian)
-        head = self._head
+        head, nx = self._head, self.n_x
         fns = [self._packed(mode, jacobian, dense) for mode in range(3)]
         for fn in fns:
-            fn.input[4:head] = p
-        x = np.array(x0, dtype=float).ravel()[:2]
+            fn.input[nx + 2:head] = p
+        x = self._start_state(x0)
         t = float(t0)
         mode = self.initial_mode(x, t, p)
         start_mode = MODE_CONTACTS[mode]
-        jac = np.eye(3, cols).ravel(order="F") if cols else None
+        rows = nx + 1
+        jac = np.eye(rows, cols).ravel(order="F") if cols else None
         events: list[tuple[float, int, bool]] = []
         contact_time = [0.0, 0.0]
         segments: list[Segment] | None = [] if dense else None
         touchdowns = 0
-        n_jac = 3 * cols
+        n_jac = rows * cols
         pad = self._coefficient_length
-        z, v = float(x[0]), float(x[1])
         stop_time = stop * period - 4 * math.ulp(stop * period)
         isfinite = math.isfinite
-        jac_slice = slice(4, 4 + n_jac)
+        jac_slice = slice(nx + 2, nx + 2 + n_jac)
         for step in range(max_steps):
             fn = fns[mode]
             buf = fn.input
-            buf[0] = z
-            buf[1] = v
-            buf[2] = t
+            buf[0:nx] = x
+            buf[nx] = t
             limit = min(stop, self._next_breakpoint(t, period)) if mode == HAND_MODE else stop
-            buf[3] = limit
+            buf[nx + 1] = limit
             if cols:
                 buf[head:] = jac
             out = fn()
-            z1, v1, t1, code = float(out[0]), float(out[1]), float(out[2]), int(out[3])
-            if not (isfinite(z1) and isfinite(v1) and isfinite(t1)):
+            x1, t1, code = out[0:nx].copy(), float(out[nx]), int(out[nx + 1])
+            if not (np.all(np.isfinite(x1)) and isfinite(t1)):
                 raise IntegrationFailure(f"non-finite state at t = {t:.6g} s")
             if mode != FLIGHT_MODE:
                 contact_time[mode - 1] += t1 - t
             if cols:
                 jac = out[jac_slice].copy()
             if dense:
-                k = 4 + n_jac
+                k = nx + 2 + n_jac
                 segments.append(Segment(
-                    MODE_CONTACTS[mode], t, t1 - t, np.array([z, v]), np.array([z1, v1]),
+                    MODE_CONTACTS[mode], t, t1 - t, x.copy(), x1.copy(),
                     "event" if code in (FLOOR_SWITCH, HAND_SWITCH) else
                     ("time" if code == LIMIT else "step"),
                     (FLOOR if code == FLOOR_SWITCH else HAND) if code in (FLOOR_SWITCH, HAND_SWITCH)
@@ -431,7 +447,7 @@ class VerticalModel:
                     out[k + 1:k + 1 + pad].copy(),
                     out[k + 1 + pad:k + 1 + 2 * pad].copy() if mode == HAND_MODE else None,
                     out[k + 1 + 2 * pad:k + 1 + 2 * pad + len(SUMMARY)].copy()))
-            z, v, t = z1, v1, t1
+            x, t = x1, t1
             if code == CONTINUE:
                 continue
             # An event exactly at the stop time: the step functions report the
@@ -459,13 +475,13 @@ class VerticalModel:
             raise IntegrationFailure(f"more than {max_steps} steps before t = {t:.6g} s")
         sens = None
         if cols:
-            jm = jac.reshape((3, cols), order="F")
+            jm = jac.reshape((rows, cols), order="F")
             has_p = jacobian == "parameters"
-            sens = Sensitivity(jm[:2, :2].copy(), jm[:2, 2].copy(),
-                               jm[:2, 3:].copy() if has_p else None,
-                               jm[2, :2].copy(), float(jm[2, 2]), jm[2, 3:].copy() if has_p else None)
-        return HybridTrajectory(float(t0), t, np.array(x0, dtype=float).ravel()[:2],
-                                np.array([z, v]), events,
+            sens = Sensitivity(jm[:nx, :nx].copy(), jm[:nx, nx].copy(),
+                               jm[:nx, rows:].copy() if has_p else None,
+                               jm[nx, :nx].copy(), float(jm[nx, nx]),
+                               jm[nx, rows:].copy() if has_p else None)
+        return HybridTrajectory(float(t0), t, self._start_state(x0), x.copy(), events,
                                 (contact_time[0], contact_time[1]), start_mode, p, segments,
                                 sens, step + 1)
 
@@ -500,7 +516,8 @@ class VerticalModel:
             raise ValueError("give exactly one of floor_entries, floor_exits and periods")
         p = np.asarray(p, dtype=float)
         period = float(p[PERIOD_INDEX])
-        x = np.array(x0, dtype=float).reshape(-1, 2)
+        nx, rows = self.n_x, self.n_x + 1
+        x = np.array(x0, dtype=float).reshape(-1, nx)
         n = x.shape[0]
         t = np.array(t0, dtype=float).reshape(n)
         if periods is not None:
@@ -512,9 +529,10 @@ class VerticalModel:
         if jacobian == "parameters":
             raise ValueError("jacobian: 'parameters' is not offered for batches; use integrate")
         if cols and jacobian0 is not None:
-            jac = np.asarray(jacobian0, dtype=float).transpose(0, 2, 1).reshape(n, 3 * cols).copy()
+            jac = np.asarray(jacobian0, dtype=float).transpose(0, 2, 1).reshape(
+                n, rows * cols).copy()
         else:
-            jac = np.tile(np.eye(3, cols).ravel(order="F"), (n, 1)) if cols else None
+            jac = np.tile(np.eye(rows, cols).ravel(order="F"), (n, 1)) if cols else None
         mode = self._initial_modes(x, t, p)
         active = np.ones(n, dtype=bool)
         ok = np.zeros(n, dtype=bool)
@@ -523,7 +541,7 @@ class VerticalModel:
         touchdowns = np.zeros(n, dtype=int)
         lift_offs = np.zeros(n, dtype=int)
         head = self._head
-        width = head + 3 * cols
+        width = head + rows * cols
         for _ in range(max_steps):
             if not active.any():
                 break
@@ -534,30 +552,30 @@ class VerticalModel:
                 limit = stop[idx]
                 if md == HAND_MODE:
                     limit = np.minimum(limit, self.next_breakpoints(t[idx], period))
-                out = np.empty((idx.size, 4 + 3 * cols))
+                out = np.empty((idx.size, nx + 2 + rows * cols))
                 start = 0
                 for size in _batch_sizes(idx.size, chunk):
                     part = slice(start, min(start + size, idx.size))
-                    rows = idx[part]
+                    rows_ = idx[part]
                     fn = self._packed(md, jacobian, False, size)
                     buf = fn.input
-                    m = rows.size
-                    buf[:m, 0:2] = x[rows]
-                    buf[:m, 2] = t[rows]
-                    buf[:m, 3] = limit[part]
-                    buf[:m, 4:head] = p
+                    m = rows_.size
+                    buf[:m, 0:nx] = x[rows_]
+                    buf[:m, nx] = t[rows_]
+                    buf[:m, nx + 1] = limit[part]
+                    buf[:m, nx + 2:head] = p
                     if cols:
-                        buf[:m, head:width] = jac[rows]
+                        buf[:m, head:width] = jac[rows_]
                     if m < size:
                         buf[m:] = buf[0]
                     out[part] = fn()[:m]
                     start += m
-                code = out[:, 3].astype(int)
-                x[idx] = out[:, :2]
-                t[idx] = out[:, 2]
+                code = out[:, nx + 1].astype(int)
+                x[idx] = out[:, :nx]
+                t[idx] = out[:, nx]
                 if cols:
-                    jac[idx] = out[:, 4:4 + 3 * cols]
-                bad = ~np.all(np.isfinite(out[:, :3]), axis=1)
+                    jac[idx] = out[:, nx + 2:nx + 2 + rows * cols]
+                bad = ~np.all(np.isfinite(out[:, :nx + 1]), axis=1)
                 floor_switch = code == FLOOR_SWITCH
                 hand_switch = code == HAND_SWITCH
                 entering = md == FLIGHT_MODE
@@ -584,8 +602,21 @@ class VerticalModel:
                 failure[idx[timed_out & ~bad]] = "the stop was not reached before t_max"
                 active[idx[done | bad | timed_out]] = False
         failure[active] = f"more than {max_steps} steps"
-        return BatchResult(x, t, None if jac is None else jac.reshape(n, cols, 3).transpose(0, 2, 1),
+        return BatchResult(x, t, None if jac is None else
+                           jac.reshape(n, cols, rows).transpose(0, 2, 1),
                            ok, failure, hand_entries, touchdowns)
+
+    def _start_state(self, x0) -> np.ndarray:
+        """A start as this model's state vector: (z, v), or (z, v, e, ė) with the
+        arm's hand; a 2-vector (z, v) for the arm's hand starts it at rest on its
+        command (e = ė = 0)."""
+        x = np.array(x0, dtype=float).ravel()
+        if x.size == 2 and self.n_x == 4:
+            return np.concatenate([x, [0.0, 0.0]])
+        if x.size != self.n_x:
+            raise ValueError(f"x0: got {x.size} values; allowed: {self.n_x} "
+                             f"({', '.join(steps.STATE_NAMES[self.hand_model])})")
+        return x
 
     def _initial_modes(self, x: np.ndarray, t: np.ndarray, p: np.ndarray) -> np.ndarray:
         """:meth:`initial_mode` of many starts at once."""
@@ -606,7 +637,8 @@ class VerticalModel:
 _MODELS: dict[tuple, VerticalModel] = {}
 
 
-def model_of(params: ParameterSet, contacts: tuple[str, ...] = CONTACTS) -> VerticalModel:
+def model_of(params: ParameterSet, contacts: tuple[str, ...] = CONTACTS,
+             hand_model: str = "ideal") -> VerticalModel:
     """The model of a parameter set's hand trajectory, built once per process.
 
     One model serves every trajectory of a kind: the built-in shapes by name,
@@ -619,9 +651,11 @@ def model_of(params: ParameterSet, contacts: tuple[str, ...] = CONTACTS) -> Vert
         The parameter set whose ``trajectory`` picks the model.
     contacts : tuple of str, optional
         The contacts that exist (:data:`CONTACTS`); ``("floor",)`` removes the hand.
+    hand_model : {"ideal", "arm"}, optional
+        The ideal hand, or the arm's hand behind its impedance.
     """
     trajectory = params.trajectory.hand_trajectory()
-    key = (trajectory.template_identity(), tuple(contacts))
+    key = (trajectory.template_identity(), tuple(contacts), hand_model)
     if key not in _MODELS:
-        _MODELS[key] = VerticalModel(trajectory, contacts=tuple(contacts))
+        _MODELS[key] = VerticalModel(trajectory, contacts=tuple(contacts), hand_model=hand_model)
     return _MODELS[key]

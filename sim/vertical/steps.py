@@ -44,6 +44,9 @@ from sim.taylor import horner, horner_derivative, known, taylor_coefficients
 
 __all__ = [
     "MODEL_KEYS",
+    "ARM_KEYS",
+    "HAND_MODELS",
+    "STATE_NAMES",
     "CONTACTS",
     "FLOOR",
     "HAND",
@@ -54,6 +57,8 @@ __all__ = [
     "hand_stiffness",
     "contact_step_limit",
     "contact_expansion",
+    "arm_contact_expansion",
+    "free_deflection",
 ]
 
 #: Parameters of the vertical model, in the order of its parameter vector p.
@@ -75,6 +80,19 @@ MODEL_KEYS = (
 PERIOD_INDEX = MODEL_KEYS.index("trajectory.period")
 MODEL_GETTERS = tuple(operator.attrgetter(k) for k in MODEL_KEYS)
 N_P = len(MODEL_KEYS)
+
+#: Hand models: ``"ideal"``, a velocity source that is exactly where its
+#: command puts it; ``"arm"``, the arm's hand behind its impedance, which
+#: yields under the finger force (state ``(z, v, e, ė)``, e = z_H − z_c the
+#: hand's deflection from its command z_c(t)).
+HAND_MODELS = ("ideal", "arm")
+#: Parameters of the arm's hand (hand model ``"arm"``), after the trajectory's
+#: data in the parameter vector: Λ_z, the arm's effective vertical mass at the
+#: contact point [kg], and the impedance's vertical stiffness K_z [N/m] and
+#: damping D_z [N·s/m].
+ARM_KEYS = ("arm.effective_mass", "arm.stiffness", "arm.damping")
+#: Names of the state's entries per hand model.
+STATE_NAMES = {"ideal": ("z", "v"), "arm": ("z", "v", "e", "de")}
 
 #: Contact names, in the order of the guard vector (δ_F, δ_H).
 CONTACTS = ("floor", "hand")
@@ -119,6 +137,8 @@ class _Step:
     hand_coefficients: list | None
     summary: object = None
     """``summary(σ)``: the step's :data:`SUMMARY` quantities over [0, σ]."""
+    hand_rates: object = None
+    """``hand_rates(σ)``: (ė, ë) of the arm's hand (hand model ``"arm"``)."""
 
 
 @dataclass(frozen=True)
@@ -163,7 +183,9 @@ def contact_step_limit(mode: int, z, v, sym: dict, trajectory: HandTrajectory,
                        settings: TaylorSettings):
     """Longest Taylor step of a contact mode from (z, v) [s]: θ_F/(ω_F + (D_F/m)·a)
     in floor contact (a the amplitude of the contact), θ_H/max(ω_H, Ω) in hand
-    contact (Ω the highest frequency of the hand motion).
+    contact (Ω the highest frequency of the hand motion; with the arm's hand,
+    ω_H is √(K_H/m + (K_H + K_z)/Λ_z) + D_z/(2Λ_z), which bounds the coupled
+    ball-hand frequencies).
 
     Parameters
     ----------
@@ -186,7 +208,14 @@ def contact_step_limit(mode: int, z, v, sym: dict, trajectory: HandTrajectory,
         return settings.floor_step / (omega + d_floor / m * amplitude)
     k_hand = hand_stiffness(sym)
     period = sym["trajectory.period"]
-    omega = ca.fmax(ca.sqrt(k_hand / m), trajectory.max_frequency(
+    if "arm.effective_mass" in sym:
+        # Ball and hand coupled by the fingers: the square root of the trace of
+        # the stiffness matrix bounds their frequencies, σ_z their decay.
+        lam, k_arm, d_arm = (sym[k] for k in ARM_KEYS)
+        natural = ca.sqrt(k_hand / m + (k_hand + k_arm) / lam) + d_arm / (2 * lam)
+    else:
+        natural = ca.sqrt(k_hand / m)
+    omega = ca.fmax(natural, trajectory.max_frequency(
         sym["trajectory.amplitude"], period, sym["trajectory.offset"]))
     return settings.hand_step / omega
 
@@ -247,6 +276,92 @@ def contact_expansion(mode: int, z, v, t, h, sym: dict, trajectory: HandTrajecto
     return zc, vc, zh, [zc[0] + r - zh[0]] + [c - d for c, d in zip(zc[1:], zh[1:])]
 
 
+def arm_contact_expansion(z, v, e, de, t, h, sym: dict, trajectory: HandTrajectory,
+                          settings: TaylorSettings):
+    """Taylor expansion of hand contact with the arm's hand (hand model ``"arm"``).
+
+    The hand is Λ_z behind the impedance K_z, D_z, its command z_c(t) fed
+    forward exactly (the arm's controller feeds the commanded acceleration
+    through Λ), so that the deflection e = z_H − z_c obeys
+    ``Λ_z·ë + D_z·ė + K_z·e = F`` with F = K_H·δ_H the finger force on the hand
+    (upward) and ``m·v̇ = −m·g − F`` on the ball; δ_H = z + r − z_c − e. The
+    dynamics are linear, as with the ideal hand.
+
+    Parameters
+    ----------
+    z, v, e, de : casadi.SX
+        State at t: the ball's height [m] and velocity [m/s], the hand's
+        deflection [m] and its rate [m/s].
+    t, h : casadi.SX
+        Start time and length of the step [s] (h selects the trajectory piece).
+    sym : dict
+        Symbolic parameters by key, with :data:`ARM_KEYS`.
+    trajectory : HandTrajectory
+        The command z_c(t).
+    settings : TaylorSettings
+        The order N_H.
+
+    Returns
+    -------
+    zc, vc, ec, dec, zh, guard : list
+        Coefficients (orders 0..N_H) of z, v, e, ė, of the hand's height
+        z_H = z_c + e and of δ_H.
+    """
+    g, m, r = sym["gravity"], sym["ball.mass"], sym["ball.radius"]
+    lam, k_arm, d_arm = (sym[k] for k in ARM_KEYS)
+    k_hand = hand_stiffness(sym)
+    command = trajectory.taylor(t, t + h / 2, settings.hand_order, sym["trajectory.amplitude"],
+                                sym["trajectory.period"], sym["trajectory.offset"])
+
+    def field(zs, vs, es, des, zcs):
+        force = spring_force(zs + r - zcs - es, k_hand)
+        return vs, -g - force / m, des, (force - d_arm * des - k_arm * es) / lam
+
+    zc, vc, ec, dec = taylor_coefficients(field, [z, v, e, de], settings.hand_order,
+                                          [known(command)])
+    zh = [a + b for a, b in zip(command, ec)]
+    return zc, vc, ec, dec, zh, [a + r - b if n == 0 else a - b
+                                 for n, (a, b) in enumerate(zip(zc, zh))]
+
+
+def free_deflection(e, de, sym: dict):
+    """The arm's hand off contact: e(s), ė(s), ë(s) of the free impedance
+    ``Λ_z·ë + D_z·ė + K_z·e = 0`` from (e, ė) at s = 0, in closed form for any
+    damping: with σ = D_z/(2Λ_z), ω² = K_z/Λ_z and q = ω² − σ²,
+    ``e(s) = exp(−σs)·(e·C(s) + (ė + σe)·S(s))`` and
+    ``ė(s) = exp(−σs)·(ė·C(s) − (ω²e + σė)·S(s))``, where C = cos(√q·s),
+    S = sin(√q·s)/√q for q ≥ 0 and their hyperbolic forms for q < 0 (both
+    tend to C = 1, S = s at q = 0, which the floor on √|q| keeps finite).
+
+    Parameters
+    ----------
+    e, de : casadi.SX
+        Deflection [m] and its rate [m/s] at the step's start.
+    sym : dict
+        Symbolic parameters by key, with :data:`ARM_KEYS`.
+
+    Returns
+    -------
+    callable
+        ``s ↦ (e, ė, ë)`` for an expression s [s].
+    """
+    lam, k_arm, d_arm = (sym[k] for k in ARM_KEYS)
+    sigma = d_arm / (2 * lam)
+    omega2 = k_arm / lam
+    q = omega2 - sigma * sigma
+    root = ca.fmax(ca.sqrt(ca.fabs(q)), 1e-150)
+
+    def at(s):
+        decay = ca.exp(-sigma * s)
+        c = ca.if_else(q >= 0, ca.cos(root * s), ca.cosh(root * s))
+        sn = ca.if_else(q >= 0, ca.sin(root * s), ca.sinh(root * s)) / root
+        e_s = decay * (e * c + (de + sigma * e) * sn)
+        de_s = decay * (de * c - (omega2 * e + sigma * de) * sn)
+        return e_s, de_s, -2 * sigma * de_s - omega2 * e_s
+
+    return at
+
+
 def parameter_symbols(p) -> dict:
     """The entries of a parameter vector (ordered as :data:`MODEL_KEYS`) by key.
 
@@ -290,16 +405,25 @@ class StepBuilder:
         are symbolic parameters after the values of :data:`MODEL_KEYS`).
     enabled : (floor, hand): which contacts exist.
     settings : orders, step lengths and sampling of the integration.
+    hand_model : one of :data:`HAND_MODELS`: the ideal hand (state (z, v)) or
+        the arm's hand behind its impedance (state (z, v, e, ė)).
     """
 
     def __init__(self, trajectory: HandTrajectory, enabled: tuple[bool, bool],
-                 settings: TaylorSettings):
+                 settings: TaylorSettings, hand_model: str = "ideal"):
+        if hand_model not in HAND_MODELS:
+            raise ValueError(f"hand_model: got {hand_model!r}; allowed: {', '.join(HAND_MODELS)}")
         self.trajectory = trajectory
         self.enabled = enabled
         self.settings = settings
+        self.hand_model = hand_model
+        self.arm = hand_model == "arm"
+        #: Length of the state vector: (z, v), with the arm's hand also (e, ė).
+        self.n_x = len(STATE_NAMES[hand_model])
         #: Parameter vector: the values of MODEL_KEYS, then the trajectory's data
-        #: (Fourier coefficients of a trajectory file, none for the built-in shapes).
-        self.n_p = N_P + trajectory.data_size
+        #: (Fourier coefficients of a trajectory file, none for the built-in
+        #: shapes), then, for the arm's hand, the values of ARM_KEYS.
+        self.n_p = N_P + trajectory.data_size + (len(ARM_KEYS) if self.arm else 0)
         #: Length of the coefficient vectors of the dense output.
         self.coefficient_length = settings.max_order + 1
 
@@ -307,7 +431,11 @@ class StepBuilder:
         """The symbolic parameter vector, its entries by key, and the trajectory
         on its symbolic data."""
         p = ca.SX.sym("p", self.n_p)
-        return p, parameter_symbols(p[:N_P]), self.trajectory.with_data(p[N_P:])
+        sym = parameter_symbols(p[:N_P])
+        data_end = N_P + self.trajectory.data_size
+        if self.arm:
+            sym.update(zip(ARM_KEYS, ca.vertsplit(p[data_end:])))
+        return p, sym, self.trajectory.with_data(p[N_P:data_end])
 
     def columns(self, jacobian: str | None) -> int:
         """Columns of the chained Jacobian of a derivative variant.
@@ -315,12 +443,20 @@ class StepBuilder:
         Parameters
         ----------
         jacobian : {None, "state", "parameters"}
-            0 columns, 3 (x0, t0), or 3 + n_p (x0, t0, p); anything else is a
-            ``ValueError``.
+            0 columns, n_x + 1 (x0, t0), or n_x + 1 + n_p (x0, t0, p); anything
+            else is a ``ValueError``.
         """
         if jacobian not in JACOBIAN_VARIANTS:
             raise ValueError(f"jacobian: got {jacobian!r}; allowed: None, 'state', 'parameters'")
-        return {None: 0, "state": 3, "parameters": 3 + self.n_p}[jacobian]
+        rows = self.n_x + 1
+        return {None: 0, "state": rows, "parameters": rows + self.n_p}[jacobian]
+
+    def _deflection(self, x, sym):
+        """(e, ė) of a state and the free hand's closed form s ↦ (e, ė, ë)
+        (zero for the ideal hand)."""
+        if not self.arm:
+            return 0, 0, lambda s: (0, 0, 0)
+        return x[2], x[3], free_deflection(x[2], x[3], sym)
 
     @staticmethod
     def _hand_height(t, sym, trajectory):
@@ -330,16 +466,19 @@ class StepBuilder:
     def signal_function(self) -> ca.Function:
         """``(x, t, p) ↦ (δ_F, δ_H, dδ_F/dt, dδ_H/dt, F_F, F_H, z_H, dz_H/dt)``:
         guards, their rates, the contact forces (F_H < 0: it pushes the ball
-        down) and the hand motion at a state and time."""
-        x = ca.SX.sym("x", 2)
+        down) and the hand motion at a state and time (with the arm's hand,
+        z_H = z_c + e)."""
+        x = ca.SX.sym("x", self.n_x)
         t = ca.SX.sym("t")
         p, sym, trajectory = self.symbols()
         z, v = x[0], x[1]
+        e, de, _ = self._deflection(x, sym)
         r = sym["ball.radius"]
         k_floor, d_floor = sym["floor.stiffness"], sym["floor.damping"]
         k_hand = hand_stiffness(sym)
-        z_hand = self._hand_height(t, sym, trajectory)
-        dz_hand = ca.jacobian(z_hand, t)
+        command = self._hand_height(t, sym, trajectory)
+        z_hand = command + e
+        dz_hand = ca.jacobian(command, t) + de
         pen_floor, pen_hand = r - z, z + r - z_hand
         force_floor = hunt_crossley_force(pen_floor, -v, k_floor, d_floor)
         force_hand = -spring_force(pen_hand, k_hand)  # pushes the ball down
@@ -364,8 +503,10 @@ class StepBuilder:
         dzh = ca.jacobian(zh, t)
         return ca.Function("hand_motion", [t, p], [zh, dzh, ca.jacobian(dzh, t)])
 
-    def _flight_step(self, z, v, t, limit, sym, p, trajectory) -> _Step:
+    def _flight_step(self, x, t, limit, sym, p, trajectory) -> _Step:
         s_cfg = self.settings
+        z, v = x[0], x[1]
+        _, _, free = self._deflection(x, sym)
         g, r = sym["gravity"], sym["ball.radius"]
         period = sym["trajectory.period"]
         t_limit = limit * period
@@ -383,13 +524,13 @@ class StepBuilder:
             return z + v * s - g * s * s / 2
 
         def pen(s):
-            return position(s) + r - motion(t + s, p)[0]
+            return position(s) + r - motion(t + s, p)[0] - free(s)[0]
 
         def rate(s):
-            return v - g * s - motion(t + s, p)[1]
+            return v - g * s - motion(t + s, p)[1] - free(s)[1]
 
         def curvature(s):
-            return -g - motion(t + s, p)[2]
+            return -g - motion(t + s, p)[2] - free(s)[2]
 
         if self.enabled[HAND]:
             ds = length / n
@@ -419,8 +560,8 @@ class StepBuilder:
                                                         ca.if_else(limit_first, room, length)))
         return _Step(
             code=code, duration=duration, t_limit=t_limit, step_length=length_max,
-            state=lambda s: (position(s), v - g * s),
-            acceleration=lambda s: -g,
+            state=lambda s: (position(s), v - g * s, *free(s)[:2][:self.n_x - 2]),
+            acceleration=lambda s: -g, hand_rates=lambda s: free(s)[1:][:self.n_x - 2],
             guards={HAND_SWITCH: pen, FLOOR_SWITCH: lambda s: r - position(s)},
             guard_rates={HAND_SWITCH: rate, FLOOR_SWITCH: lambda s: g * s - v},
             exact_end={FLOOR_SWITCH: r},
@@ -430,14 +571,34 @@ class StepBuilder:
                 ca.if_else((v > 0) * (v < g * sigma), z + v * v / (2 * g),
                            ca.fmax(z, position(sigma))), 0, 0, 0, 0, 0])
 
-    def _contact_step(self, mode, z, v, t, limit, sym, trajectory) -> _Step:
+    def _contact_step(self, mode, x, t, limit, sym, trajectory) -> _Step:
         s_cfg = self.settings
+        z, v = x[0], x[1]
         r = sym["ball.radius"]
         t_limit = limit * sym["trajectory.period"]
         room = t_limit - t
         h_max = contact_step_limit(mode, z, v, sym, trajectory, s_cfg)
         h = ca.fmin(h_max, room)
-        zc, vc, zh, guard = contact_expansion(mode, z, v, t, h, sym, trajectory, s_cfg)
+        if self.arm and mode == HAND_MODE:
+            zc, vc, ec, dec, zh, guard = arm_contact_expansion(*ca.vertsplit(x), t, h, sym,
+                                                               trajectory, s_cfg)
+            dec_c = [n * dec[n] for n in range(1, len(dec))]
+
+            def hand_state(s):
+                return horner(ec, s), horner(dec, s)
+
+            def hand_rates(s):
+                return horner(dec, s), horner(dec_c, s)
+        else:
+            zc, vc, zh, guard = contact_expansion(mode, z, v, t, h, sym, trajectory, s_cfg)
+            # On the floor the arm's hand moves freely.
+            _, _, free = self._deflection(x, sym)
+
+            def hand_state(s):
+                return free(s)[:2][:self.n_x - 2]
+
+            def hand_rates(s):
+                return free(s)[1:][:self.n_x - 2]
         switch = FLOOR_SWITCH if mode == FLOOR_MODE else HAND_SWITCH
         slope_c = [n * guard[n] for n in range(1, len(guard))]
         accel_c = [n * vc[n] for n in range(1, len(vc))]
@@ -465,8 +626,8 @@ class StepBuilder:
                     samples, iterations))
         return _Step(
             code=code, duration=duration, t_limit=t_limit, step_length=h_max, summary=summary,
-            state=lambda s: (horner(zc, s), horner(vc, s)),
-            acceleration=lambda s: horner(accel_c, s),
+            state=lambda s: (horner(zc, s), horner(vc, s), *hand_state(s)),
+            acceleration=lambda s: horner(accel_c, s), hand_rates=hand_rates,
             guards={switch: lambda s: horner(guard, s)},
             guard_rates={switch: lambda s: horner(slope_c, s)},
             exact_end={FLOOR_SWITCH: r} if mode == FLOOR_MODE else {},
@@ -476,11 +637,12 @@ class StepBuilder:
     def step_function(self, mode: int, jacobian: str | None = None, dense: bool = False) -> ca.Function:
         """The CasADi function that advances one step of a mode.
 
-        Packed input ``[z, v, t, limit, p, J]`` (limit: stop time in periods;
-        J: 3×c chained Jacobian of (z, v, t) with c = 3 state columns
-        (x0, t0) or 3 + len(p) columns (x0, t0, p), column-major) and packed
-        output ``[z, v, t, code, J_out, (duration, coefficients of z, of z_H,
-        the step's SUMMARY)]``.
+        Packed input ``[x, t, limit, p, J]`` (x the state, (z, v) or with the
+        arm's hand (z, v, e, ė); limit: stop time in periods; J: (n_x + 1)×c
+        chained Jacobian of (x, t) with c = n_x + 1 state columns (x0, t0) or
+        n_x + 1 + len(p) columns (x0, t0, p), column-major) and packed output
+        ``[x, t, code, J_out, (duration, coefficients of z, of z_H, the step's
+        SUMMARY)]``.
 
         The step's own Jacobian is built at the located end time σ* rather than
         through the detection and the Newton iterations: with the end state
@@ -491,22 +653,22 @@ class StepBuilder:
         of the step length otherwise.
         """
         cols = self.columns(jacobian)
-        z, v, t, limit = (ca.SX.sym(n) for n in ("z", "v", "t", "limit"))
+        x = ca.vertcat(*(ca.SX.sym(n) for n in STATE_NAMES[self.hand_model]))
+        t, limit = ca.SX.sym("t"), ca.SX.sym("limit")
         p, sym, trajectory = self.symbols()
-        jac_in = ca.SX.sym("J", 3, cols)
+        jac_in = ca.SX.sym("J", self.n_x + 1, cols)
         if mode == FLIGHT_MODE:
-            step = self._flight_step(z, v, t, limit, sym, p, trajectory)
+            step = self._flight_step(x, t, limit, sym, p, trajectory)
         else:
-            step = self._contact_step(mode, z, v, t, limit, sym, trajectory)
+            step = self._contact_step(mode, x, t, limit, sym, trajectory)
         sigma = step.duration
-        z1, v1 = step.state(sigma)
+        x1 = list(step.state(sigma))
         for code, value in step.exact_end.items():
-            z1 = ca.if_else(step.code == code, value, z1)
-        end = ca.vertcat(z1, v1, t + sigma)
-        end = ca.vertcat(end[0], end[1], ca.if_else(step.code == LIMIT, step.t_limit, end[2]))
+            x1[0] = ca.if_else(step.code == code, value, x1[0])
+        end = ca.vertcat(*x1, ca.if_else(step.code == LIMIT, step.t_limit, t + sigma))
         outputs = [end, step.code]
         if cols:
-            outputs.append(ca.vec(self._step_jacobian(step, z, v, t, limit, p, jac_in, jacobian)))
+            outputs.append(ca.vec(self._step_jacobian(step, x, t, p, jac_in, jacobian)))
         if dense:
             pad = self.coefficient_length
             zc = list(step.coefficients) + [0.0] * (pad - len(step.coefficients))
@@ -514,22 +676,24 @@ class StepBuilder:
                 list(step.hand_coefficients) + [0.0] * (pad - len(step.hand_coefficients))
             outputs += [sigma, ca.vertcat(*zc), ca.vertcat(*zh), ca.vertcat(*step.summary(sigma))]
         return ca.Function(self.function_name(mode, jacobian, dense),
-                           [ca.vertcat(z, v, t, limit, p, ca.vec(jac_in))],
+                           [ca.vertcat(x, t, limit, p, ca.vec(jac_in))],
                            [ca.densify(ca.vertcat(*outputs))])
 
     @staticmethod
-    def _step_jacobian(step: _Step, z, v, t, limit, p, jac_in, jacobian):
+    def _step_jacobian(step: _Step, x, t, p, jac_in, jacobian):
         """The step's derivative chained onto the incoming Jacobian (see
         :meth:`step_function`)."""
-        w = ca.vertcat(z, v, t)
+        w = ca.vertcat(x, t)
+        n_w = w.numel()
         wide = jacobian == "parameters"
         wrt = ca.vertcat(w, p) if wide else w
         free = ca.SX.sym("sigma")
         sigma = step.duration
         at = lambda e: ca.substitute(e, free, sigma)  # noqa: E731 - evaluate at σ*
-        zf, vf = step.state(free)
-        phi_w = at(ca.jacobian(ca.vertcat(zf, vf), wrt))
-        phi_s = ca.vertcat(at(vf), at(step.acceleration(free)))
+        state = step.state(free)
+        phi_w = at(ca.jacobian(ca.vertcat(*state), wrt))
+        hand_rates = step.hand_rates(free) if step.hand_rates is not None else ()
+        phi_s = at(ca.vertcat(state[1], step.acceleration(free), *hand_rates))
         # dσ*/d(w, p) of each way the step can end.
         d_sigma = at(ca.jacobian(step.step_length, wrt))
         d_limit = ca.jacobian(step.t_limit - t, wrt)
@@ -540,12 +704,12 @@ class StepBuilder:
             d_sigma = ca.if_else(step.code == code, -g_w / g_s, d_sigma)
         d_state = phi_w + ca.mtimes(phi_s, d_sigma)
         e_t = ca.DM.zeros(1, wrt.numel())
-        e_t[2] = 1
+        e_t[n_w - 1] = 1
         d_end = ca.vertcat(d_state, e_t + d_sigma)
-        d_w, d_p = d_end[:, :3], d_end[:, 3:]
+        d_w, d_p = d_end[:, :n_w], d_end[:, n_w:]
         out = ca.mtimes(d_w, jac_in)
         if wide:
-            out = out + ca.horzcat(ca.SX.zeros(3, 3), d_p)
+            out = out + ca.horzcat(ca.SX.zeros(n_w, n_w), d_p)
         return out
 
     def function_name(self, mode: int, jacobian: str | None, dense: bool) -> str:
@@ -561,5 +725,6 @@ class StepBuilder:
         dense : bool
             Whether the function has the dense output.
         """
-        return (f"{self.trajectory.name}_{('flight', 'floor', 'hand')[mode]}_step"
+        return (f"{self.trajectory.name}{'_arm' if self.arm else ''}"
+                f"_{('flight', 'floor', 'hand')[mode]}_step"
                 f"{'' if jacobian is None else '_' + jacobian}{'_dense' if dense else ''}")
