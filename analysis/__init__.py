@@ -44,8 +44,10 @@ _EXPORTS = {
         "BOUNDARY_TYPES", "BoundaryPoint", "EdgeResult", "trace_boundaries",
         "boundary_segments", "hand_penetration_maxima"
     ],
-    "robot_control": ["LinkDynamicsComparison", "link_dynamics_comparison", "StrokeDemand", "stroke_demand", "RobotAlone", "robot_alone", "LinearisedArm", "regulation_hand", "linearised_arm", "closed_loop_poles",
+    "robot_control": ["LinkDynamicsComparison", "link_dynamics_comparison", "StrokeDemand", "stroke_demand", "RobotAlone", "robot_alone", "LinearisedArm", "linearised_arm", "closed_loop_poles",
                       "joint_modes", "stroke_tracking"],
+    "arm_aware": ["ArmAwareResult", "arm_aware_solver", "arm_aware_orbits", "arm_aware_decay",
+                  "lifted_point"],
     "full_robot": ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
                    "CHANGE_KINDS", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
                    "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness",
@@ -121,7 +123,7 @@ _EXPORTS = {
     ],
     "validation": [
         "TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "task_apex",
-        "validate_orbit", "validate_decay", "vertical_state_at"
+        "validate_orbit", "validate_decay", "vertical_state_at", "fitted_rate"
     ],
 }
 

@@ -26,6 +26,7 @@ import numpy as np
 
 from analysis.fixed_points import FixedPointSolver, Orbit, same_orbit
 from analysis.orbit_search import best_orbit, search_orbits
+from analysis.validation import fitted_rate
 from sim import ParameterSet, model_of
 
 __all__ = ["ArmAwareResult", "arm_aware_solver", "arm_aware_orbits", "arm_aware_decay",
@@ -160,8 +161,6 @@ def arm_aware_decay(params: ParameterSet, orbit: Orbit, perturbation: float,
     periods : int
         K, periods fitted [-].
     """
-    from analysis.full_robot import fitted_rate
-
     solver = arm_aware_solver(params)
     x_star = np.asarray(orbit.strobe_state, dtype=float)
     x = x_star + np.r_[perturbation, 0.0, 0.0, 0.0]

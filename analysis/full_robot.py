@@ -35,13 +35,13 @@ from analysis.closed_loop_robustness import MODEL_SCALE_KEYS, mismatched_plant
 from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.metrics import METRIC_LABELS
 from analysis.orbit_search import dribbling_orbit
-from analysis.validation import orbit_start, task_apex, vertical_state_at
+from analysis.validation import fitted_rate, orbit_start, task_apex, vertical_state_at
 from sim.parameters import ParameterError, ParameterSet, field_metadata
 from sim.results import SimulationResult
 from sim.scenarios import simulate
 
 __all__ = ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
-           "CHANGE_KINDS", "fitted_rate", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
+           "CHANGE_KINDS", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
            "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness",
            "POSTURE_HEIGHTS", "POSTURE_SCENARIOS", "PostureCase", "posture_sweep"]
 
@@ -79,20 +79,6 @@ ROBUSTNESS_CASES = (
     ("controller's joint stiffness +30 %", {"robot.joint_stiffness_model_scale": ("set", 1.3)},
      None),
 )
-
-
-def fitted_rate(delta: np.ndarray) -> float:
-    """exp of the least-squares slope of log|δ_k| over k; NaN with fewer than
-    three entries above 1e-7 m.
-
-    Parameters
-    ----------
-    delta : (K + 1,) δ_k, a perturbation's size at the strobe times [m].
-    """
-    keep = np.abs(delta) > 1e-7
-    if keep.sum() < 3:
-        return math.nan
-    return float(np.exp(np.polyfit(np.flatnonzero(keep), np.log(np.abs(delta[keep])), 1)[0]))
 
 
 def decay_rate(nominal: SimulationResult, perturbed: SimulationResult,

@@ -21,37 +21,20 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from controllers.lateral import polar_position
 from controllers.ports import Layout
 from controllers.trajectories import SineTrajectory
 from sim.parameters import ParameterSet
 from sim.robot.catalogue import robot_named
 from sim.robot.interface import ALONE_INPUTS, HandStart, Robot, RobotStart
+from sim.robot.lwr import regulation_hand
 
-__all__ = ["RobotAlone", "robot_alone", "LinearisedArm", "regulation_hand", "linearised_arm",
+__all__ = ["RobotAlone", "robot_alone", "LinearisedArm", "linearised_arm",
            "closed_loop_poles", "joint_modes", "stroke_tracking", "StrokeDemand",
            "stroke_demand", "LinkDynamicsComparison", "link_dynamics_comparison"]
 
 #: Poles of |z| below this are the loop's one-tick memories (the hand's
 #: pose and the sensor's sample carried to the next tick), not modes.
 DELAY_POLE = 1e-6
-
-
-def regulation_hand(params: ParameterSet) -> np.ndarray:
-    """The hand above the set-point at the trajectory's offset, at rest: (12,)
-    hand coordinates and rates, as ``regulation`` starts it (level, ψ = φ_B,des).
-
-    Parameters
-    ----------
-    params : the parameter set (``lateral.distance``, ``lateral.azimuth``,
-        ``trajectory.offset``, the hand's offsets).
-    """
-    hand = np.zeros(12)
-    d = params.lateral.distance - params.hand.finger_middle_offset
-    hand[0:2] = polar_position(d, params.lateral.azimuth)
-    hand[2] = params.trajectory.offset + params.hand.plane_offset
-    hand[3] = params.lateral.azimuth
-    return hand
 
 
 @dataclass
@@ -121,7 +104,7 @@ def robot_alone(params: ParameterSet, robot: str | Robot = "lwr", hand=None,
     params : the parameter set.
     robot : the robot (:func:`sim.robot.catalogue.robot_named`).
     hand : (12,) hand coordinates and rates at the start (default:
-        :func:`regulation_hand`); the stroke's height is the finger plane's.
+        :func:`sim.robot.lwr.regulation_hand`); the stroke's height is the finger plane's.
     acceleration : (6,) the hand's acceleration at the start [m/s², rad/s²]
         (default: zero).
     compiled : step the compiled tick when a C compiler is there (else, or

@@ -40,7 +40,7 @@ from sim.parameters import ParameterError, ParameterSet
 from sim.scenarios import SimulationResult, simulate
 
 __all__ = ["TOLERANCES", "OrbitComparison", "DecayComparison", "orbit_start", "task_apex",
-           "validate_orbit", "validate_decay", "vertical_state_at"]
+           "validate_orbit", "validate_decay", "vertical_state_at", "fitted_rate"]
 
 #: metric → (tolerance, "abs" or "rel", why)
 TOLERANCES = {
@@ -298,3 +298,17 @@ def vertical_state_at(result: SimulationResult, times) -> np.ndarray:
     v = ((6 * s**2 - 6 * s) * z0 / h + (3 * s**2 - 4 * s + 1) * v0
          + (6 * s - 6 * s**2) * z1 / h + (3 * s**2 - 2 * s) * v1)
     return np.column_stack([z, v])
+
+
+def fitted_rate(delta: np.ndarray) -> float:
+    """exp of the least-squares slope of log|δ_k| over k; NaN with fewer than
+    three entries above 1e-7 m.
+
+    Parameters
+    ----------
+    delta : (K + 1,) δ_k, a perturbation's size at the strobe times [m].
+    """
+    keep = np.abs(delta) > 1e-7
+    if keep.sum() < 3:
+        return math.nan
+    return float(np.exp(np.polyfit(np.flatnonzero(keep), np.log(np.abs(delta[keep])), 1)[0]))

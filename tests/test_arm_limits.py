@@ -237,7 +237,8 @@ def test_the_stroke_demand_is_the_rigid_arms_own_motion():
     kinetic energy, to 1 % of the peak power, measured 0.4 %, away from the
     stroke's joins): what M·q̈ + n carries is the kinetic energy's rate,
     whatever the inverse dynamics' own arithmetic."""
-    from analysis.robot_control import regulation_hand, stroke_demand
+    from analysis.robot_control import stroke_demand
+    from sim.robot.lwr import regulation_hand
     from controllers.hand_pose import euler_rotation
     from controllers.trajectories import trajectory_for
 

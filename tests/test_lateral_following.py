@@ -6,7 +6,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from analysis.robot_control import regulation_hand, robot_alone
+from analysis.robot_control import robot_alone
+from sim.robot.lwr import regulation_hand
 from controllers.lateral import LateralGains, TiltController
 from sim import load_parameters
 

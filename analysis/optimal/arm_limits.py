@@ -177,11 +177,10 @@ def stroke_path(params: ParameterSet, arm=None,
         Naming ``trajectory.offset`` when the arm cannot reach the set-point
         with room for a stroke (a domain under 2 cm).
     """
-    from analysis.robot_control import regulation_hand
     from controllers.hand_pose import euler_rotation
     from sim import ParameterError
     from sim.robot.arm import arm_model
-    from sim.robot.lwr import IKError, inverse_kinematics
+    from sim.robot.lwr import IKError, inverse_kinematics, regulation_hand
 
     arm = arm or arm_model()
     h0, delta1 = params.robot.base_height, params.hand.plane_offset

@@ -19,6 +19,7 @@ from scipy.optimize import least_squares
 
 from controllers.hand_pose import euler_rotation
 from controllers.impedance import ImpedanceGains, cartesian_damping, centre_jacobian
+from controllers.lateral import polar_position
 from sim.parameters import ParameterSet
 from sim.robot.arm import JOINTS, ArmModel, arm_model
 from sim.robot.joints import ARM_STATE_SIZE, JointParameters
@@ -26,7 +27,7 @@ from sim.robot.joints import ARM_STATE_SIZE, JointParameters
 __all__ = ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters",
            "motor_torque_limits", "controller_stiffness", "impedance_gains", "cartesian_inertia", "inverse_kinematics",
            "ArmStart", "arm_start", "IKError", "static_hand_load",
-           "VerticalImpedance", "vertical_impedance"]
+           "VerticalImpedance", "vertical_impedance", "regulation_hand"]
 
 #: The shipped task the LWR 4 can dribble: a sine within its torques and
 #: integral lateral gains (its comments say why).
@@ -160,6 +161,23 @@ def impedance_gains(params: ParameterSet, design_posture: np.ndarray,
     d = cartesian_damping(k, inertia, imp.damping_ratio)
     return ImpedanceGains(k, d, imp.feedforward_share, imp.nullspace_stiffness,
                           imp.nullspace_damping, imp.inertia_share, imp.torque_damping)
+
+
+def regulation_hand(params: ParameterSet) -> np.ndarray:
+    """The hand above the set-point at the trajectory's offset, at rest: (12,)
+    hand coordinates and rates, as ``regulation`` starts it (level, ψ = φ_B,des).
+
+    Parameters
+    ----------
+    params : the parameter set (``lateral.distance``, ``lateral.azimuth``,
+        ``trajectory.offset``, the hand's offsets).
+    """
+    hand = np.zeros(12)
+    d = params.lateral.distance - params.hand.finger_middle_offset
+    hand[0:2] = polar_position(d, params.lateral.azimuth)
+    hand[2] = params.trajectory.offset + params.hand.plane_offset
+    hand[3] = params.lateral.azimuth
+    return hand
 
 
 def _pose_residual(arm: ArmModel, q, position, rotation, base_height):
@@ -396,7 +414,6 @@ def vertical_impedance(params: ParameterSet, arm: ArmModel | None = None) -> Ver
     sim.ParameterError
         Naming ``trajectory.offset`` when the arm does not reach the set-point.
     """
-    from analysis.robot_control import regulation_hand
     from sim.parameters import ParameterError
 
     arm = arm or arm_model()
