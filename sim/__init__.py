@@ -17,7 +17,8 @@ the control laws it runs in its loop; it knows nothing of :mod:`analysis`.
   friction: each law once, for both models; :mod:`sim.contact_metrics` —
   the orbit metrics of a contact step (peaks, work, dissipation), for the
   engine and the optimiser alike;
-* :mod:`sim.vertical` — the 1-DoF model (``steps``, ``model``, ``records``);
+* :mod:`sim.vertical` — the 1-DoF model (``steps``, ``model``, ``records``, and
+  ``arm_hand``, the arm's hand behind its impedance);
   :mod:`sim.taylor`, :mod:`sim.events`, :mod:`sim.compiled`,
   :mod:`sim.fastcall` — its Taylor series, event location, C compilation and
   fast calls (infrastructure, not re-exported);
@@ -96,16 +97,18 @@ _EXPORTS = {
                   "motor_torque_limits",
                   "controller_stiffness", "impedance_gains",
                   "cartesian_inertia", "inverse_kinematics", "ArmStart", "arm_start", "IKError",
-                  "static_hand_load"],
+                  "static_hand_load", "VerticalImpedance", "vertical_impedance", "regulation_hand"],
     "robot.lwr_robot": ["LwrRobot", "ArmSetup"],
     "verdict": ["Check", "STATUS_ORDER", "judge", "tracking_metrics", "severity", "lost_reason",
                 "CLAMP_SHARE"],
+    "vertical.arm_hand": ["ARM_KEYS", "arm_contact_expansion", "free_deflection"],
     "vertical.model": ["VerticalModel", "model_of"],
     "vertical.records": [
         "IntegrationFailure", "Segment", "Sensitivity", "HybridTrajectory", "BatchResult"
     ],
     "vertical.steps": [
-        "MODEL_KEYS", "CONTACTS", "FLOOR", "HAND", "SUMMARY", "TaylorSettings", "StepBuilder",
+        "MODEL_KEYS", "HAND_MODELS", "STATE_NAMES", "CONTACTS", "FLOOR", "HAND", "SUMMARY",
+        "TaylorSettings", "StepBuilder",
         "parameter_symbols", "hand_stiffness", "contact_step_limit", "contact_expansion"
     ],
 }

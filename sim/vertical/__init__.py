@@ -19,7 +19,10 @@ Three modules, one concept each:
   steps and drives them (one trajectory, or many starts in lockstep), and
   :func:`model_of`, the model of a parameter set;
 * :mod:`sim.vertical.records` — what an integration returns: steps with
-  their polynomials, sensitivities, trajectories, batch results, failures.
+  their polynomials, sensitivities, trajectories, batch results, failures;
+* :mod:`sim.vertical.arm_hand` — the hand model ``"arm"``: the arm's hand as
+  its effective vertical mass behind the impedance, which adds the hand's
+  deflection from its command and its rate to the state (z, v, e, ė).
 """
 
 from sim.vertical.model import VerticalModel, model_of

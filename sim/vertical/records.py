@@ -29,12 +29,14 @@ class Segment:
     ----------
     mode : (floor_active, hand_active).
     t0, duration : start time and duration [s].
-    x0, x1 : state (z [m], v [m/s]) at its start and end.
+    x0, x1 : state (z [m], v [m/s], and with the arm's hand e [m], ė [m/s]) at
+        its start and end.
     end : ``"event"`` (a contact switch), ``"time"`` (a breakpoint or the final
         time) or ``"step"`` (the step length).
     guard : index of the contact that switched (``end == "event"``).
     coefficients : z(t0 + s) = Σ c_n s^n [m] on [0, duration].
-    hand_coefficients : z_H(t0 + s) [m] likewise in hand contact, else None.
+    hand_coefficients : z_H(t0 + s) [m] likewise in hand contact (the arm's hand:
+        z_c + e), else None.
     summary : the step's metrics, :data:`sim.vertical.SUMMARY`.
     """
 
@@ -66,17 +68,18 @@ class Sensitivity:
     ``d x_end / d(x_start, t_start, p)`` and ``d t_end / d(...)``, where p is
     the parameter vector ordered as :data:`sim.vertical.MODEL_KEYS` (then the
     trajectory's data, for a trajectory file); the p derivatives are None
-    when only state derivatives were asked for.
+    when only state derivatives were asked for. The state x is (z, v), or
+    (z, v, e, ė) with the arm's hand (n_x = 2 or 4).
     """
 
     dx_dx0: np.ndarray
-    """(2, 2) d(z, v)_end/d(z, v)_start [-, s; 1/s, -] (DP_S for the stroboscopic map)."""
+    """(n_x, n_x) dx_end/dx_start (DP_S for the stroboscopic map)."""
     dx_dt0: np.ndarray
-    """(2,) d(z, v)_end/dt_start [m/s, m/s²]."""
+    """(n_x,) dx_end/dt_start."""
     dx_dp: np.ndarray | None
-    """(2, n_p) d(z, v)_end/dp (with ``jacobian="parameters"``, else None)."""
+    """(n_x, n_p) dx_end/dp (with ``jacobian="parameters"``, else None)."""
     dt_dx0: np.ndarray
-    """(2,) dt_end/d(z, v)_start [s/m, s²/m] (zero for a fixed stop time)."""
+    """(n_x,) dt_end/dx_start (zero for a fixed stop time)."""
     dt_dt0: float
     """dt_end/dt_start [-] (zero for a fixed stop time)."""
     dt_dp: np.ndarray | None
@@ -90,7 +93,8 @@ class HybridTrajectory:
     Attributes
     ----------
     t_start, t_end : start and end times [s].
-    x_start, x_end : start and end states (z [m], v [m/s]).
+    x_start, x_end : start and end states (z [m], v [m/s], with the arm's hand
+        also e [m], ė [m/s]).
     events : contact switches as ``(time [s], contact index, entering)``, the
         index :data:`sim.vertical.FLOOR` or :data:`sim.vertical.HAND`.
     contact_times : total time in floor and in hand contact [s].
@@ -156,9 +160,9 @@ class BatchResult:
 
     Attributes
     ----------
-    x_end : (n, 2) end states (z [m], v [m/s]).
+    x_end : (n, n_x) end states (z [m], v [m/s], with the arm's hand e, ė).
     t_end : (n,) end times [s].
-    jacobian : (n, 3, c) chained Jacobians of (z, v, t) (c columns as in
+    jacobian : (n, n_x + 1, c) chained Jacobians of (x, t) (c columns as in
         :meth:`sim.vertical.StepBuilder.step_function`), or None.
     ok : (n,) whether the start reached its stop.
     failure : (n,) reason of a failed start ("" where ok).

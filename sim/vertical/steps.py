@@ -45,7 +45,6 @@ from sim.vertical.arm_hand import ARM_KEYS, arm_contact_expansion, free_deflecti
 
 __all__ = [
     "MODEL_KEYS",
-    "ARM_KEYS",
     "HAND_MODELS",
     "STATE_NAMES",
     "CONTACTS",
