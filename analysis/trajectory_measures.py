@@ -487,6 +487,19 @@ def arm_replay(params: ParameterSet, orbit: Orbit, task_apex: float,
                      None if not shares else float(max(shares)), metrics)
 
 
+def _arm_replay_from_aware(params: ParameterSet, orbit: Orbit,
+                           task_apex: float | None) -> ArmReplay:
+    """:func:`arm_replay` from the cycle of the arm-aware model (the 1-DoF
+    orbit continued to the arm's yielding hand, :mod:`analysis.arm_aware`),
+    judged against ``task_apex`` or that cycle's own apex."""
+    from analysis.arm_aware import arm_aware_solver, lifted_point
+
+    aware = arm_aware_solver(params).refine(lifted_point(orbit.strobe_state))
+    if not aware.is_orbit:
+        return ArmReplay.failed(f"no cycle with the arm's hand: {aware.reason}")
+    return arm_replay(params, aware, aware.metrics.apex_height if task_apex is None else task_apex)
+
+
 def other_attractors(params: ParameterSet, orbit: Orbit, period_multiples=(1, 2, 4)) -> list[dict]:
     """The other stable orbits at the parameter point, from the complete orbit
     search of period 1, 2 and 4 (a ball perturbed off the cycle may settle
@@ -617,7 +630,9 @@ def measure_trajectory(params: ParameterSet, basin: BasinSettings | None = Basin
     robot : str or Robot
         The robot of the 6-DoF recovery (:func:`recovery_6dof`).
     arm : bool
-        Also play the trajectory on the arm (:func:`arm_replay`).
+        Also play the trajectory on the arm (:func:`arm_replay`), from its
+        cycle on the arm-aware model and, without ``task_apex``, judged
+        against that cycle's apex.
 
     Returns
     -------
@@ -638,7 +653,7 @@ def measure_trajectory(params: ParameterSet, basin: BasinSettings | None = Basin
     if recovery:
         out.recovery = recovery_6dof(params, orbit, apex, robot=robot)
     if arm:
-        out.arm = arm_replay(params, orbit, apex)
+        out.arm = _arm_replay_from_aware(params, orbit, task_apex)
     if attractors:
         out.attractors = other_attractors(params, orbit)
     if basin is not None:

@@ -226,3 +226,25 @@ def test_fixed_point_robot_lwr_json(monkeypatch):
     bad = run_cli("fixed-point", "--robot", "lwr", "--guess", "0.1,2,3")
     assert bad.returncode == 2
     assert "--guess" in bad.stderr and "four numbers" in bad.stderr
+
+
+def test_the_schur_conditions_are_the_eigenvalues_test():
+    """The NLP's stability conditions for a 4×4 monodromy matrix (the bilinear
+    map and Routh-Hurwitz) hold exactly when every eigenvalue lies inside the
+    unit circle: 4000 random matrices, the characteristic polynomial's
+    coefficients those of numpy to 1e-12."""
+    import casadi as ca
+
+    from analysis.optimal.constraints import (bilinear_coefficients, characteristic_coefficients,
+                                              hurwitz_conditions)
+
+    rng = np.random.default_rng(7)
+    disagree = 0
+    for _ in range(4000):
+        matrix = rng.normal(size=(4, 4)) * rng.uniform(0.1, 0.6)
+        coefficients = [float(c) for c in characteristic_coefficients(ca.DM(matrix))]
+        np.testing.assert_allclose(coefficients[::-1], np.poly(matrix), atol=1e-12)
+        conditions = [float(c) for c in hurwitz_conditions(bilinear_coefficients(coefficients))]
+        stable = np.max(np.abs(np.linalg.eigvals(matrix))) < 1
+        disagree += all(c > 0 for c in conditions) != stable
+    assert disagree == 0

@@ -150,11 +150,12 @@ def test_the_problem_for_the_arm_drops_the_acceleration_proxy(params):
 
 @pytest.mark.slow
 def test_an_optimum_for_the_arm_keeps_its_limits(params, tmp_path):
-    """``peak-force`` under the arm's limits: optimal, verified in playback,
-    its joint torques at the played orbit's samples those of Pinocchio to
-    1e-8 N·m, a dense replay (64 samples per engine step, the played force)
-    within every limit, and a warm re-solve 5 mm higher in under 40
-    iterations."""
+    """``peak-force`` under the arm's limits, on the arm-aware model (nodes
+    (z, v, e, ė), the hand yielding behind the impedance): optimal, verified
+    in playback on the arm-aware engine (state and 4×4 monodromy), its joint
+    torques at the played orbit's samples those of Pinocchio to 1e-8 N·m, a
+    dense replay (64 samples per engine step, the played force) within every
+    limit, and a warm re-solve 5 mm lower in under 40 iterations."""
     from analysis.optimal import OptimalControlProblem
     from analysis.optimal.arm_limits import played_arm_demand
     from analysis.optimal.workflow import optimize, playback_parameters, verify, write_optimum
@@ -164,6 +165,7 @@ def test_an_optimum_for_the_arm_keeps_its_limits(params, tmp_path):
     path = write_optimum(result, tmp_path / "trajectory.json")
     check = verify(result, path)
     assert check.verified, check.reason
+    assert result.state.size == 4 and result.monodromy.shape == (4, 4)
     played = playback_parameters(result, path)
     demand = played_arm_demand(problem.arm, played, check.orbit)
     assert demand.within, demand.to_json()
@@ -173,7 +175,7 @@ def test_an_optimum_for_the_arm_keeps_its_limits(params, tmp_path):
                                     problem.task.period, demand.times[picked],
                                     demand.forces[picked].T)
     assert np.max(np.abs(torques - demand.joint_torques[picked])) < 1e-8
-    warm = optimize(problem.with_task(apex_height=problem.task.apex_height + 0.005), result.values)
+    warm = optimize(problem.with_task(apex_height=problem.task.apex_height - 0.005), result.values)
     assert warm.ok and warm.iterations < 40
 
 

@@ -628,7 +628,8 @@ def played_arm_demand(limits: ArmLimits, params: ParameterSet, orbit,
     and q̇ over one cycle of its orbit, with the finger force of the played
     orbit (the event-located engine's dense output, ``samples`` per step)
     and its rates from the ball's state, Ḟ = K_H·(v − ż_H) and
-    F̈ = K_H·(−g − F/m − z̈_H) in contact.
+    F̈ = K_H·(−g − F/m − z̈_H) in contact (z_H the hand's height, z_c + e on
+    the arm-aware model).
 
     Parameters
     ----------
@@ -638,7 +639,8 @@ def played_arm_demand(limits: ArmLimits, params: ParameterSet, orbit,
         The parameter point as played back; its trajectory a file of a
         Fourier series (an optimum's).
     orbit : Orbit
-        Its period-1 strobe orbit.
+        Its period-1 strobe orbit: of the ideal hand (z, v), or of the
+        arm-aware model (z, v, e, ė).
     samples : int
         Dense-output samples per integration step.
 
@@ -647,6 +649,7 @@ def played_arm_demand(limits: ArmLimits, params: ParameterSet, orbit,
     ValueError
         When the trajectory is not a Fourier series (``trajectory.shape``).
     """
+    from analysis.arm_aware import arm_aware_solver
     from analysis.fixed_points import FixedPointSolver
     from analysis.return_maps import TouchdownMap
     from controllers.trajectories import FourierTrajectory
@@ -655,16 +658,33 @@ def played_arm_demand(limits: ArmLimits, params: ParameterSet, orbit,
     if not isinstance(trajectory, FourierTrajectory):
         raise ValueError(f"trajectory.shape: {params.trajectory.shape!r} is not a Fourier series; "
                          "allowed: a trajectory file of an optimum")
-    solver = FixedPointSolver(params)
+    # An orbit of four states is the arm-aware model's (the hand yielding).
+    solver = arm_aware_solver(params) if np.size(orbit.strobe_state) == 4 \
+        else FixedPointSolver(params)
     model, p, period = solver.model, solver.p, solver.period
-    phase, v_td = TouchdownMap(model, p).from_strobe(orbit.strobe_state)
-    traj = model.integrate([params.ball.radius, v_td], phase, p, t_end=phase + period, dense=True)
-    times, states = traj.dense(samples)
-    sig = model.signals(times, states, p)
+    touchdown = TouchdownMap(model, p).from_strobe(orbit.strobe_state)
+    traj = model.integrate(np.r_[params.ball.radius, touchdown[1:]], touchdown[0], p,
+                           t_end=touchdown[0] + period, dense=True)
     _, k_hand, _ = model.contact_constants(p)
-    in_hand = sig["hand_force"] != 0
-    force = -sig["hand_force"]
-    _, hand_rate, hand_acc = model.hand_motion(times, p)
-    rate = np.where(in_hand, k_hand * (states[1] - hand_rate), 0.0)
-    acc = np.where(in_hand, k_hand * (-params.gravity - force / params.ball.mass - hand_acc), 0.0)
+    poly = np.polynomial.polynomial
+    grid = np.linspace(0.0, 1.0, samples + 1)
+    times, force, rate, acc = [], [], [], []
+    for k, seg in enumerate(traj.segments):
+        s = seg.duration * (grid if k == 0 else grid[1:])
+        times.append(seg.t0 + s)
+        if seg.hand_coefficients is None:
+            force.append(np.zeros(s.size))
+            rate.append(np.zeros(s.size))
+            acc.append(np.zeros(s.size))
+            continue
+        # The step's own polynomials: the ball's, and the hand's (z_c + e with
+        # the arm's hand), so that F, Ḟ and F̈ are those the engine integrated.
+        hand = seg.hand_coefficients
+        f = k_hand * np.maximum(poly.polyval(s, seg.coefficients) + params.ball.radius
+                                - poly.polyval(s, hand), 0.0)
+        force.append(f)
+        rate.append(k_hand * (seg.velocity(s) - poly.polyval(s, poly.polyder(hand))))
+        acc.append(k_hand * (-params.gravity - f / params.ball.mass
+                             - poly.polyval(s, poly.polyder(hand, 2))))
+    times, force, rate, acc = (np.concatenate(a) for a in (times, force, rate, acc))
     return arm_demand(limits, trajectory, period, times, (force, rate, acc))

@@ -24,6 +24,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from analysis.arm_aware import arm_aware_orbits
 from analysis.fixed_points import Orbit
 from analysis.optimal.initial_guess import sine_for_task
 from analysis.optimal.problem import (OBJECTIVES, ROBOTS, DribblingTask, HandLimits,
@@ -209,7 +210,7 @@ def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, code
     path = write_optimum(result, Path(out_dir) / f"{label}.json")
     check = verify(result, path)
     played = playback_parameters(result, path)
-    measures = measure_trajectory(played, basin, robust, guess=result.state,
+    measures = measure_trajectory(played, basin, robust, guess=result.state[:2],
                                   task_apex=task.apex_height, arm=arm is not None)
     demand = None
     if arm is not None and measures.orbit.is_orbit:
@@ -222,7 +223,7 @@ def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, code
 def _sine_row(params: ParameterSet, apex: float, basin, robust,
               robot: str = "ideal") -> ComparisonRow | None:
     """The ``sine`` row: the sinusoid tuned to the task, measured; None without one."""
-    sine = sine_for_task(params, apex)
+    sine = sine_for_task(params, apex, hand_model="arm" if robot == "lwr" else "ideal")
     return None if sine is None else \
         ComparisonRow.from_measures("sine", measure_trajectory(sine, basin, robust, task_apex=apex,
                                                                arm=robot == "lwr"))
@@ -263,9 +264,11 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
         Called with a one-line message per row: as it starts, or with
         ``workers`` > 1 as it ends (the ``paper`` row always as it starts).
     robot : {"ideal", "lwr"}
-        ``"lwr"``: every optimum solved under the arm's limits
-        (:mod:`analysis.optimal.arm_limits`) instead of the hand-acceleration
-        proxy, and every row also played on the arm
+        ``"lwr"``: every optimum solved on the arm-aware model (the hand
+        yielding behind the arm's impedance, :mod:`analysis.arm_aware`) under
+        the arm's limits (:mod:`analysis.optimal.arm_limits`) instead of the
+        hand-acceleration proxy, the task's apex and the tuned sine those of
+        the arm-aware model, and every row also played on the arm
         (:func:`~analysis.trajectory_measures.arm_replay`).
 
     Raises
@@ -290,6 +293,14 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
         raise ParameterError("trajectory", f"the paper trajectory has no orbit: "
                                            f"{paper_row.orbit.reason}")
     apex = paper_row.orbit.metrics.apex_height
+    if robot == "lwr":
+        # The arm's task: the paper's stroke as the arm plays it, the orbit of
+        # the arm-aware model (DribblingTask.of_baseline with robot "lwr").
+        aware = arm_aware_orbits(paper, guess=paper_row.orbit.strobe_state)
+        if not aware.orbits:
+            raise ParameterError("trajectory", f"the paper trajectory has no orbit with the "
+                                               f"arm's hand: {aware.explanation.reason}")
+        apex = aware.orbits[0].metrics.apex_height
     # The paper orbit's period and apex (DribblingTask.of_baseline, solved once).
     task = DribblingTask(paper.trajectory.period, apex)
     # (role, function, arguments, message): the role places the row.

@@ -9,7 +9,8 @@ fingers' box and strength (the problem: :mod:`analysis.optimal.problem`).
   phases of the period, slightly tightened so that they hold between the
   samples (the optimum is checked afterwards on a 20 times finer grid);
 * **stability** by the Jury conditions of M/ρ for a 2×2 monodromy matrix M:
-  ``|det M| ≤ ρ²`` and ``ρ·|tr M| ≤ ρ² + det M``;
+  ``|det M| ≤ ρ²`` and ``ρ·|tr M| ≤ ρ² + det M``; for the arm's hand's 4×4
+  matrix by the Schur-Cohn conditions (the bilinear map and Routh-Hurwitz);
 * the **corners** of :class:`~analysis.optimal.problem.RobustSettings`: an
   orbit per corner model under the same hand, each stable within ρ̄_c and
   near the task apex, and the hand decelerating around the contact;
@@ -27,7 +28,8 @@ from analysis.optimal.problem import HandLimits, OptimalControlProblem
 from analysis.optimal.shooting import Cycle, CycleDecisions, CycleFunctions, periodic_cycle
 from sim.vertical.steps import MODEL_KEYS
 
-__all__ = ["hand_limits", "jury_conditions", "corner_cycles", "CodesignDecisions",
+__all__ = ["hand_limits", "jury_conditions", "characteristic_coefficients",
+           "bilinear_coefficients", "hurwitz_conditions", "corner_cycles", "CodesignDecisions",
            "codesign_box", "codesign_constraints"]
 
 _INDEX = {k: i for i, k in enumerate(MODEL_KEYS)}
@@ -68,23 +70,93 @@ def hand_limits(opti: ca.Opti, limits: HandLimits, disc, hand: ca.Function, c, p
 
 
 def jury_conditions(opti: ca.Opti, monodromy, rho) -> None:
-    """Both multipliers of a 2×2 monodromy matrix inside the circle of radius ρ:
-    the Jury conditions of M/ρ.
+    """Every multiplier of the monodromy matrix inside the circle of radius ρ.
+
+    For a 2×2 matrix, the Jury conditions of M/ρ: ``|det M| ≤ ρ²`` and
+    ``ρ·|tr M| ≤ ρ² + det M``. For a larger one (the arm's hand: 4×4), the
+    Schur-Cohn conditions through the bilinear map λ = (1 + w)/(1 − w): the
+    characteristic polynomial q of M/ρ (its coefficients from the traces of
+    the powers, Newton's identities) becomes Q(w) = (1 − w)ⁿ·q(λ), whose roots
+    lie in the left half-plane exactly when those of q lie in the unit disc,
+    and Q is tested by Routh-Hurwitz (:func:`hurwitz_conditions`).
 
     Parameters
     ----------
     opti : casadi.Opti
         The NLP.
     monodromy : casadi.MX
-        The matrix M.
+        The matrix M (n×n, n = 2 or 4).
     rho : float or casadi symbol
         The radius ρ [-] (a bound, or the epigraph of the ``stability`` objective).
     """
-    det = monodromy[0, 0] * monodromy[1, 1] - monodromy[0, 1] * monodromy[1, 0]
-    tr = monodromy[0, 0] + monodromy[1, 1]
-    opti.subject_to(opti.bounded(-rho ** 2, det, rho ** 2))
-    opti.subject_to(rho * tr <= rho ** 2 + det)
-    opti.subject_to(-rho * tr <= rho ** 2 + det)
+    n = monodromy.shape[0]
+    if n == 2:
+        det = monodromy[0, 0] * monodromy[1, 1] - monodromy[0, 1] * monodromy[1, 0]
+        tr = monodromy[0, 0] + monodromy[1, 1]
+        opti.subject_to(opti.bounded(-rho ** 2, det, rho ** 2))
+        opti.subject_to(rho * tr <= rho ** 2 + det)
+        opti.subject_to(-rho * tr <= rho ** 2 + det)
+        return
+    for condition in hurwitz_conditions(bilinear_coefficients(
+            characteristic_coefficients(monodromy / rho))):
+        opti.subject_to(condition >= 0)
+
+
+def characteristic_coefficients(matrix) -> list:
+    """a_0 … a_n of det(λI − A) = Σ a_k λ^k (a_n = 1), by Newton's identities
+    on the traces of the powers of A (CasADi expressions or numbers).
+
+    Parameters
+    ----------
+    matrix : n×n CasADi matrix A.
+    """
+    n = matrix.shape[0]
+    traces, power = [], ca.MX.eye(n) if isinstance(matrix, ca.MX) else ca.DM.eye(n)
+    for _ in range(n):
+        power = ca.mtimes(power, matrix)
+        traces.append(ca.trace(power))
+    sums = [1]  # elementary symmetric functions e_k of the eigenvalues
+    for k in range(1, n + 1):
+        sums.append(sum((-1) ** (i - 1) * sums[k - i] * traces[i - 1]
+                        for i in range(1, k + 1)) / k)
+    return [(-1) ** (n - k) * sums[n - k] for k in range(n + 1)]
+
+
+def bilinear_coefficients(coefficients: list) -> list:
+    """B_0 … B_n of Q(w) = (1 − w)ⁿ·q((1 + w)/(1 − w)) for q = Σ a_k λ^k.
+
+    Parameters
+    ----------
+    coefficients : a_0 … a_n.
+    """
+    n = len(coefficients) - 1
+    out = [0] * (n + 1)
+    for k, a in enumerate(coefficients):
+        term = np.polynomial.polynomial.polymul(
+            np.polynomial.polynomial.polypow([1, 1], k),
+            np.polynomial.polynomial.polypow([1, -1], n - k))
+        for j, b in enumerate(term):
+            if b:
+                out[j] = out[j] + float(b) * a
+    return out
+
+
+def hurwitz_conditions(coefficients: list) -> list:
+    """Expressions that are all positive exactly when Σ B_j w^j (degree 4, or
+    2) has every root in the open left half-plane: its coefficients, and for
+    degree 4 also B_3·B_2·B_1 − B_4·B_1² − B_3²·B_0 (Routh-Hurwitz).
+
+    Parameters
+    ----------
+    coefficients : B_0 … B_n, n = 2 or 4.
+    """
+    n = len(coefficients) - 1
+    if n == 2:
+        return list(coefficients)
+    if n != 4:
+        raise ValueError(f"the Hurwitz conditions are written for degree 2 or 4, not {n}")
+    b0, b1, b2, b3, b4 = coefficients
+    return [b0, b1, b2, b3, b4, b3 * b2 * b1 - b4 * b1 ** 2 - b3 ** 2 * b0]
 
 
 def corner_cycles(opti: ca.Opti, problem: OptimalControlProblem, disc,
@@ -122,10 +194,10 @@ def corner_cycles(opti: ca.Opti, problem: OptimalControlProblem, disc,
     period = problem.task.period
     corners = []
     for changes in settings.corners:
-        factors = np.ones(len(MODEL_KEYS))
+        factors = np.ones(p.numel())
         for key, factor in changes:
             factors[_INDEX[key]] = factor
-        decisions = CycleDecisions.variables(opti, disc, offset=True)
+        decisions = CycleDecisions.variables(opti, disc, offset=True, states=functions.states)
         cycle = periodic_cycle(opti, problem, disc, functions, c, p * ca.DM(factors), decisions,
                                None)
         opti.subject_to(opti.bounded(-period / 4, decisions.offset, period / 4))

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from analysis.arm_aware import arm_aware_orbits, arm_aware_solver, lifted_point
 from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.orbit_search import best_orbit
 from analysis.optimal.problem import OptimalControlProblem
@@ -47,7 +48,8 @@ def baseline_guess(problem: OptimalControlProblem, disc, start: ParameterSet | N
         Keyed like
         :meth:`~analysis.optimal.transcription.Transcription.variables`:
         ``c``, ``d`` [s], ``x_exit``, ``x_floor``, ``x_rise``, ``x_fall``
-        [m, m/s], the paper orbit's peak or ρ as ``epigraph`` (not for
+        [m, m/s] (with the arm's hand, ``robot="lwr"``, the states of the
+        baseline's arm-aware orbit: also e [m], ė [m/s]), the paper orbit's peak or ρ as ``epigraph`` (not for
         ``energy``), and zeros for ``codesign`` (the given fingers).
 
     Raises
@@ -61,6 +63,13 @@ def baseline_guess(problem: OptimalControlProblem, disc, start: ParameterSet | N
     orbit = best_orbit(solver)
     if not orbit.is_orbit:
         raise ParameterError("trajectory", f"no paper orbit to start from: {orbit.reason}")
+    if problem.robot == "lwr":
+        # The arm's hand: the baseline's orbit continued to the yielding hand.
+        solver = arm_aware_solver(params)
+        orbit = solver.refine(lifted_point(orbit.strobe_state))
+        if not orbit.is_orbit:
+            raise ParameterError("trajectory", f"no orbit of the baseline with the arm's hand to "
+                                               f"start from: {orbit.reason}")
     period = solver.period
     traj = solver.model.integrate(orbit.strobe_state, 0.0, solver.p, periods=2, dense=True)
     events = traj.events
@@ -72,18 +81,28 @@ def baseline_guess(problem: OptimalControlProblem, disc, start: ParameterSet | N
     t_next_exit = next(t for t, c, e in after if c == HAND and not e and t > t_entry)
     t_apex = _apex_time(traj, t_entry, t_next_exit)
     model, p = solver.model, solver.p
-    paper = lambda t: model.signals(t, np.zeros((2, np.size(t))), p)["hand_height"]  # noqa: E731
+    # The command z_c: the hand's height with the arm's hand on it (e = 0).
+    paper = lambda t: model.signals(t, np.zeros((model.n_x, np.size(t))),  # noqa: E731
+                                    p)["hand_height"]
     fit = FourierTrajectory.fit(lambda t: paper(t + t_exit), period, problem.harmonics)
 
+    def state_at(t):
+        if model.n_x == 2:
+            return traj.state_at(t)
+        # The dense output holds the ball's polynomials; the arm's hand is
+        # integrated to t.
+        return model.integrate(orbit.strobe_state, 0.0, p, t_end=t).x_end if t > 0 \
+            else np.asarray(orbit.strobe_state, dtype=float)
+
     def states(t0, duration, steps):
-        return np.column_stack([traj.state_at(t0 + duration * j / steps) for j in range(steps + 1)])
+        return np.column_stack([state_at(t0 + duration * j / steps) for j in range(steps + 1)])
 
     d = np.array([t_touch - t_exit, t_lift - t_touch, t_entry - t_lift, t_apex - t_entry,
                   t_next_exit - t_apex])
     guess = {
         "c": np.array([fit.mean, *fit.cosines, *fit.sines]),
         "d": d,
-        "x_exit": traj.state_at(t_exit),
+        "x_exit": state_at(t_exit),
         "x_floor": states(t_touch, d[1], disc.floor_steps),
         "x_rise": states(t_entry, d[3], disc.rise_steps),
         "x_fall": states(t_apex, d[4], disc.fall_steps)[:, 1:-1],
@@ -114,7 +133,8 @@ def _apex_time(traj, t_entry: float, t_exit: float) -> float:
 
 
 def sine_for_task(params: ParameterSet, apex_height: float,
-                  offsets=np.linspace(0.40, 0.80, 9), amplitudes: int = 10) -> ParameterSet | None:
+                  offsets=np.linspace(0.40, 0.80, 9), amplitudes: int = 10,
+                  hand_model: str = "ideal") -> ParameterSet | None:
     """The plain sinusoid with the task's period whose orbit reaches the task's
     apex height, with the smallest spectral radius over the offset z0.
 
@@ -137,6 +157,10 @@ def sine_for_task(params: ParameterSet, apex_height: float,
     amplitudes : int
         Number of amplitudes A of the grid at each offset, from 0.02 m to
         min(0.3 m, z0 − 2r − c_H − 1 mm).
+    hand_model : {"ideal", "arm"}
+        The hand the sine is tuned on: the ideal one, or the arm's behind its
+        impedance (the arm-aware model, :mod:`analysis.arm_aware`; the orbits
+        continued from the ideal hand's).
 
     Returns
     -------
@@ -149,13 +173,17 @@ def sine_for_task(params: ParameterSet, apex_height: float,
 
     def solve(a: float, z0: float, guess=None) -> Orbit | None:
         try:
-            solver = FixedPointSolver(base.replace(**{"trajectory.amplitude": a,
-                                                     "trajectory.offset": z0}))
+            point = base.replace(**{"trajectory.amplitude": a, "trajectory.offset": z0})
+            solver = arm_aware_solver(point) if hand_model == "arm" else FixedPointSolver(point)
         except ParameterError:
             return None
         orbit = solver.refine(guess) if guess is not None else None
         if orbit is None or not orbit.is_orbit:
-            orbit = best_orbit(solver)
+            if hand_model == "arm":
+                found = arm_aware_orbits(point)
+                orbit = found.orbits[0] if found.orbits else found.explanation
+            else:
+                orbit = best_orbit(solver)
         return orbit if orbit.is_orbit else None
 
     def crossing(z0: float, lower, upper):

@@ -101,7 +101,7 @@ class DribblingTask:
     """Highest position of the ball centre over the cycle [m]."""
 
     @classmethod
-    def of_baseline(cls, params: ParameterSet) -> "DribblingTask":
+    def of_baseline(cls, params: ParameterSet, robot: str = "ideal") -> "DribblingTask":
         """The task of the nominal orbit of the ``paper`` trajectory at the
         parameter point (its period and apex height).
 
@@ -110,6 +110,11 @@ class DribblingTask:
         params : ParameterSet
             The parameter point; its trajectory shape is replaced by ``"paper"``
             (amplitude A, period T and offset z0 kept).
+        robot : {"ideal", "lwr"}
+            ``"lwr"``: the paper's stroke as the arm plays it, the orbit of the
+            arm-aware model (:mod:`analysis.arm_aware`), whose hand yields
+            under the ball (its apex some 6 mm lower at the default point):
+            what the paper's stroke does on the arm is the arm's task.
 
         Raises
         ------
@@ -117,7 +122,13 @@ class DribblingTask:
             Naming ``trajectory`` when the ``paper`` trajectory has no orbit.
         """
         paper = params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
-        orbit = best_orbit(FixedPointSolver(paper))
+        if robot == "lwr":
+            from analysis.arm_aware import arm_aware_orbits
+
+            found = arm_aware_orbits(paper)
+            orbit = found.orbits[0] if found.orbits else found.explanation
+        else:
+            orbit = best_orbit(FixedPointSolver(paper))
         if not orbit.is_orbit:
             raise ParameterError("trajectory", f"the paper trajectory has no orbit to take the task "
                                                f"from: {orbit.reason}")
@@ -322,7 +333,7 @@ class OptimalControlProblem:
         if robot == "lwr":
             from analysis.optimal.arm_limits import arm_limits_of
             arm = arm_limits_of(params)
-        return cls(params, objective, DribblingTask.of_baseline(params),
+        return cls(params, objective, DribblingTask.of_baseline(params, robot),
                    HandLimits.of(params, arm), codesign, arm=arm, **changes)
 
     def with_task(self, **changes) -> "OptimalControlProblem":

@@ -167,20 +167,21 @@ class Transcription:
         opti = ca.Opti()
         self.opti = opti
         period = prob.task.period
-        self.p_values = np.array([float(params.get(k)) if k != "trajectory.period" else period
-                                  for k in MODEL_KEYS])
+        #: The arm's hand behind its impedance (robot "lwr"): nodes (z, v, e, ė).
+        self.arm_hand = prob.robot == "lwr"
+        self.p_values = self._model_values(params)
         self.c = opti.variable(2 * self.K + 1)
-        self.nominal = CycleDecisions.variables(opti, disc)
+        functions = CycleFunctions.build(self.K, disc.samples, self.settings, self.arm_hand)
+        self.nominal = CycleDecisions.variables(opti, disc, states=functions.states)
         # Parameters, not constants: one NLP serves neighbouring parameter points
         # and tasks (warm starts).
-        self.p_parameter = opti.parameter(len(MODEL_KEYS))
+        self.p_parameter = opti.parameter(self.p_values.size)
         self.apex = opti.parameter()
         opti.set_value(self.p_parameter, self.p_values)
         opti.set_value(self.apex, prob.task.apex_height)
         self.apex_value = prob.task.apex_height
         self.codesign = CodesignDecisions(opti, prob, self.p_parameter) if prob.codesign else None
         p = self.p_parameter if self.codesign is None else self.codesign.parameters
-        functions = CycleFunctions.build(self.K, disc.samples, self.settings)
         cycle = periodic_cycle(opti, prob, disc, functions, self.c, p, self.nominal, self.apex)
         accelerations = hand_limits(opti, prob.limits, disc, functions.hand, self.c, period)
         #: Lifted variables and the expressions they equal (initialised from them).
@@ -234,7 +235,7 @@ class Transcription:
                                  [self.cost, cycle.work, cycle.forces, cycle.powers,
                                   cycle.floor_forces, cycle.monodromy, cycle.dissipation,
                                   cycle.origin_time, cycle.origin_state, cycle.to_origin,
-                                  ca.horzcat(ca.DM.zeros(2, 0),
+                                  ca.horzcat(ca.DM.zeros(self.nominal.x_exit.numel(), 0),
                                              *[corner.monodromy for _, _, corner in self.corners]),
                                   ca.vertcat(ca.DM.zeros(0, 1),
                                              *[corner.apex_state[0]
@@ -281,12 +282,22 @@ class Transcription:
             The new task apex height of the ball centre [m]; None keeps it.
         """
         if params is not None:
-            self.p_values = np.array([float(params.get(k)) if k != "trajectory.period"
-                                      else self.problem.task.period for k in MODEL_KEYS])
+            self.p_values = self._model_values(params)
             self.opti.set_value(self.p_parameter, self.p_values)
         if apex_height is not None:
             self.opti.set_value(self.apex, apex_height)
             self.apex_value = float(apex_height)
+
+    def _model_values(self, params) -> np.ndarray:
+        """The model parameters' values: those of MODEL_KEYS (the period the
+        task's), then with the arm's hand Λ_z, K_z, D_z at the task pose."""
+        values = [float(params.get(k)) if k != "trajectory.period" else self.problem.task.period
+                  for k in MODEL_KEYS]
+        if self.arm_hand:
+            from sim.robot.lwr import vertical_impedance
+
+            values += list(vertical_impedance(params).values())
+        return np.array(values)
 
     def parameter_values(self) -> np.ndarray:
         """The values of the NLP's parameters, in the order of ``opti.p``."""
@@ -384,7 +395,8 @@ class Transcription:
             "floor_contacts": 1,
         }
         if self.corners:
-            radii = [float(np.max(np.abs(np.linalg.eigvals(corner_monodromies[:, 2 * j:2 * j + 2]))))
+            n = corner_monodromies.shape[0]
+            radii = [float(np.max(np.abs(np.linalg.eigvals(corner_monodromies[:, n * j:n * j + n]))))
                      for j in range(len(self.corners))]
             predicted["corners"] = [
                 {"changes": dict(changes), "spectral_radius": radius, "apex_height": float(a)}

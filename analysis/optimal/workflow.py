@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.arm_aware import arm_aware_solver
 from analysis.fixed_points import FixedPointSolver, Orbit
 from analysis.optimal.initial_guess import baseline_guess, sine_for_task
 from analysis.optimal.problem import OptimalControlProblem
@@ -112,7 +113,8 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
     if initial is None:
         # The robust problem starts from the plain sine with the task's apex:
         # inside the acceleration limit, decelerating around the contact.
-        start = sine_for_task(problem.params, problem.task.apex_height) \
+        start = sine_for_task(problem.params, problem.task.apex_height,
+                              hand_model="arm" if problem.robot == "lwr" else "ideal") \
             if problem.robust is not None else None
         initial = baseline_guess(problem, transcription.disc, start)
     return transcription.solve(initial)
@@ -228,7 +230,8 @@ def verify(result: OptimalResult, path) -> Verification:
         Its trajectory file (:func:`write_optimum`).
     """
     params = playback_parameters(result, path)
-    solver = FixedPointSolver(params)
+    # The model the optimum was computed on: with the arm, the arm's hand.
+    solver = arm_aware_solver(params) if result.problem.robot == "lwr" else FixedPointSolver(params)
     solver.step_tolerance = 0.0  # converge the residual: the Jacobian belongs to the point
     orbit = solver.refine(result.state)
     if not orbit.is_orbit:
