@@ -76,7 +76,9 @@ _EXPORTS = {
                            "arm_limits_of", "arm_limit_constraints", "ArmDemand", "arm_demand",
                            "played_arm_demand", "series_derivatives"],
     "optimal.comparison": ["OptimumRecord", "ComparisonRow", "Comparison", "compare"],
-    "optimal.constraints": ["hand_limits", "jury_conditions", "corner_cycles", "CodesignDecisions",
+    "optimal.constraints": ["hand_limits", "jury_conditions", "characteristic_coefficients",
+                            "bilinear_coefficients", "hurwitz_conditions", "corner_cycles",
+                            "CodesignDecisions",
                             "codesign_box", "codesign_constraints"],
     "optimal.initial_guess": ["baseline_guess", "sine_for_task"],
     "optimal.objectives": ["OBJECTIVE_SCALES", "spectral_radius_bound", "objective_cost",
@@ -86,7 +88,7 @@ _EXPORTS = {
         "OptimalControlProblem", "ObjectiveError", "RobustSettings", "ROBUST_CORNERS", "ROBOTS"
     ],
     "optimal.shooting": ["fourier_series", "hand_motion_function", "contact_step_function",
-                         "CycleFunctions", "CycleDecisions", "Cycle", "periodic_cycle"],
+                         "flight_function", "model_symbols", "CycleFunctions", "CycleDecisions", "Cycle", "periodic_cycle"],
     "optimal.transcription": ["Discretisation", "OptimalResult", "solve", "Transcription"],
     "optimal.workflow": [
         "optimize", "write_optimum", "verify", "Verification", "playback_parameters",

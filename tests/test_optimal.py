@@ -270,7 +270,7 @@ def test_the_optimiser_measures_each_step_with_the_engines_function(optima):
         np.testing.assert_array_equal(summary, seg.summary)  # the driver's record
         step = contact_step_function(mode, transcription.K, transcription.disc.samples,
                                      transcription.settings)
-        ocp = step(seg.x0[0], seg.x0[1], seg.t0, sigma, p[len(MODEL_KEYS):], p[:len(MODEL_KEYS)])
+        ocp = step(seg.x0, seg.t0, sigma, p[len(MODEL_KEYS):], p[:len(MODEL_KEYS)])
         assert float(ocp[6]) == summary[work if contact == HAND else dissipation]
         checked[contact] += 1
     assert checked[FLOOR] >= 2 and checked[HAND] >= 2
