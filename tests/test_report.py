@@ -145,9 +145,9 @@ def _csv_rows(path: Path) -> list[dict]:
 
 
 def test_the_full_robot_section(report_dir, manifest):
-    """Section 8: the three columns agree where physics says they must (the ideal
+    """Section 8: the columns agree where physics says they must (the ideal
     robot's cycle is the 1-DoF one; the arm's within centimetres and its verdict
-    dribbles), every pole of the impedance loop is inside the unit circle, the
+    dribbles; the arm-aware model's within 2 mm and 1 ms of the arm's), every pole of the impedance loop is inside the unit circle, the
     arm saturates at the paper's 77 m/s² but not at 10, every comparison row
     was commanded to the arm, every disturbance has a verdict, and the posture
     table shows the paper's stroke over a rating at every base height."""
@@ -155,6 +155,17 @@ def test_the_full_robot_section(report_dir, manifest):
     apex = columns["apex height"]
     assert abs(float(apex["6-DoF, ideal robot"]) - float(apex["1-DoF"])) < 1e-3
     assert abs(float(apex["6-DoF, LWR 4"]) - float(apex["1-DoF"])) < 0.02
+    # The fourth column, the arm-aware 1-DoF model, predicts the arm: apex
+    # within 2 mm and period within 1 ms of its cycle, hand work nearer the
+    # arm's than the ideal hand's prediction.
+    arm_apex = float(apex["6-DoF, LWR 4"])
+    assert abs(float(apex["arm-aware 1-DoF"]) - arm_apex) < 2e-3
+    period = columns["period"]
+    assert abs(float(period["arm-aware 1-DoF"]) - float(period["6-DoF, LWR 4"])) < 1e-3
+    work = columns["hand work per cycle"]
+    arm_work = float(work["6-DoF, LWR 4"])
+    assert abs(float(work["arm-aware 1-DoF"]) / arm_work - 1) \
+        < abs(float(work["1-DoF"]) / arm_work - 1)
     # vertical on the ideal robot is the 1-DoF model's restriction: the same decay
     vertical = columns["the same in vertical (lateral laws off)"]
     assert abs(float(vertical["6-DoF, ideal robot"]) - float(vertical["1-DoF"])) < 1e-4
