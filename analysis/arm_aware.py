@@ -30,7 +30,7 @@ from analysis.validation import fitted_rate
 from sim import ParameterSet, model_of
 
 __all__ = ["ArmAwareResult", "arm_aware_solver", "arm_aware_orbits", "arm_aware_decay",
-           "lifted_point"]
+           "lifted_point", "arm_aware_search"]
 
 
 def arm_aware_solver(params: ParameterSet, section: str = "strobe",
@@ -141,6 +141,41 @@ def arm_aware_orbits(params: ParameterSet, section: str = "strobe", period_multi
         explanation = Orbit(first.status, f"the ideal hand's orbit does not continue to the arm's "
                                           f"hand: {first.reason}", section, arm.k)
     return ArmAwareResult([], explanation, ideal_orbits)
+
+
+def arm_aware_search(solver: FixedPointSolver):
+    """The complete search for an arm-aware solver: the ideal hand's complete
+    search (:func:`~analysis.orbit_search.search_orbits`) at the same
+    parameters, section and k, each orbit continued to the arm's hand by
+    Newton's method in four dimensions (see the module's text).
+
+    Parameters
+    ----------
+    solver : FixedPointSolver
+        A solver of the arm-aware model (:func:`arm_aware_solver`).
+
+    Returns
+    -------
+    analysis.orbit_search.SearchResult
+        The arm-aware orbits, smallest spectral radius first (the ideal
+        search's box and counts), or the explanation.
+    """
+    import dataclasses
+
+    ideal = FixedPointSolver(solver.params, solver.section, solver.k)
+    result = search_orbits(ideal)
+    orbits, failures = [], []
+    for orbit in result.orbits:
+        lifted = solver.refine(lifted_point(orbit.state))
+        if not lifted.is_orbit:
+            failures.append(lifted)
+        elif not any(same_orbit(o, lifted.state, solver) for o in orbits):
+            orbits.append(lifted)
+    orbits.sort(key=lambda o: o.spectral_radius)
+    explanation = None if orbits else result.explanation or Orbit(
+        failures[0].status, f"the ideal hand's orbit does not continue to the arm's hand: "
+                            f"{failures[0].reason}", solver.section, solver.k)
+    return dataclasses.replace(result, orbits=orbits, explanation=explanation)
 
 
 def arm_aware_decay(params: ParameterSet, orbit: Orbit, perturbation: float,

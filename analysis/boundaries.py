@@ -34,7 +34,7 @@ from analysis.fixed_points import FixedPointSolver, NewtonFailure, classify
 from analysis.regions import RegionSpec
 from sim import IntegrationFailure, ParameterError
 
-__all__ = ["BOUNDARY_TYPES", "BoundaryPoint", "EdgeResult", "trace_boundaries",
+__all__ = ["BOUNDARY_TYPES", "BoundaryPoint", "EdgeResult", "trace_boundaries", "second_compound",
            "boundary_segments", "hand_penetration_maxima"]
 
 BOUNDARY_TYPES = ("fold", "flip", "neimark-sacker", "grazing")
@@ -222,7 +222,7 @@ class _Edge:
             self.spec.y.key: self.ya + s * (self.yb - self.ya)})
 
     def solver(self, s: float) -> FixedPointSolver:
-        solver = FixedPointSolver(self.params(s), self.section, self.spec.period_multiple)
+        solver = self.spec.solver(self.params(s), self.section)
         solver.step_tolerance = 0.0  # converge the residual: J belongs to the point
         return solver
 
@@ -250,12 +250,39 @@ class _Edge:
 
 
 def _char(jac: np.ndarray, which: str) -> float:
-    tr, det = np.trace(jac), np.linalg.det(jac)
+    """The boundary's condition on J: flip det(I + J), fold det(I − J),
+    Neimark-Sacker det(J∧J − I) with J∧J the second compound matrix, whose
+    eigenvalues are the products λ_i·λ_j (for 2×2: 1 + tr J + det J,
+    1 − tr J + det J and det J − 1)."""
+    if jac.shape[0] == 2:
+        tr, det = np.trace(jac), np.linalg.det(jac)
+        if which == "flip":
+            return 1 + tr + det
+        if which == "fold":
+            return 1 - tr + det
+        return det - 1
+    eye = np.eye(jac.shape[0])
     if which == "flip":
-        return 1 + tr + det
+        return float(np.linalg.det(eye + jac))
     if which == "fold":
-        return 1 - tr + det
-    return det - 1
+        return float(np.linalg.det(eye - jac))
+    compound = second_compound(jac)
+    return float(np.linalg.det(compound - np.eye(compound.shape[0])))
+
+
+def second_compound(matrix: np.ndarray) -> np.ndarray:
+    """The second compound matrix: the 2×2 minors of an n×n matrix over the
+    pairs i < j of rows and of columns; its eigenvalues are the products
+    λ_i·λ_j of the matrix's.
+
+    Parameters
+    ----------
+    matrix : (n, n) array.
+    """
+    n = matrix.shape[0]
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    return np.array([[matrix[i, k] * matrix[j, l] - matrix[i, l] * matrix[j, k]
+                      for k, l in pairs] for i, j in pairs])
 
 
 def _critical_modulus(jac: np.ndarray, kind: str) -> float:
@@ -316,29 +343,30 @@ def _locate_fold(edge: _Edge, s_end: float) -> BoundaryPoint:
     """Saddle-node near the end of the branch: Newton on the extended system
     (fixed point and det(J − I) = 0) in (y, s)."""
     y = edge.known[s_end]
-    w = np.array([y[0], y[1], s_end])
+    n = y.size
+    w = np.r_[y, s_end]
 
     def residual(w):
-        ev = edge.solver(w[2]).map.evaluate(w[:2], jacobian=True)
-        return np.concatenate([ev.residual, [np.linalg.det(ev.jacobian - np.eye(2))]])
+        ev = edge.solver(w[n]).map.evaluate(w[:n], jacobian=True)
+        return np.concatenate([ev.residual, [np.linalg.det(ev.jacobian - np.eye(n))]])
 
-    scale = np.array([1.0, 1.0, 1.0])
+    scale = np.ones(n + 1)
     f = residual(w)
     for _ in range(30):
         norm = np.max(np.abs(f / scale))
         if norm < 1e-13:
             break
-        jac_w = np.zeros((3, 3))
-        for c in range(3):
-            h = 1e-7 * max(abs(w[c]), 1e-2) if c < 2 else 1e-7
-            e = np.zeros(3)
+        jac_w = np.zeros((n + 1, n + 1))
+        for c in range(n + 1):
+            h = 1e-7 * max(abs(w[c]), 1e-2) if c < n else 1e-7
+            e = np.zeros(n + 1)
             e[c] = h
             jac_w[:, c] = (residual(w + e) - residual(w - e)) / (2 * h)
         step = np.linalg.solve(jac_w, -f)
         # Damped: the extended system is well defined on both sides of the fold.
         for _ in range(12):
             trial = w + step
-            if 0 <= trial[2] <= 1:
+            if 0 <= trial[n] <= 1:
                 f_trial = residual(trial)
                 if np.max(np.abs(f_trial / scale)) < norm:
                     break
@@ -350,15 +378,15 @@ def _locate_fold(edge: _Edge, s_end: float) -> BoundaryPoint:
         w, f = trial, f_trial
         if np.max(np.abs(step)) < 1e-15:
             break
-    if not 0 <= w[2] <= 1:
-        raise _NoPoint(f"the fold's extended system converges off the edge (s = {w[2]:.4g})")
-    ev = edge.solver(w[2]).map.evaluate(w[:2], jacobian=True)
+    if not 0 <= w[n] <= 1:
+        raise _NoPoint(f"the fold's extended system converges off the edge (s = {w[n]:.4g})")
+    ev = edge.solver(w[n]).map.evaluate(w[:n], jacobian=True)
     condition = _critical_modulus(ev.jacobian, "fold")
     if np.max(np.abs(ev.residual)) > 1e-9 or condition > 1e-6:
         raise _NoPoint(f"the branch ends near s = {s_end:.4g}, but the extended system reaches "
                        f"no saddle-node there (fixed-point residual "
                        f"{np.max(np.abs(ev.residual)):.3g}, |λ − 1| = {condition:.3g})")
-    return _point(edge, "fold", float(w[2]), condition, w[:2])
+    return _point(edge, "fold", float(w[n]), condition, w[:n])
 
 
 def _point(edge: _Edge, kind, s, condition, state) -> BoundaryPoint:

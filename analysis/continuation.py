@@ -181,7 +181,13 @@ def continue_orbits(solver: FixedPointSolver, starts: Iterable[Start], index: in
         (not stable and index - last_cold >= COLD_SEARCH_SPACING)
     explanation = None
     if cold:
-        result = search_orbits(solver)
+        # The arm-aware model (four states) searches through the ideal hand's.
+        if solver.model.n_x == 4:
+            from analysis.arm_aware import arm_aware_search
+
+            result = arm_aware_search(solver)
+        else:
+            result = search_orbits(solver)
         for orbit in result.orbits:  # smallest spectral radius first: they get room first
             if not known(orbit.state):
                 keep(orbit, None)

@@ -144,6 +144,37 @@ class RegionSpec:
     """``"strobe"`` or ``"floor"``: the section of the fixed points."""
     period_multiple: int = 1
     """k >= 1, the period of the orbits in hand periods."""
+    robot: str = "ideal"
+    """``"ideal"`` (the hand on its command) or ``"lwr"``: the arm-aware model,
+    the hand as the LWR 4's mass behind its impedance (:mod:`analysis.arm_aware`)."""
+
+    def solver(self, params: ParameterSet, section: str | None = None) -> FixedPointSolver:
+        """The fixed-point solver of a parameter point of the sweep.
+
+        Parameters
+        ----------
+        params : ParameterSet
+            The point's parameters.
+        section : str, optional
+            Another section than the sweep's (a boundary's continuation).
+
+        Raises
+        ------
+        sim.ParameterError
+            With the arm-aware model, naming ``trajectory.offset`` where the arm
+            does not reach the set-point.
+        """
+        section = section or self.section
+        if self.robot == "lwr":
+            from analysis.arm_aware import arm_aware_solver
+
+            return arm_aware_solver(params, section, self.period_multiple)
+        return FixedPointSolver(params, section, self.period_multiple)
+
+    @property
+    def states(self) -> int:
+        """n_x, the coordinates of a section point: 2, or 4 with the arm's hand."""
+        return 4 if self.robot == "lwr" else 2
 
     def point_params(self, i: int, j: int) -> ParameterSet:
         """Parameters of grid point (x index i, y index j)."""
@@ -153,6 +184,8 @@ class RegionSpec:
         """Check every grid point's parameters (GridError naming the axis)."""
         if self.x.key == self.y.key:
             raise GridError("--y", f"must vary another key than --x ({self.x.key!r})")
+        if self.robot not in ("ideal", "lwr"):
+            raise GridError("--robot", f"unknown robot {self.robot!r}; allowed: ideal, lwr")
         if self.params.trajectory.shape == "file":
             for option, axis in (("--x", self.x), ("--y", self.y)):
                 if axis.key in FILE_FIXED_KEYS:
@@ -174,13 +207,15 @@ class RegionSpec:
         """The sweep as a JSON-ready dictionary (what the tasks and ``spec.json``
         hold): full parameters, the axes as ``KEY=LO:HI:N``, section, k."""
         return {"params": self.params.to_dict(), "x": self.x.to_text(), "y": self.y.to_text(),
-                "section": self.section, "period_multiple": self.period_multiple}
+                "section": self.section, "period_multiple": self.period_multiple,
+                "robot": self.robot}
 
     @classmethod
     def from_json(cls, data: dict) -> "RegionSpec":
         """The sweep of a :meth:`to_json` dictionary ``data``."""
         return cls(ParameterSet.from_dict(data["params"]), Axis.parse(data["x"], "--x"),
-                   Axis.parse(data["y"], "--y"), data["section"], data["period_multiple"])
+                   Axis.parse(data["y"], "--y"), data["section"], data["period_multiple"],
+                   data.get("robot", "ideal"))
 
 
 def _typed(axis: Axis, i: int):
@@ -353,8 +388,15 @@ def solve_row(spec_json: dict, j: int, out: str | None = None, progress=None) ->
         log = path.open("a", encoding="utf-8")
     try:
         for i in range(len(records), spec.x.n):
-            solver = FixedPointSolver(spec.point_params(i, j), spec.section, spec.period_multiple)
-            rec = solve_point(solver, i, records)
+            try:
+                solver = spec.solver(spec.point_params(i, j))
+            except ParameterError as exc:
+                # (the arm-aware model where the arm does not reach the set-point)
+                rec = point_record(i, [], Orbit("failed", str(exc), spec.section,
+                                                spec.period_multiple))
+                rec["cold"] = False
+            else:
+                rec = solve_point(solver, i, records)
             records.append(rec)
             if log is not None:
                 log.write(json.dumps(rec) + "\n")
@@ -399,8 +441,10 @@ def augment_from_neighbours(spec: RegionSpec, rows: list[list[dict]], passes: in
                 donors = [rows[b][a] for a, b in neighbours if rows[b][a]["status"] != rec["status"]]
                 if not donors:
                     continue
-                solver = FixedPointSolver(spec.point_params(i, j), spec.section,
-                                          spec.period_multiple)
+                try:
+                    solver = spec.solver(spec.point_params(i, j))
+                except ParameterError:
+                    continue
                 known = [_as_orbit(o, solver) for o in rec["orbits"]]
                 new = []
                 for donor in donors:

@@ -213,8 +213,9 @@ def records_to_dataset(spec: RegionSpec, rows: list[list[dict]]) -> xr.Dataset:
     reason = np.full((ny, nx), "", dtype=object)
     count = np.zeros((ny, nx), dtype=np.int8)
     o_status = np.full((ny, nx, no), -1, dtype=np.int8)
-    state = np.full((ny, nx, no, 2), np.nan)
-    mult = np.full((ny, nx, no, 2, 2), np.nan)  # (multiplier index, re/im)
+    n = spec.states  # 2, or 4 with the arm's hand
+    state = np.full((ny, nx, no, n), np.nan)
+    mult = np.full((ny, nx, no, n, 2), np.nan)  # (multiplier index, re/im)
     metrics = {m: np.full((ny, nx, no), np.nan) for m in METRIC_NAMES}
     codes = STATUS_CODES
     for j, row in enumerate(rows):
@@ -236,7 +237,8 @@ def records_to_dataset(spec: RegionSpec, rows: list[list[dict]]) -> xr.Dataset:
                                "long_name": f"{key} ({field_metadata(key)['symbol']})"}
     flags = {"flag_values": np.arange(len(STATUSES), dtype=np.int8),
              "flag_meanings": " ".join(s.replace("-", "_") for s in STATUSES)}
-    state_names = ["z", "v"] if spec.section == "strobe" else ["phase", "v"]
+    state_names = (["z", "v"] if spec.section == "strobe" else ["phase", "v"]) \
+        + (["e", "de"] if n == 4 else [])
     data_vars = {
         "status": (("y", "x"), status, {**flags, "long_name": "classification of the best orbit"}),
         "reason": (("y", "x"), reason.astype(str), {"long_name": "why there is no orbit"}),
@@ -245,7 +247,8 @@ def records_to_dataset(spec: RegionSpec, rows: list[list[dict]]) -> xr.Dataset:
                          {**flags, "long_name": "classification of each orbit", "missing": -1}),
         "state": (("y", "x", "orbit", "coordinate"), state,
                   {"long_name": f"fixed point on the {spec.section} section",
-                   "units": "m, m/s" if spec.section == "strobe" else "s, m/s"}),
+                   "units": ("m, m/s" if spec.section == "strobe" else "s, m/s")
+                   + (", m, m/s" if n == 4 else "")}),
         "multiplier_real": (("y", "x", "orbit", "multiplier"), mult[..., 0],
                             {"long_name": "real part of the multipliers"}),
         "multiplier_imag": (("y", "x", "orbit", "multiplier"), mult[..., 1],
@@ -263,12 +266,13 @@ def records_to_dataset(spec: RegionSpec, rows: list[list[dict]]) -> xr.Dataset:
             "y": ("y", spec.y.values, coord_attrs(spec.y.key)),
             "orbit": ("orbit", np.arange(no)),
             "coordinate": ("coordinate", state_names),
-            "multiplier": ("multiplier", np.arange(2)),
+            "multiplier": ("multiplier", np.arange(n)),
         },
         attrs={
             "title": "elastic-dribbling region map",
             "x_key": spec.x.key, "y_key": spec.y.key,
             "section": spec.section, "period_multiple": spec.period_multiple,
+            "robot": spec.robot,
             "status_names": json.dumps(list(STATUSES)),
             "params": json.dumps(spec.params.to_dict()),
             "software": _versions(),

@@ -80,6 +80,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1,
                    metavar="K", help="orbits of period K·T")
     p.add_argument("--no-boundaries", action="store_true", help="skip the exact boundary tracing")
+    p.add_argument("--robot", default="ideal", choices=("ideal", "lwr"),
+                   help="ideal (the hand on its command, the default) or lwr: the arm-aware "
+                        "1-DoF model at every grid point (the hand as the LWR 4's mass behind "
+                        "its impedance)")
 
     p = sub.add_parser("optimize", help="optimal periodic hand trajectory for one objective")
     _common(p)
@@ -282,7 +286,7 @@ def _cmd_region(args) -> int:
     params = _resolve_params(args)
     try:
         spec = RegionSpec(params, Axis.parse(args.x, "--x"), Axis.parse(args.y, "--y"),
-                          args.section, args.period_multiple)
+                          args.section, args.period_multiple, args.robot)
         spec.validate()
         ds = run_region(spec, args.out, workers=args.workers, scheduler=args.scheduler,
                         resume=args.resume, boundaries=not args.no_boundaries)

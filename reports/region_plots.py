@@ -112,6 +112,7 @@ def plot_region(ds, segments: dict | None = None, title: str | None = None) -> F
     ax.set_ylim(y[0] - 0.5 * (y[1] - y[0]), y[-1] + 0.5 * (y[1] - y[0]))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3,
               fontsize=8, frameon=False)
-    ax.set_title(title or f"Period-{ds.attrs['period_multiple']} dribbling orbits "
+    hand = ", the arm's hand (arm-aware model)" if ds.attrs.get("robot") == "lwr" else ""
+    ax.set_title(title or f"Period-{ds.attrs['period_multiple']} dribbling orbits{hand} "
                           f"({ds.sizes['x']}×{ds.sizes['y']} grid)")
     return fig
