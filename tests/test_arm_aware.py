@@ -248,3 +248,71 @@ def test_the_schur_conditions_are_the_eigenvalues_test():
         stable = np.max(np.abs(np.linalg.eigvals(matrix))) < 1
         disagree += all(c > 0 for c in conditions) != stable
     assert disagree == 0
+
+
+def test_the_boundary_conditions_in_four_dimensions():
+    """The second compound matrix has the products λ_i·λ_j as eigenvalues, and
+    the flip, fold and Neimark-Sacker conditions vanish for a 4×4 Jacobian
+    with a multiplier at −1, at +1, and a pair on the unit circle."""
+    from analysis.boundaries import _char, second_compound
+
+    rng = np.random.default_rng(3)
+    matrix = rng.normal(size=(4, 4))
+    lam = np.linalg.eigvals(matrix)
+    products = np.sort_complex(np.array([lam[i] * lam[j] for i in range(4) for j in range(i + 1, 4)]))
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(second_compound(matrix))), products)
+    basis = rng.normal(size=(4, 4))
+
+    def with_multipliers(block):
+        return basis @ block @ np.linalg.inv(basis)
+
+    rot = 0.3
+    cases = {"flip": np.diag([-1.0, 0.5, 1e-5, 2e-5]),
+             "fold": np.diag([1.0, 0.5, 1e-5, 2e-5]),
+             "neimark-sacker": np.block([[np.array([[np.cos(rot), -np.sin(rot)],
+                                                    [np.sin(rot), np.cos(rot)]]), np.zeros((2, 2))],
+                                         [np.zeros((2, 2)), np.diag([1e-5, 2e-5])]])}
+    for kind, block in cases.items():
+        assert abs(_char(with_multipliers(block), kind)) < 1e-9, kind
+        assert abs(_char(with_multipliers(0.9 * block), kind)) > 1e-3, kind
+
+
+def test_a_region_spec_carries_its_robot(params):
+    """``robot`` travels through the spec's JSON (the tasks of a sweep) and a
+    wrong one is named with what is allowed."""
+    from analysis.regions import Axis, GridError, RegionSpec
+
+    spec = RegionSpec(params, Axis.parse("trajectory.amplitude=0.15:0.2:2", "--x"),
+                      Axis.parse("trajectory.period=0.38:0.4:2", "--y"), robot="lwr")
+    again = RegionSpec.from_json(spec.to_json())
+    assert again.robot == "lwr" and again.states == 4
+    solver = again.solver(again.point_params(0, 0))
+    assert solver.model.n_x == 4
+    with pytest.raises(GridError, match="--robot"):
+        RegionSpec(params, spec.x, spec.y, robot="puma").validate()
+
+
+@pytest.mark.slow
+def test_region_robot_lwr_sweeps_the_arm_aware_model(tmp_path):
+    """``dribble region --robot lwr`` on a 2×2 grid about the default point:
+    every point stable, the dataset's fixed points (four coordinates) those
+    of :func:`arm_aware_orbits` at each point to 1e-7."""
+    import xarray as xr
+
+    from sim import load_parameters
+
+    out = tmp_path / "region"
+    proc = run_cli("region", "--robot", "lwr", "--x", "trajectory.amplitude=0.18:0.2:2",
+                   "--y", "trajectory.period=0.39:0.4:2", "--out", str(out), "--json",
+                   timeout=1800)
+    assert proc.returncode == 0, proc.stderr
+    ds = xr.open_dataset(out / "region.nc")
+    assert ds.attrs["robot"] == "lwr" and list(ds["coordinate"].values) == ["z", "v", "e", "de"]
+    assert (ds["status"].values == 0).all()
+    base = load_parameters()
+    for j, period in enumerate(ds["y"].values):
+        for i, amplitude in enumerate(ds["x"].values):
+            point = base.replace(**{"trajectory.amplitude": float(amplitude),
+                                    "trajectory.period": float(period)})
+            expected = arm_aware_orbits(point).orbits[0].state
+            assert np.max(np.abs(ds["state"].values[j, i, 0] - expected)) < 1e-7
