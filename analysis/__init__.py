@@ -41,13 +41,13 @@ import lazy_loader
 _EXPORTS = {
     "bifurcation": ["FLIP_PERTURBATIONS", "bifurcation_diagram", "flip_values"],
     "boundaries": [
-        "BOUNDARY_TYPES", "BoundaryPoint", "EdgeResult", "trace_boundaries",
+        "BOUNDARY_TYPES", "BoundaryPoint", "EdgeResult", "trace_boundaries", "second_compound",
         "boundary_segments", "hand_penetration_maxima"
     ],
     "robot_control": ["LinkDynamicsComparison", "link_dynamics_comparison", "StrokeDemand", "stroke_demand", "RobotAlone", "robot_alone", "LinearisedArm", "linearised_arm", "closed_loop_poles",
                       "joint_modes", "stroke_tracking"],
     "arm_aware": ["ArmAwareResult", "arm_aware_solver", "arm_aware_orbits", "arm_aware_decay",
-                  "lifted_point"],
+                  "lifted_point", "arm_aware_search"],
     "full_robot": ["COLUMN_METRICS", "DECAY_PERTURBATION", "DECAY_CYCLES", "ROBUSTNESS_CASES", "PUSH",
                    "CHANGE_KINDS", "decay_rate", "one_dof_decay", "three_columns", "ArmTrajectoryRun",
                    "trajectories_on_arm", "ArmCase", "disturbed_parameters", "arm_robustness",
