@@ -271,9 +271,9 @@ def _robot_section(study, robot_tables) -> str:
 <p>The same task on three models: the 1-DoF orbit, the 6-DoF ball with the robot as an
 ideal velocity source, and the 6-DoF ball on the KUKA LWR 4 (elastic joints, Cartesian
 impedance at 1 kHz, the wrist sensor with the hand's own load, the load compensation of
-eq. 20–21), the 6-DoF runs all in <code>regulation</code>, and in a fourth column the
-arm-aware 1-DoF model's prediction of the arm (below the table) (the lateral laws are needed on the arm; the
-finger middle is at the 1-DoF contact distance). The arm's task is the shipped
+eq. 20–21), the 6-DoF runs all in <code>regulation</code> (the lateral laws are needed on the arm; the
+finger middle is at the 1-DoF contact distance); a fourth column is the arm-aware 1-DoF
+model's prediction of the arm (below the table). The arm's task is the shipped
 <code>sim/robot/lwr_task.toml</code> over the report's parameters: a plain sine of the
 paper orbit's period and apex ({study.params.trajectory.amplitude:g} m about
 {study.params.trajectory.offset:g} m), which the arm follows, and integral lateral gains.
