@@ -126,21 +126,28 @@ def arm_aware_orbits(params: ParameterSet, section: str = "strobe", period_multi
     else:
         best = best_orbit(ideal, ideal_guess)
         ideal_orbits, explanation = ([best], None) if best.is_orbit else ([], best)
-    failures = []
-    for orbit in ideal_orbits:
-        lifted = arm.refine(lifted_point(orbit.state))
-        if not lifted.is_orbit:
-            failures.append(lifted)
-        elif not any(same_orbit(o, lifted.state, arm) for o in orbits):
-            orbits.append(lifted)
-    orbits.sort(key=lambda o: o.spectral_radius)
+    orbits, failure = _continued(arm, ideal_orbits, orbits)
     if orbits:
         return ArmAwareResult(orbits, None, ideal_orbits)
-    if explanation is None:
-        first = failures[0]
-        explanation = Orbit(first.status, f"the ideal hand's orbit does not continue to the arm's "
-                                          f"hand: {first.reason}", section, arm.k)
-    return ArmAwareResult([], explanation, ideal_orbits)
+    return ArmAwareResult([], explanation or failure, ideal_orbits)
+
+
+def _continued(solver: FixedPointSolver, ideal_orbits, known=()) -> tuple[list, Orbit | None]:
+    """The ideal hand's orbits continued to the arm's hand (Newton from e = ė = 0),
+    new ones only, smallest spectral radius first; and, when none continues,
+    the first failure as a ``no-orbit``/``failed`` Orbit with its reason."""
+    orbits, failures = list(known), []
+    for orbit in ideal_orbits:
+        lifted = solver.refine(lifted_point(orbit.state))
+        if not lifted.is_orbit:
+            failures.append(lifted)
+        elif not any(same_orbit(o, lifted.state, solver) for o in orbits):
+            orbits.append(lifted)
+    orbits.sort(key=lambda o: o.spectral_radius)
+    failure = None if orbits or not failures else Orbit(
+        failures[0].status, f"the ideal hand's orbit does not continue to the arm's hand: "
+                            f"{failures[0].reason}", solver.section, solver.k)
+    return orbits, failure
 
 
 def arm_aware_search(solver: FixedPointSolver):
@@ -162,19 +169,9 @@ def arm_aware_search(solver: FixedPointSolver):
     """
     import dataclasses
 
-    ideal = FixedPointSolver(solver.params, solver.section, solver.k)
-    result = search_orbits(ideal)
-    orbits, failures = [], []
-    for orbit in result.orbits:
-        lifted = solver.refine(lifted_point(orbit.state))
-        if not lifted.is_orbit:
-            failures.append(lifted)
-        elif not any(same_orbit(o, lifted.state, solver) for o in orbits):
-            orbits.append(lifted)
-    orbits.sort(key=lambda o: o.spectral_radius)
-    explanation = None if orbits else result.explanation or Orbit(
-        failures[0].status, f"the ideal hand's orbit does not continue to the arm's hand: "
-                            f"{failures[0].reason}", solver.section, solver.k)
+    result = search_orbits(FixedPointSolver(solver.params, solver.section, solver.k))
+    orbits, failure = _continued(solver, result.orbits)
+    explanation = None if orbits else result.explanation or failure
     return dataclasses.replace(result, orbits=orbits, explanation=explanation)
 
 
