@@ -316,3 +316,24 @@ def test_region_robot_lwr_sweeps_the_arm_aware_model(tmp_path):
                                     "trajectory.period": float(period)})
             expected = arm_aware_orbits(point).orbits[0].state
             assert np.max(np.abs(ds["state"].values[j, i, 0] - expected)) < 1e-7
+
+
+def test_an_infinitely_stiff_impedance_is_the_ideal_hand(params, model, arm_model, arm_p,
+                                                         nominal_orbit):
+    """K_z alone raised to 1e12 N/m (D_z with √K_z, the damping ratio kept;
+    Λ_z as it is): one period from a start off the orbit is the ideal hand's
+    to 1e-9 in z and v, and the gap falls like 1/K_z (1e9 against 1e11 N/m),
+    the limit and not a coincidence. The Taylor steps shrink like 1/√K_z
+    (some 20 000 over the period at 1e12)."""
+    x0 = nominal_orbit.strobe_state + np.array([2e-3, 0.01])
+    ideal = model.integrate(x0, 0.0, model.parameter_vector(params), periods=1).x_end
+    stiffness, damping = ARM.start + 1, ARM.start + 2
+    gaps = {}
+    for k_z in (1e9, 1e11, 1e12):
+        p = arm_p.copy()
+        p[damping] *= np.sqrt(k_z / p[stiffness])
+        p[stiffness] = k_z
+        end = arm_model.integrate(lifted_point(x0), 0.0, p, periods=1, max_steps=100000).x_end
+        gaps[k_z] = np.max(np.abs(end[:2] - ideal))
+    assert gaps[1e12] < 1e-9
+    assert 30 < gaps[1e9] / gaps[1e11] < 300
