@@ -277,7 +277,8 @@ def robustness_settings(preset: ReportPreset = FULL_PRESET) -> RobustnessSetting
 
 
 def comparison(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRESET,
-               workers: int = 2, progress=None, robot: str = "ideal") -> Comparison:
+               workers: int = 2, progress=None, robot: str = "ideal",
+               joint_speeds: bool = True) -> Comparison:
     """Every optimum against the sinusoids (:func:`analysis.optimal.comparison.compare`);
     the trajectory files are written into ``out_dir``.
 
@@ -295,10 +296,12 @@ def comparison(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRESET
         Called with a one-line message per row (as :func:`~analysis.optimal.comparison.compare`).
     robot : {"ideal", "lwr"}
         The robot the optima are solved for and, for ``"lwr"``, played on.
+    joint_speeds : bool
+        With ``"lwr"``: bound the joint speeds in the optima too (the default).
     """
     return compare(params, out_dir, basin=basin_settings(preset),
                    robust=robustness_settings(preset), workers=workers, progress=progress,
-                   robot=robot)
+                   robot=robot, joint_speeds=joint_speeds)
 
 
 # --- the 6-DoF simulation ---------------------------------------------------------------

@@ -452,13 +452,15 @@ class ArmReplay:
     def to_json(self) -> dict:
         """``status``, ``reason``, ``on_task`` (perturbed starts back on the task
         cycle), ``starts``, ``peak_torque_share`` [-], ``peak_hand_force`` [N],
-        ``hand_work`` [J], ``apex_height`` [m] and ``hand_tracking_error`` [m]
-        of the run from the cycle."""
+        ``peak_hand_power`` [W] (at the 1 kHz ticks), ``hand_work`` [J],
+        ``apex_height`` [m] and ``hand_tracking_error`` [m] of the run from
+        the cycle."""
         m = self.metrics
         return {"status": self.status, "reason": self.reason,
                 "on_task": self.recovery.on_task, "starts": self.recovery.starts,
                 "peak_torque_share": self.peak_torque_share,
-                "peak_hand_force": m.get("peak_hand_force"), "hand_work": m.get("hand_work"),
+                "peak_hand_force": m.get("peak_hand_force"),
+                "peak_hand_power": m.get("peak_hand_power"), "hand_work": m.get("hand_work"),
                 "apex_height": m.get("apex_height"),
                 "hand_tracking_error": m.get("hand_tracking_error")}
 

@@ -41,6 +41,22 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
 
 
+def _joint_speeds(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--joint-speeds", choices=("bound", "free"), default=None,
+                        help="with --robot lwr: bound (the default) keeps the joint speeds "
+                             "within the data sheet's in the NLP; free bounds the joint and "
+                             "motor torques alone and reports the speeds (the simulated arm "
+                             "does not stop at them)")
+
+
+def _joint_speeds_bound(args) -> bool:
+    """``--joint-speeds`` as a bool; a usage error without ``--robot lwr``."""
+    if args.joint_speeds is not None and args.robot != "lwr":
+        raise UsageError(f"dribble {args.command}: --joint-speeds needs --robot lwr "
+                         f"(the ideal robot has no joints)")
+    return args.joint_speeds != "free"
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="dribble", description="Stability analysis and optimal control of "
                                                  "elastic dribbling.")
@@ -102,6 +118,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", default="ideal", choices=("ideal", "lwr"),
                    help="ideal (the hand-acceleration proxy, the default) or lwr (the LWR 4's "
                         "joint torques, motor torques and joint speeds along the stroke)")
+    _joint_speeds(p)
 
     p = sub.add_parser("compare", help="every optimum against the sinusoidal feed-forward")
     _common(p)
@@ -113,6 +130,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", default="ideal", choices=("ideal", "lwr"),
                    help="ideal (the default) or lwr: the optima under the LWR 4's limits, "
                         "every row also played on the arm in regulation")
+    _joint_speeds(p)
 
     p = sub.add_parser("simulate", help="run a closed-loop scenario of the 6-DoF ball")
     _common(p)
@@ -311,7 +329,8 @@ def _cmd_optimize(args) -> int:
     params = _resolve_params(args)
     extra = {} if args.harmonics is None else {"harmonics": args.harmonics}
     problem = OptimalControlProblem.for_baseline(params, args.objective, args.codesign,
-                                                 robust=args.robust, robot=args.robot, **extra)
+                                                 robust=args.robust, robot=args.robot,
+                                                 joint_speeds=_joint_speeds_bound(args), **extra)
     result = optimize(problem)
     payload = {"status": result.status, "reason": result.reason, "objective": args.objective,
                "codesign": args.codesign, "robust": args.robust, "robot": args.robot,
@@ -320,6 +339,8 @@ def _cmd_optimize(args) -> int:
                "solve_seconds": result.solve_seconds, "iterations": result.iterations,
                "ipopt_status": result.ipopt_status, "file": None,
                "verified_in_simulation": False}
+    if args.robot == "lwr":
+        payload["joint_speeds"] = "bound" if _joint_speeds_bound(args) else "free"
     lines = [f"{args.objective}{' with co-design' if args.codesign else ''}"
              f"{' (robust)' if args.robust else ''}: {result.status}"
              + (f" ({result.reason})" if result.reason else ""),
@@ -373,7 +394,7 @@ def _cmd_compare(args) -> int:
     say = (lambda m: print(m, file=sys.stderr)) if sys.stderr.isatty() else None
     preset = QUICK_PRESET if args.quick else FULL_PRESET
     comparison = studies.comparison(params, args.out, preset, workers=args.workers, progress=say,
-                                    robot=args.robot)
+                                    robot=args.robot, joint_speeds=_joint_speeds_bound(args))
     figures = save_comparison_figures(comparison, args.out, params)
     payload = comparison.to_json()
     payload["out"] = str(args.out)

@@ -77,8 +77,9 @@ class SimulationResult:
         return list(zip(td[:-1], td[1:]))
 
     def cycle_metrics(self) -> list[dict]:
-        """Per cycle: apex height, period, contact times, peak forces, hand
-        work and floor dissipation, lateral and observer errors."""
+        """Per cycle: apex height, period, contact times, peak forces, the
+        peak hand power |F_H·ṗ_H| at the ticks, hand work and floor
+        dissipation, lateral and observer errors."""
         log = self.log
         t = log.time
         out = []
@@ -105,6 +106,10 @@ class SimulationResult:
                 "hand_contact_time": hand_time, "floor_contact_time": floor_time,
                 "peak_hand_force": float(log["peak_hand_force"][idx, 0].max()),
                 "peak_floor_force": float(log["peak_floor_force"][idx, 0].max()),
+                # F·ṗ_H of the hand on the ball at the ticks (a 1 kHz sampling
+                # of the 20-40 ms contact, not the within-tick peak).
+                "peak_hand_power": float(np.max(np.abs(np.sum(
+                    log["hand_force"][idx] * log["hand_rates"][idx, 0:3], axis=1)))),
                 "hand_work": float(e1[0] - e0[0]), "floor_dissipation": float(e1[1] - e0[1]),
                 "hand_contacts": sum(1 for _, c in window if c == 2),
                 "floor_contacts": sum(1 for _, c in window if c == 1),
@@ -126,6 +131,7 @@ class SimulationResult:
             "apex_height": mean("apex_height"), "period": mean("period"),
             "peak_hand_force": mean("peak_hand_force"),
             "peak_floor_force": mean("peak_floor_force"),
+            "peak_hand_power": mean("peak_hand_power"),
             "hand_contact_time": mean("hand_contact_time"),
             "floor_contact_time": mean("floor_contact_time"),
             "hand_work": mean("hand_work"), "floor_dissipation": mean("floor_dissipation"),

@@ -148,6 +148,48 @@ def test_the_problem_for_the_arm_drops_the_acceleration_proxy(params):
         OptimalControlProblem.for_baseline(params, "peak-force", robot="puma")
 
 
+def test_joint_speeds_can_be_left_to_the_report(params, capsys):
+    """``joint_speeds=False``: the arm's limits without the speed bounds, and
+    the problem's description says so; ``--joint-speeds`` without ``--robot
+    lwr`` is a usage error naming the option."""
+    from analysis.optimal import OptimalControlProblem
+    from cli.main import main
+    free = OptimalControlProblem.for_baseline(params, "peak-force", robot="lwr",
+                                              joint_speeds=False)
+    assert not free.arm.settings.joint_speeds
+    assert "joint speeds not bounded" in free.describe()
+    assert OptimalControlProblem.for_baseline(params, "peak-force", robot="lwr") \
+        .arm.settings.joint_speeds
+    assert main(["optimize", "--objective", "peak-force", "--joint-speeds", "free"]) == 2
+    assert "--joint-speeds needs --robot lwr" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_robust_optimum_for_the_arm(params, tmp_path):
+    """The robust ``peak-force`` problem on the arm-aware model under the
+    arm's torques (the joint speeds left to the report), from the plain
+    optimum of its four harmonics: optimal, verified in playback, every
+    corner's orbit within ρ̄_c and 2 cm of the task's apex, and the dense
+    replay within the joint and motor torques."""
+    from analysis.optimal import OptimalControlProblem
+    from analysis.optimal.arm_limits import played_arm_demand
+    from analysis.optimal.workflow import optimize, playback_parameters, verify, write_optimum
+    problem = OptimalControlProblem.for_baseline(params, "peak-force", robust=True, robot="lwr",
+                                                 joint_speeds=False)
+    result = optimize(problem)
+    assert result.ok, result.reason
+    check = verify(result, write_optimum(result, tmp_path / "trajectory.json"))
+    assert check.verified, check.reason
+    settings = problem.robust
+    for corner in result.predicted["corners"]:
+        assert corner["spectral_radius"] <= settings.corner_spectral_radius + 1e-6
+        assert abs(corner["apex_height"] - problem.task.apex_height) \
+            <= settings.corner_apex_tolerance + 1e-6
+    demand = played_arm_demand(problem.arm, playback_parameters(result, tmp_path /
+                                                                "trajectory.json"), check.orbit)
+    assert max(demand.peak_torque_share, demand.peak_motor_share) <= 1, demand.to_json()
+
+
 @pytest.mark.slow
 def test_an_optimum_for_the_arm_keeps_its_limits(params, tmp_path):
     """``peak-force`` under the arm's limits, on the arm-aware model (nodes

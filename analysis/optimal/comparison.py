@@ -175,22 +175,23 @@ class Comparison:
                                                         "apex_height": self.task.apex_height}}
 
 
-def _arm_of(params: ParameterSet, robot: str):
+def _arm_of(params: ParameterSet, robot: str, joint_speeds: bool = True):
     if robot not in ROBOTS:
         raise ValueError(f"--robot: unknown robot {robot!r}; allowed: {', '.join(ROBOTS)}")
     if robot == "ideal":
         return None
-    from analysis.optimal.arm_limits import arm_limits_of
-    return arm_limits_of(params)
+    from analysis.optimal.arm_limits import ArmLimitSettings, arm_limits_of
+    return arm_limits_of(params, settings=ArmLimitSettings(joint_speeds=joint_speeds))
 
 
 def _optimum_row(params: ParameterSet, task: DribblingTask, objective: str, codesign: bool,
                  out_dir: str, basin: BasinSettings | None,
                  robust: RobustnessSettings | None,
-                 robust_variant: bool = False, robot: str = "ideal") -> ComparisonRow:
+                 robust_variant: bool = False, robot: str = "ideal",
+                 joint_speeds: bool = True) -> ComparisonRow:
     """Solve, write, verify and measure one optimum (an independent task)."""
     settings = RobustSettings() if robust_variant else None
-    arm = _arm_of(params, robot)
+    arm = _arm_of(params, robot, joint_speeds)
     problem = OptimalControlProblem(params, objective, task, HandLimits.of(params, arm), codesign,
                                     harmonics=settings.harmonics if settings else 10,
                                     robust=settings, arm=arm)
@@ -233,7 +234,7 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
             codesign_objectives=("energy", "stability"), robust_objectives=OBJECTIVES,
             basin: BasinSettings | None = BasinSettings(),
             robust: RobustnessSettings | None = RobustnessSettings(), workers: int = 1,
-            progress=None, robot: str = "ideal") -> Comparison:
+            progress=None, robot: str = "ideal", joint_speeds: bool = True) -> Comparison:
     """Solve every objective (and the co-design ones), write their trajectory
     files into ``out_dir``, verify them, and tabulate them with the sinusoids.
 
@@ -270,6 +271,10 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
         hand-acceleration proxy, the task's apex and the tuned sine those of
         the arm-aware model, and every row also played on the arm
         (:func:`~analysis.trajectory_measures.arm_replay`).
+    joint_speeds : bool
+        With ``robot="lwr"``: the optima bound the joint speeds too (the
+        default); False, the torques alone (the speeds reported by each
+        row's dense replay).
 
     Raises
     ------
@@ -311,7 +316,7 @@ def compare(params: ParameterSet, out_dir, objectives=OBJECTIVES,
         for objective in names:
             tasks.append(("codesign" if codesign else "optimum", _optimum_row,
                           (params, task, objective, codesign, str(out_dir), basin, robust,
-                           variant, robot),
+                           variant, robot, joint_speeds),
                           f"optimum: {objective}{' (robust)' if variant else ''}"
                           f"{' with co-design' if codesign else ''}"))
     if workers > 1:

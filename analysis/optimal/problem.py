@@ -289,7 +289,7 @@ class OptimalControlProblem:
     @classmethod
     def for_baseline(cls, params: ParameterSet, objective: str, codesign: bool = False,
                      robust: "bool | RobustSettings" = False, robot: str = "ideal",
-                     **changes) -> "OptimalControlProblem":
+                     joint_speeds: bool = True, **changes) -> "OptimalControlProblem":
         """The problem of the paper's task at a parameter point.
 
         Parameters
@@ -308,6 +308,10 @@ class OptimalControlProblem:
         robot : {"ideal", "lwr"}
             ``"lwr"``: the arm's limits (:func:`~analysis.optimal.arm_limits.arm_limits_of`)
             instead of the hand-acceleration proxy.
+        joint_speeds : bool
+            With ``robot="lwr"``: bound the joint speeds by the data sheet's
+            q̇_max too (the default); False bounds the torques alone and
+            leaves the speeds to the dense replay's report.
         **changes
             Further fields (``bounds``, ``harmonics``, ``stability_margin``,
             ``robust`` settings).
@@ -331,8 +335,8 @@ class OptimalControlProblem:
             raise ValueError(f"--robot: unknown robot {robot!r}; allowed: {', '.join(ROBOTS)}")
         arm = None
         if robot == "lwr":
-            from analysis.optimal.arm_limits import arm_limits_of
-            arm = arm_limits_of(params)
+            from analysis.optimal.arm_limits import ArmLimitSettings, arm_limits_of
+            arm = arm_limits_of(params, settings=ArmLimitSettings(joint_speeds=joint_speeds))
         return cls(params, objective, DribblingTask.of_baseline(params, robot),
                    HandLimits.of(params, arm), codesign, arm=arm, **changes)
 
@@ -345,8 +349,12 @@ class OptimalControlProblem:
         """One line for messages: objective, task, hand limits, ρ bound and K."""
         extra = (" with finger co-design" if self.codesign else "") + \
             (f", robust over {len(self.robust.corners)} corners" if self.robust else "")
-        reach = f"|d2z_H/dt2| <= {self.limits.acceleration:g} m/s^2" if self.arm is None else \
-            "the LWR 4's joint torques, motor torques and joint speeds"
+        if self.arm is None:
+            reach = f"|d2z_H/dt2| <= {self.limits.acceleration:g} m/s^2"
+        elif self.arm.settings.joint_speeds:
+            reach = "the LWR 4's joint torques, motor torques and joint speeds"
+        else:
+            reach = "the LWR 4's joint and motor torques (joint speeds not bounded)"
         return (f"{self.objective}{extra}: T = {self.task.period:g} s, apex "
                 f"{self.task.apex_height:.4g} m, |dz_H/dt| <= {self.limits.speed:g} m/s, "
                 f"{reach}, z_H in "

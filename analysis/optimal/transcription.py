@@ -251,6 +251,8 @@ class Transcription:
             # (the robust problem's exact Hessian, of nine orbits' Taylor steps
             # and their sensitivities, took more than 12 GB to build: measured)
             options.update(self.ARM_OPTIONS)
+        elif self.problem.arm is not None:
+            options.update(self.ROBUST_ARM_OPTIONS)
         self._solver = ca.nlpsol("ocp", "ipopt", self._nlp, options)
 
     #: IPOPT's further options for the arm's problem (``robot="lwr"``), whose
@@ -267,6 +269,13 @@ class Transcription:
                    "ipopt.warm_start_slack_bound_push": 1e-9,
                    "ipopt.warm_start_slack_bound_frac": 1e-9,
                    "ipopt.warm_start_mult_bound_push": 1e-9}
+
+    #: IPOPT's further options for the robust problem on the arm: a longer
+    #: quasi-Newton memory. With IPOPT's default of 6 updates the robust
+    #: peak-force problem under the arm's torques stopped at 1500 iterations
+    #: from the plain optimum; with 50, 128 iterations (10 s); SR1 updates
+    #: failed in restoration (measured at the default point).
+    ROBUST_ARM_OPTIONS = {"ipopt.limited_memory_max_history": 50}
 
     def set_problem_values(self, params=None, apex_height: float | None = None) -> None:
         """New parameter values and task apex for the same NLP (co-design keys

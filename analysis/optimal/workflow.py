@@ -67,7 +67,8 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
     """Solve a problem: warm from ``initial`` (``result.values`` of a neighbouring
     solution), or cold from the paper's orbit (a co-design problem from the
     fixed-hand optimum of the same objective; a robust problem from the
-    task-tuned sine, its ``stability`` objective from the robust ``peak-power``
+    task-tuned sine, on the arm from the plain optimum of its harmonics and
+    limits, its ``stability`` objective from the robust ``peak-power``
     optimum).
 
     Parameters
@@ -109,6 +110,19 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
         initial["epigraph"] = np.array([[start.spectral_radius]])
         result = transcription.solve(initial)
         result.solve_seconds += start.solve_seconds
+        return result
+    if initial is None and problem.robust is not None and problem.arm is not None:
+        # On the arm, from the plain problem of the same harmonics and limits
+        # (a homotopy, as co-design's): from the sine, whose stroke is 2.2
+        # times joint 4's speed limit, IPOPT's restoration ended infeasible
+        # (measured); from the plain optimum the corners and the window join
+        # a problem that already meets the arm's limits.
+        plain = optimize(dataclasses.replace(problem, robust=None), None, discretisation)
+        if not plain.ok:
+            return dataclasses.replace(plain, problem=problem,
+                                       reason=f"the plain problem it starts from: {plain.reason}")
+        result = transcription_for(problem, discretisation).solve(dict(plain.values))
+        result.solve_seconds += plain.solve_seconds
         return result
     if initial is None:
         # The robust problem starts from the plain sine with the task's apex:
