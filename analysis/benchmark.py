@@ -373,9 +373,11 @@ def run_optimize_benchmark(params: ParameterSet, warm_apex_step: float = 0.005) 
     and warm.
 
     Cold: a fresh transcription (building the NLP and its solver), the paper's
-    orbit (the robust problem: the task-tuned sine's) as initial guess, the solve;
-    the rows with ``robot`` ``"lwr"`` under the arm's limits
-    (:mod:`analysis.optimal.arm_limits`). Warm: the task's apex moved by
+    orbit (the robust problem: the task-tuned sine's; on the arm the plain
+    optimum's, solved first and counted) as initial guess, the solve; the rows
+    with ``robot`` ``"lwr"`` under the arm's limits
+    (:mod:`analysis.optimal.arm_limits`), the last group's with the joint
+    speeds not bounded (``joint_speeds=False``). Warm: the task's apex moved by
     ``warm_apex_step`` and the problem re-solved from the optimum on the same
     transcription. IPOPT runs on one core.
 
@@ -389,15 +391,18 @@ def run_optimize_benchmark(params: ParameterSet, warm_apex_step: float = 0.005) 
     """
 
     rows = []
-    for codesign, robust, robot, objectives in ((False, False, "ideal", OBJECTIVES),
-                                                (True, False, "ideal", ("energy", "stability")),
-                                                (False, True, "ideal", OBJECTIVES),
-                                                (False, False, "lwr", OBJECTIVES),
-                                                (False, True, "lwr", OBJECTIVES)):
+    groups = ((False, False, "ideal", True, OBJECTIVES),
+              (True, False, "ideal", True, ("energy", "stability")),
+              (False, True, "ideal", True, OBJECTIVES),
+              (False, False, "lwr", True, OBJECTIVES),
+              (False, True, "lwr", True, OBJECTIVES),
+              (False, True, "lwr", False, OBJECTIVES))
+    for codesign, robust, robot, joint_speeds, objectives in groups:
         for objective in objectives:
             workflow._TRANSCRIPTIONS.clear()
             problem = OptimalControlProblem.for_baseline(params, objective, codesign,
-                                                         robust=robust, robot=robot)
+                                                         robust=robust, robot=robot,
+                                                         joint_speeds=joint_speeds)
             t0 = time.perf_counter()
             cold = workflow.optimize(problem)
             t_cold = time.perf_counter() - t0
@@ -406,7 +411,7 @@ def run_optimize_benchmark(params: ParameterSet, warm_apex_step: float = 0.005) 
             warm = workflow.optimize(nearby, initial=cold.values) if cold.ok else cold
             t_warm = time.perf_counter() - t0
             rows.append({"objective": objective, "codesign": codesign, "robust": robust,
-                         "robot": robot, "status": cold.status,
+                         "robot": robot, "joint_speeds": joint_speeds, "status": cold.status,
                          "cold_s": t_cold, "cold_iterations": cold.iterations,
                          "cold_ipopt_s": cold.solve_seconds, "warm_s": t_warm,
                          "warm_iterations": warm.iterations, "warm_status": warm.status,
@@ -419,12 +424,14 @@ def format_optimize_benchmark(r: dict) -> str:
     objective (the status shown is the cold solve's)."""
     lines = [f"optimal-control benchmark (one core; warm: apex +{1e3 * r['warm_apex_step']:g} mm "
              "from the optimum)",
-             "  objective                   cold [s] (iterations, IPOPT s)   warm [s] (iterations)"]
+             f"  {'objective':40s}cold [s] (iterations, IPOPT s)   warm [s] (iterations)"]
     for row in r["rows"]:
         name = row["objective"] + (" + co-design" if row["codesign"] else "") + \
             (" (robust)" if row.get("robust") else "") + \
-            (", lwr" if row.get("robot") == "lwr" else "")
-        lines.append(f"  {name:27s} {row['cold_s']:7.2f} ({row['cold_iterations']:4d}, "
+            (", lwr" if row.get("robot") == "lwr" else "") + \
+            (" (speeds free)" if row.get("robot") == "lwr" and not row.get("joint_speeds", True)
+             else "")
+        lines.append(f"  {name:39s} {row['cold_s']:7.2f} ({row['cold_iterations']:4d}, "
                      f"{row['cold_ipopt_s']:5.2f})          {row['warm_s']:6.2f} "
                      f"({row['warm_iterations']:3d})   {row['status']}")
     return "\n".join(lines)

@@ -27,7 +27,8 @@ from sim.robot.joints import ARM_STATE_SIZE, JointParameters
 __all__ = ["TASK_FILE", "task_parameters", "compliance_centre", "joint_parameters",
            "motor_torque_limits", "controller_stiffness", "impedance_gains", "cartesian_inertia", "inverse_kinematics",
            "ArmStart", "arm_start", "IKError", "static_hand_load",
-           "VerticalImpedance", "vertical_impedance", "regulation_hand"]
+           "VerticalImpedance", "vertical_impedance", "stroke_effective_masses",
+           "regulation_hand"]
 
 #: The shipped task the LWR 4 can dribble: a sine within its torques and
 #: integral lateral gains (its comments say why).
@@ -350,8 +351,8 @@ class VerticalImpedance:
     directions held rigid it would be Λ_zz, :attr:`held_mass` (the other end
     of the assumption, reported beside it). Left out: the joints'
     compliance (their modes lie at 12-214 Hz, above the contact's 11 Hz), the
-    motors' friction, the change of Λ along the stroke (:attr:`stroke_masses`)
-    and the 1 kHz sampling.
+    motors' friction, the change of Λ along the stroke
+    (:func:`stroke_effective_masses`) and the 1 kHz sampling.
     """
 
     effective_mass: float
@@ -362,9 +363,6 @@ class VerticalImpedance:
     """D_z, the vertical entry of D_x as the controller designs it [N·s/m]."""
     held_mass: float
     """Λ_zz of the 6×6 Cartesian inertia (the other directions held) [kg]."""
-    stroke_masses: tuple[float | None, float | None]
-    """Λ_z at the stroke's lowest and highest command, z_c = offset ∓ amplitude
-    (None where the arm does not reach it) [kg]."""
     posture: np.ndarray
     """(n,) the set-point's joint positions, where Λ_z and D_x are taken [rad]."""
 
@@ -428,6 +426,30 @@ def vertical_impedance(params: ParameterSet, arm: ArmModel | None = None) -> Ver
     centre = compliance_centre(params, params.hand.contact_distance)
     gains = impedance_gains(params, posture, arm, centre)
     mobility, inertia = _vertical_mobility(arm, posture, params, centre)
+    return VerticalImpedance(1.0 / mobility, float(gains.stiffness[2]),
+                             float(gains.damping[2, 2]), float(inertia[2, 2]), posture)
+
+
+def stroke_effective_masses(params: ParameterSet,
+                            arm: ArmModel | None = None) -> tuple[float | None, float | None]:
+    """Λ_z (as :func:`vertical_impedance` takes it) at the stroke's lowest and
+    highest command, z_c = offset ∓ amplitude: how much the mass the contact
+    meets changes along the stroke (None where the arm does not reach it) [kg].
+
+    Apart from :func:`vertical_impedance`, which every model build calls: two
+    more inverse kinematics per amplitude made tuning a sine's amplitude on
+    the arm-aware model take minutes (measured).
+
+    Parameters
+    ----------
+    params : the parameter set.
+    arm : the rigid-body model (default: the shipped LWR 4).
+    """
+    arm = arm or arm_model()
+    h0 = params.robot.base_height
+    hand = regulation_hand(params)
+    rotation = np.array(euler_rotation(*hand[3:6]), dtype=float)
+    centre = compliance_centre(params, params.hand.contact_distance)
     masses = []
     for sign in (-1.0, 1.0):
         target = hand[0:3].copy()
@@ -437,7 +459,4 @@ def vertical_impedance(params: ParameterSet, arm: ArmModel | None = None) -> Ver
             masses.append(1.0 / _vertical_mobility(arm, q, params, centre)[0])
         except IKError:
             masses.append(None)
-    result = VerticalImpedance(1.0 / mobility, float(gains.stiffness[2]),
-                               float(gains.damping[2, 2]), float(inertia[2, 2]),
-                               (masses[0], masses[1]), posture)
-    return result
+    return masses[0], masses[1]
