@@ -169,8 +169,9 @@ def test_a_robust_optimum_for_the_arm(params, tmp_path):
     """The robust ``peak-force`` problem on the arm-aware model under the
     arm's torques (the joint speeds left to the report), from the plain
     optimum of its four harmonics: optimal, verified in playback, every
-    corner's orbit within ρ̄_c and 2 cm of the task's apex, and the dense
-    replay within the joint and motor torques."""
+    corner's orbit within ρ̄_c and 2 cm of the task's apex, the dense
+    replay within the joint and motor torques, and on the arm kept, with at
+    least 6 of the 7 perturbed starts back on the task cycle."""
     from analysis.optimal import OptimalControlProblem
     from analysis.optimal.arm_limits import played_arm_demand
     from analysis.optimal.workflow import optimize, playback_parameters, verify, write_optimum
@@ -185,9 +186,15 @@ def test_a_robust_optimum_for_the_arm(params, tmp_path):
         assert corner["spectral_radius"] <= settings.corner_spectral_radius + 1e-6
         assert abs(corner["apex_height"] - problem.task.apex_height) \
             <= settings.corner_apex_tolerance + 1e-6
-    demand = played_arm_demand(problem.arm, playback_parameters(result, tmp_path /
-                                                                "trajectory.json"), check.orbit)
+    played = playback_parameters(result, tmp_path / "trajectory.json")
+    demand = played_arm_demand(problem.arm, played, check.orbit)
     assert max(demand.peak_torque_share, demand.peak_motor_share) <= 1, demand.to_json()
+    # Played on the arm (regulation, from its cycle and the seven perturbed starts).
+    from analysis.trajectory_measures import measure_trajectory
+    arm = measure_trajectory(played, None, None, task_apex=problem.task.apex_height,
+                             recovery=False, attractors=False, arm=True).arm
+    assert arm.status == "kept", arm.reason
+    assert arm.recovery.on_task >= 6
 
 
 @pytest.mark.slow

@@ -253,6 +253,8 @@ class Transcription:
             options.update(self.ARM_OPTIONS)
         elif self.problem.arm is not None:
             options.update(self.ROBUST_ARM_OPTIONS)
+        #: A warm start passes the neighbouring solution's multipliers too.
+        self._warm_multipliers = options.get("ipopt.warm_start_init_point") == "yes"
         self._solver = ca.nlpsol("ocp", "ipopt", self._nlp, options)
 
     #: IPOPT's further options for the arm's problem (``robot="lwr"``), whose
@@ -349,8 +351,7 @@ class Transcription:
         lbg, ubg = (np.array(b).ravel() for b in self._bounds(p0))
         solver, start = self._solver, {}
         multipliers = initial.get(_MULTIPLIERS)
-        if self.problem.arm is not None and self.problem.robust is None \
-                and multipliers is not None and multipliers[0] == id(self):
+        if self._warm_multipliers and multipliers is not None and multipliers[0] == id(self):
             start = {"lam_x0": multipliers[1], "lam_g0": multipliers[2]}
         t0 = time.perf_counter()
         out = solver(x0=x0, p=p0, lbg=lbg, ubg=ubg, **start)
