@@ -123,6 +123,11 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
                                        reason=f"the plain problem it starts from: {plain.reason}")
         result = transcription_for(problem, discretisation).solve(dict(plain.values))
         result.solve_seconds += plain.solve_seconds
+        if result.status == "infeasible" and problem.arm.settings.joint_speeds:
+            result = dataclasses.replace(result, reason=(
+                f"{result.reason}; the plain problem it starts from is solved, the robust "
+                f"one under the joint speeds is not (--joint-speeds free bounds the torques "
+                f"alone)"))
         return result
     if initial is None:
         # The robust problem starts from the plain sine with the task's apex:
