@@ -34,8 +34,27 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}")
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("elastic-dribbling")
+    except PackageNotFoundError:  # run from a checkout that is not installed
+        return "unknown (not installed)"
+
+
+def _section(text: str) -> str:
+    """``--section``: ``touchdown`` is the floor section's other name."""
+    return "floor" if text == "touchdown" else text
+
+
+_SECTION_HELP = ("Poincaré section: strobe (hand phase 0, t = kT) or floor (the floor "
+                 "touchdown; touchdown is accepted for it)")
+
+
 def _common(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--params", metavar="FILE", help="TOML parameter file merged over the defaults")
+    parser.add_argument("--params", metavar="FILE", help="TOML parameter file merged over the "
+                                                         "defaults, or a shipped one by name "
+                                                         "(dribble params --list)")
     parser.add_argument("--set", metavar="KEY=VALUE", action="append", default=[],
                         help="override one dotted key (repeatable)")
     parser.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
@@ -60,16 +79,19 @@ def _joint_speeds_bound(args) -> bool:
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="dribble", description="Stability analysis and optimal control of "
                                                  "elastic dribbling.")
+    parser.add_argument("--version", action="version", version=f"dribble {_version()}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     sub.required = True
 
     p = sub.add_parser("params", help="print the resolved parameter set")
     _common(p)
+    p.add_argument("--list", action="store_true",
+                   help="list the shipped parameter files, by the name --params takes")
 
     p = sub.add_parser("fixed-point", help="period-k dribbling orbit and its multipliers")
     _common(p)
-    p.add_argument("--section", choices=("strobe", "floor"), default="strobe",
-                   help="Poincaré section: hand phase 0 (t = kT) or the floor touchdown")
+    p.add_argument("--section", type=_section, choices=("strobe", "floor"), default="strobe",
+                   help=_SECTION_HELP)
     p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1,
                    metavar="K", help="orbits of period K·T")
     p.add_argument("--guess", metavar="A,B", help="start point in section coordinates (with "
@@ -91,8 +113,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="local processes")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask distributed scheduler address")
     p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in DIR")
-    p.add_argument("--section", choices=("strobe", "floor"), default="strobe",
-                   help="Poincaré section: hand phase 0 (t = kT) or the floor touchdown")
+    p.add_argument("--section", type=_section, choices=("strobe", "floor"), default="strobe",
+                   help=_SECTION_HELP)
     p.add_argument("--period-multiple", type=_positive(int, "--period-multiple"), default=1,
                    metavar="K", help="orbits of period K·T")
     p.add_argument("--no-boundaries", action="store_true", help="skip the exact boundary tracing")
@@ -239,6 +261,12 @@ def _emit(args, payload: dict, text: str) -> None:
 
 
 def _cmd_params(args) -> int:
+    if args.list:
+        from sim.parameters import SHIPPED_PARAMETER_FILES
+        files = {name: str(path) for name, path in SHIPPED_PARAMETER_FILES.items()}
+        _emit(args, {"files": files},
+              "\n".join(f"{name}: {path}" for name, path in files.items()))
+        return 0
     params = _resolve_params(args)
     _emit(args, params.to_dict(), tomli_w.dumps(params.to_dict()))
     return 0
@@ -258,6 +286,13 @@ def _orbit_text(o: dict) -> str:
     return "\n".join(lines)
 
 
+def _orbits_text(orbits, payloads) -> str:
+    """``fixed-point --all`` as text: how many orbits, then each."""
+    count = len(orbits or [])
+    head = f"{count} distinct dribbling orbit{'s' if count != 1 else ''} found"
+    return "\n\n".join([head] + [_orbit_text(o) for o in payloads])
+
+
 def _cmd_fixed_point(args) -> int:
     from analysis import FixedPointSolver, best_orbit, search_orbits
     params = _resolve_params(args)
@@ -270,7 +305,7 @@ def _cmd_fixed_point(args) -> int:
     if args.all:
         result = search_orbits(solver, guess=guess)
         payloads = [o.to_json(params) for o in (result.orbits or [result.explanation])]
-        _emit(args, {"orbits": payloads}, "\n\n".join(_orbit_text(o) for o in payloads))
+        _emit(args, {"orbits": payloads}, _orbits_text(result.orbits, payloads))
     else:
         payload = best_orbit(solver, guess).to_json(params)
         _emit(args, payload, _orbit_text(payload))
@@ -290,7 +325,7 @@ def _arm_aware_fixed_point(args, params, guess) -> int:
     result = arm_aware_orbits(params, args.section, args.period_multiple, guess, every=args.all)
     payloads = [{**o.to_json(params), **extra} for o in (result.orbits or [result.explanation])]
     if args.all:
-        _emit(args, {"orbits": payloads}, "\n\n".join(_orbit_text(o) for o in payloads))
+        _emit(args, {"orbits": payloads}, _orbits_text(result.orbits, payloads))
     else:
         _emit(args, payloads[0], _orbit_text(payloads[0]))
     return 0

@@ -76,7 +76,8 @@ _EXPORTS = {
         "ParameterError", "FrictionParams", "BallParams", "FloorParams", "HandParams",
         "TrajectoryParams", "RobotParams", "ImpedanceParams", "SensorParams", "ObserverParams",
         "LateralParams", "VerdictParams", "ParameterSet", "TRAJECTORY_SHAPES",
-        "default_parameters", "load_parameters", "parse_assignment"
+        "default_parameters", "load_parameters", "parse_assignment", "SHIPPED_PARAMETER_FILES",
+        "parameter_file"
     ],
     "results": ["SimulationResult", "contact_events"],
     "scenarios": [

@@ -29,12 +29,13 @@ from sim.parameters.fields import ParameterError
 from sim.parameters.groups import (TRAJECTORY_SHAPES, BallParams, FloorParams, FrictionParams,
                                    HandParams, ImpedanceParams, LateralParams, ObserverParams,
                                    RobotParams, SensorParams, TrajectoryParams, VerdictParams)
-from sim.parameters.loading import (default_parameters, load_parameters, parse_assignment,
-                                    provenance)
+from sim.parameters.loading import (SHIPPED_PARAMETER_FILES, default_parameters, load_parameters,
+                                    parameter_file, parse_assignment, provenance)
 from sim.parameters.parameter_set import ParameterSet, field_metadata, leaf_keys, numeric_keys
 
 __all__ = ["ParameterError", "FrictionParams", "BallParams", "FloorParams", "HandParams",
            "TrajectoryParams", "RobotParams", "ImpedanceParams", "SensorParams",
            "ObserverParams", "LateralParams", "VerdictParams", "ParameterSet",
            "TRAJECTORY_SHAPES", "default_parameters", "load_parameters", "parse_assignment",
-           "field_metadata", "leaf_keys", "numeric_keys", "provenance"]
+           "field_metadata", "leaf_keys", "numeric_keys", "provenance", "SHIPPED_PARAMETER_FILES",
+           "parameter_file"]

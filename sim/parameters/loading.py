@@ -21,7 +21,38 @@ from controllers.trajectory_file import TrajectoryFileError, read_trajectory_fil
 from sim.parameters.fields import ParameterError
 from sim.parameters.parameter_set import ParameterSet, unknown_key
 
-__all__ = ["default_parameters", "load_parameters", "parse_assignment"]
+__all__ = ["default_parameters", "load_parameters", "parse_assignment", "SHIPPED_PARAMETER_FILES",
+           "parameter_file"]
+
+#: The parameter files the toolkit ships, by name: ``--params NAME`` finds
+#: them from any directory (``dribble params --list``).
+SHIPPED_PARAMETER_FILES = {
+    "lwr-task": Path(__file__).resolve().parents[1] / "robot" / "lwr_task.toml",
+}
+
+
+def parameter_file(name_or_path: str | Path) -> Path:
+    """The file ``--params`` names: an existing path as it is, else a shipped
+    file by name (:data:`SHIPPED_PARAMETER_FILES`).
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A path to a TOML file, or a shipped file's name (e.g. ``"lwr-task"``).
+
+    Raises
+    ------
+    ParameterError
+        Naming the path when it is neither a file nor a shipped name, with the
+        shipped names.
+    """
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    if str(name_or_path) in SHIPPED_PARAMETER_FILES:
+        return SHIPPED_PARAMETER_FILES[str(name_or_path)]
+    raise ParameterError(str(name_or_path), "parameter file not found; shipped files by name: "
+                                            + ", ".join(SHIPPED_PARAMETER_FILES))
 
 
 def _assign(tree: dict, key: str, value: Any) -> None:
@@ -122,7 +153,8 @@ def load_parameters(path: str | Path | None = None,
     Parameters
     ----------
     path : str or Path, optional
-        TOML file merged over the defaults (it may name only some keys).
+        TOML file merged over the defaults (it may name only some keys), or
+        the name of a shipped one (:data:`SHIPPED_PARAMETER_FILES`).
     overrides : mapping of dotted key to value, optional
         Single values applied last, as ``--set`` does.
 
@@ -134,7 +166,7 @@ def load_parameters(path: str | Path | None = None,
     tree = _default_tree()
     explicit: set[str] = set(overrides or {})
     if path is not None:
-        path = Path(path)
+        path = parameter_file(path)
         try:
             user = tomllib.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:

@@ -152,9 +152,28 @@ def field_metadata(key: str) -> Mapping[str, Any]:
 
 
 def unknown_key(key: str) -> ParameterError:
-    """The error of a dotted ``key`` that the schema does not have, listing
-    the keys it has."""
-    return ParameterError(key, f"unknown key; known keys: {', '.join(leaf_keys())}")
+    """The error of a dotted ``key`` that the schema does not have: the
+    nearest keys it has (``dribble params`` lists them all)."""
+    return ParameterError(key, f"unknown key; {_nearest(key, leaf_keys())}")
+
+
+def _nearest(name: str, known) -> str:
+    """'did you mean …' with the closest of ``known`` (difflib's ratio): the
+    last part within its group where the group exists, else the whole key;
+    without a close one, the group's keys or where to find them all."""
+    import difflib
+    known = list(known)
+    group, _, last = name.rpartition(".")
+    within = [k[len(group) + 1:] for k in known if group and k.startswith(group + ".")]
+    if within:
+        close = [f"{group}.{m}" for m in difflib.get_close_matches(last, within, n=2, cutoff=0.6)]
+    else:
+        close = difflib.get_close_matches(name, known, n=2, cutoff=0.75)
+    if close:
+        return "did you mean " + " or ".join(close) + "?"
+    if within:
+        return f"allowed in [{group}]: " + ", ".join(within)
+    return f"none of the {len(known)} keys is close (dribble params lists them)"
 
 
 # --- building and checking -------------------------------------------------
@@ -173,7 +192,7 @@ def _build(cls, tree: Mapping[str, Any], prefix: str):
     for name in tree:
         if name not in known:
             key = prefix + name
-            raise ParameterError(key, f"unknown key; allowed here: {', '.join(sorted(known))}")
+            raise ParameterError(key, f"unknown key; {_nearest(key, leaf_keys())}")
     values = {}
     for name, f in known.items():
         key = prefix + name

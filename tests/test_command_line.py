@@ -1,0 +1,74 @@
+"""The command line as a newcomer meets it: ``--version``, a mistyped key
+named with the nearest valid one, shipped parameter files by name from any
+directory, both names of the floor section, and ``fixed-point --all``
+saying how many orbits it found."""
+
+import json
+import os
+import subprocess
+import sys
+
+from tests.command_line import REPO, run_cli
+
+
+def test_version():
+    """``dribble --version`` prints the installed version and exits 0."""
+    out = run_cli("--version")
+    assert out.returncode == 0
+    assert out.stdout.strip().startswith("dribble ") and out.stdout.strip() != "dribble"
+
+
+def test_a_mistyped_key_names_the_nearest():
+    """One line on stderr naming the key and the nearest valid one, not the
+    ~110 keys of the schema; exit 2. The same in a parameter file."""
+    out = run_cli("params", "--set", "trajectory.amplitud=0.3")
+    assert out.returncode == 2
+    assert out.stderr.strip() == ("error: trajectory.amplitud: unknown key; "
+                                  "did you mean trajectory.amplitude?")
+    far = run_cli("params", "--set", "trajectory.zzz=1")
+    assert far.returncode == 2
+    assert "allowed in [trajectory]: shape, file, amplitude, period, offset" in far.stderr
+    assert len(run_cli("params", "--set", "nothing=1").stderr) < 200
+
+
+def test_a_mistyped_key_in_a_file(tmp_path):
+    """A parameter file with a mistyped key: named with the nearest one."""
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[ball]\nradiu = 0.1\n")
+    out = run_cli("params", "--params", str(bad))
+    assert out.returncode == 2
+    assert "ball.radiu: unknown key; did you mean ball.radius?" in out.stderr
+
+
+def test_a_shipped_parameter_file_by_name_from_another_directory(tmp_path):
+    """``--params lwr-task`` from a directory outside the repository is the
+    shipped file's set; ``params --list`` names it; a wrong name lists the
+    shipped ones."""
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(REPO))
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "cli.main", *args], cwd=tmp_path, env=env,
+                              capture_output=True, text=True, timeout=300)
+    listed = json.loads(run("params", "--list", "--json").stdout)["files"]
+    assert "lwr-task" in listed and os.path.isfile(listed["lwr-task"])
+    by_name = json.loads(run("params", "--params", "lwr-task", "--json").stdout)
+    by_path = json.loads(run_cli("params", "--params", listed["lwr-task"], "--json").stdout)
+    assert by_name == by_path
+    wrong = run("params", "--params", "lwr-tsk")
+    assert wrong.returncode == 2 and "shipped files by name: lwr-task" in wrong.stderr
+
+
+def test_the_floor_section_answers_to_touchdown_too():
+    """``--section touchdown`` is ``--section floor``."""
+    floor = json.loads(run_cli("fixed-point", "--section", "floor", "--json").stdout)
+    touchdown = json.loads(run_cli("fixed-point", "--section", "touchdown", "--json").stdout)
+    assert touchdown == floor and floor["section"] == "floor"
+
+
+def test_all_orbits_are_counted():
+    """``fixed-point --all`` starts with how many distinct orbits it found,
+    as many as its JSON lists."""
+    text = run_cli("fixed-point", "--all").stdout
+    orbits = json.loads(run_cli("fixed-point", "--all", "--json").stdout)["orbits"]
+    count = sum(o["state"] is not None for o in orbits)
+    assert text.splitlines()[0] == f"{count} distinct dribbling orbit" + \
+        ("s" if count != 1 else "") + " found"
