@@ -28,10 +28,31 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors and exit status 2."""
+    """argparse with one-line errors and exit status 2; an unknown option is
+    named with the nearest one its subcommand has."""
 
     def error(self, message):
         raise UsageError(f"{self.prog}: {message}")
+
+    def parse_args(self, args=None, namespace=None):
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            import difflib
+            sub = self._subcommand(parsed)
+            options = [o for a in (sub or self)._actions for o in a.option_strings]
+            wrong = next((e.split("=")[0] for e in extras if e.startswith("-")), extras[0])
+            close = difflib.get_close_matches(wrong, options, n=1, cutoff=0.6)
+            hint = f"; did you mean {close[0]}?" if close else \
+                f"; see {(sub or self).prog} --help"
+            raise UsageError(f"{(sub or self).prog}: unrecognized arguments: "
+                             f"{' '.join(extras)}{hint}")
+        return parsed
+
+    def _subcommand(self, parsed):
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                return action.choices.get(getattr(parsed, action.dest, None))
+        return None
 
 
 def _version() -> str:
@@ -281,8 +302,12 @@ def _orbit_text(o: dict) -> str:
         lines.append("state: " + ", ".join(f"{n} = {v:.10g}" for n, v in zip(names, o["state"])))
         lines.append("multipliers: " + ", ".join(f"{re:.8g}{im:+.8g}j" for re, im in o["multipliers"]))
         lines.append(f"spectral radius: {o['spectral_radius']:.8g}")
+        from analysis.metrics import METRIC_LABELS
         for key, value in o["metrics"].items():
-            lines.append(f"  {key}: {value:.8g}" if isinstance(value, float) else f"  {key}: {value}")
+            label = METRIC_LABELS.get(key)
+            unit = f" {label.unit}" if label is not None and label.unit != "-" else ""
+            lines.append(f"  {key}: {value:.8g}{unit}" if isinstance(value, float)
+                         else f"  {key}: {value}{unit}")
     return "\n".join(lines)
 
 

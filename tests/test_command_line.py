@@ -72,3 +72,23 @@ def test_all_orbits_are_counted():
     count = sum(o["state"] is not None for o in orbits)
     assert text.splitlines()[0] == f"{count} distinct dribbling orbit" + \
         ("s" if count != 1 else "") + " found"
+
+
+def test_a_mistyped_option_names_the_nearest():
+    """An option the subcommand does not have: one line naming it and the
+    nearest one the subcommand has (or where to look), exit 2."""
+    out = run_cli("fixed-point", "--sectoin", "floor")
+    assert out.returncode == 2
+    assert out.stderr.strip() == ("error: dribble fixed-point: unrecognized arguments: "
+                                  "--sectoin floor; did you mean --section?")
+    far = run_cli("fixed-point", "--zzz")
+    assert far.returncode == 2 and "see dribble fixed-point --help" in far.stderr
+
+
+def test_results_are_printed_with_their_units():
+    """The text output of ``fixed-point`` gives each metric its unit."""
+    text = run_cli("fixed-point").stdout
+    assert "peak_hand_force: " in text
+    line = next(l for l in text.splitlines() if "peak_hand_force:" in l)
+    assert line.endswith(" N")
+    assert next(l for l in text.splitlines() if "apex_height:" in l).endswith(" m")
