@@ -92,3 +92,23 @@ def test_results_are_printed_with_their_units():
     line = next(l for l in text.splitlines() if "peak_hand_force:" in l)
     assert line.endswith(" N")
     assert next(l for l in text.splitlines() if "apex_height:" in l).endswith(" m")
+
+
+def test_the_report_workflow_runs_make_targets_that_exist():
+    """``.github/workflows/report.yml`` parses, sets up Python 3.11, and each
+    ``run`` step is ``make TARGET`` for a target the Makefile has: setup,
+    test, report and docs, with the report and the site kept as artifacts."""
+    import re
+
+    import yaml
+    workflow = yaml.safe_load((REPO / ".github" / "workflows" / "report.yml").read_text())
+    steps = workflow["jobs"]["report"]["steps"]
+    python = [s for s in steps if s.get("uses", "").startswith("actions/setup-python")]
+    assert python and str(python[0]["with"]["python-version"]) == "3.11"
+    makefile = (REPO / "Makefile").read_text()
+    targets = set(re.findall(r"^([A-Za-z][\w-]*):", makefile, flags=re.M))
+    run = [s["run"].split() for s in steps if "run" in s]
+    assert all(cmd[0] == "make" and cmd[1] in targets for cmd in run), run
+    assert [cmd[1] for cmd in run] == ["setup", "test", "report", "docs"]
+    kept = {s["with"]["path"] for s in steps if s.get("uses", "").startswith("actions/upload")}
+    assert kept == {"report/", "docs/_build/html/"}
