@@ -28,6 +28,8 @@
   (kept as a namespace: ``studies.region_maps(params)``);
   :mod:`analysis.report_preset` — the report's grids and settings as one
   object: the full and the quick preset, and a user's own from a TOML file;
+* :mod:`analysis.solver_output` — what a solver prints, captured off the
+  terminal, counted and logged once;
 * :mod:`analysis.scipy_baseline`, :mod:`analysis.benchmark` — the plain scipy
   implementation used as baseline and cross-check, and the benchmarks (tools,
   not re-exported).
@@ -113,6 +115,7 @@ _EXPORTS = {
         "STIFFNESS_KEYS", "MAPS", "NOMINAL_METRICS", "StiffnessStudy", "run_stiffness_study",
         "thickness_for_stiffness"
     ],
+    "solver_output": ["SolverOutput", "captured_solver_output"],
     "sweep": [
         "SweepError", "run_region", "records_to_dataset", "sweep_in_memory", "status_counts",
         "DATASET_NAME"

@@ -397,7 +397,8 @@ def _cmd_optimize(args) -> int:
                "problem": problem.describe(),
                "task": {"period": problem.task.period, "apex_height": problem.task.apex_height},
                "solve_seconds": result.solve_seconds, "iterations": result.iterations,
-               "ipopt_status": result.ipopt_status, "file": None,
+               "ipopt_status": result.ipopt_status, "solver_warnings": result.solver_warnings,
+               "file": None,
                "verified_in_simulation": False}
     if args.robot == "lwr":
         payload["joint_speeds"] = "bound" if _joint_speeds_bound(args) else "free"
@@ -406,7 +407,9 @@ def _cmd_optimize(args) -> int:
              + (f" ({result.reason})" if result.reason else ""),
              f"  {problem.describe()}",
              f"  IPOPT: {result.ipopt_status}, {result.iterations} iterations, "
-             f"{result.solve_seconds:.2f} s"]
+             f"{result.solve_seconds:.2f} s"
+             + (f", {result.solver_warnings} NaN evaluations backed off from (captured)"
+                if result.solver_warnings else "")]
     if result.ok:
         from pathlib import Path
         path = write_optimum(result, Path(args.out) / "trajectory.json")

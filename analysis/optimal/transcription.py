@@ -31,6 +31,7 @@ import casadi as ca
 import numpy as np
 
 from analysis.optimal.arm_limits import arm_limit_constraints
+from analysis.solver_output import captured_solver_output
 from analysis.optimal.constraints import (CodesignDecisions, codesign_constraints, corner_cycles,
                                           hand_limits, jury_conditions)
 from analysis.optimal.initial_guess import baseline_guess
@@ -121,6 +122,9 @@ class OptimalResult:
     values: dict | None = None
     origin_shift: float = 0.0
     """Time from the hand exit (the transcription's t = 0) to phase 0 [s]."""
+    solver_warnings: int = 0
+    """CasADi's warnings during the solve (NaN evaluations IPOPT backed off
+    from), captured off the terminal (:mod:`analysis.solver_output`) [-]."""
 
     @property
     def multipliers(self) -> np.ndarray:
@@ -354,7 +358,8 @@ class Transcription:
         if self._warm_multipliers and multipliers is not None and multipliers[0] == id(self):
             start = {"lam_x0": multipliers[1], "lam_g0": multipliers[2]}
         t0 = time.perf_counter()
-        out = solver(x0=x0, p=p0, lbg=lbg, ubg=ubg, **start)
+        with captured_solver_output(prob.objective) as printed:
+            out = solver(x0=x0, p=p0, lbg=lbg, ubg=ubg, **start)
         seconds = time.perf_counter() - t0
         stats = solver.stats()
         ipopt_status = str(stats.get("return_status", "unknown"))
@@ -374,7 +379,8 @@ class Transcription:
             return OptimalResult("infeasible" if infeasible else "failed",
                                  f"IPOPT: {ipopt_status} after {iterations} iterations "
                                  f"({prob.describe()})", prob, solve_seconds=seconds,
-                                 iterations=iterations, ipopt_status=ipopt_status, values=values)
+                                 iterations=iterations, ipopt_status=ipopt_status, values=values,
+                                 solver_warnings=printed.warnings)
         # Phase 0 moved to the middle of the flight up: the series shifted in time,
         # the monodromy matrix carried to that point of the orbit.
         shift = float(origin_time.ravel()[0])
@@ -414,7 +420,7 @@ class Transcription:
         return OptimalResult(
             "optimal", None, prob, float(cost.ravel()[0]), trajectory, hand, d, state,
             monodromy, predicted, _limit_violation(trajectory, prob), seconds, iterations,
-            ipopt_status, values, shift)
+            ipopt_status, values, shift, printed.warnings)
 
 
 def _limit_violation(trajectory: FourierTrajectory, prob: OptimalControlProblem,
