@@ -97,6 +97,47 @@ def _joint_speeds_bound(args) -> bool:
     return args.joint_speeds != "free"
 
 
+#: Each subcommand's --help: a paragraph, and examples after the options.
+_DESCRIPTIONS = {
+    'params': ('Print the parameter set a command would use: the shipped defaults, then --params (a TOML file, or a shipped one by name), then each --set. With --list, the shipped parameter files.',
+        ['dribble params --set trajectory.amplitude=0.12', 'dribble params --list', 'dribble params --params lwr-task --json']),
+    'fixed-point': ("Find the period-K dribbling orbit of the 1-DoF ball-hand-floor model at one parameter point, with its multipliers (the eigenvalues of the return map's exact Jacobian), its stability and its metrics. --all lists every distinct orbit of the complete search; --robot lwr uses the arm-aware model.",
+        ['dribble fixed-point', 'dribble fixed-point --section floor --all', 'dribble fixed-point --robot lwr --json']),
+    'region': ('Classify a grid of two parameters (stable, unstable, no orbit, ...) and trace the exact stability boundaries between them; writes DIR/region.nc, the boundaries and a figure. Interrupted sweeps resume with --resume.',
+        ['dribble region --x trajectory.amplitude=0.08:0.2:20 --y trajectory.period=0.3:0.5:20 --out region']),
+    'optimize': ("Solve one periodic optimal-control problem for the hand motion (energy, peak power, peak force or stability) at the paper's task, verify the result in playback and write DIR/trajectory.json, which --set trajectory.shape=file plays back.",
+        ['dribble optimize --objective peak-force', 'dribble optimize --objective peak-power --robust --robot lwr --joint-speeds free']),
+    'compare': ('Solve every objective (fixed hand, robust, co-design), play each optimum and the sinusoids back, and tabulate them metric by metric with basins, robustness and the 6-DoF recovery (with --robot lwr, also on the arm).',
+        ['dribble compare --quick --out compare', 'dribble compare --robot lwr --joint-speeds free --quick']),
+    'simulate': ('Run a closed-loop scenario of the 6-DoF ball with the robot, its controllers and the force-only observer; judge it (kept, degraded, lost, failed) and write the time series, figures and an animation into DIR.',
+        ['dribble simulate --scenario regulation', 'dribble simulate --scenario tracking --robot lwr --params lwr-task']),
+    'report': ('Regenerate every figure and table of the report into DIR/index.html; --quick uses coarse grids (minutes instead of about an hour).',
+        ['dribble report --quick --out report']),
+    'benchmark': ('Time the analysis against the plain scipy baseline in the same run; the options pick another benchmark (the map, the optimal control, the simulation, a region grid).',
+        ['dribble benchmark', 'dribble benchmark --optimize']),
+}
+
+
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """The description as written, and each option's default where it has
+    one worth saying (not a flag's False, not an empty list or None)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if default in (None, False, [], argparse.SUPPRESS) or "default" in text:
+            return text
+        return f"{text} (default: {default})"
+
+
+def _described(name: str) -> dict:
+    import textwrap
+    description, examples = _DESCRIPTIONS[name]
+    return {"description": textwrap.fill(description, 78),
+            "epilog": "examples:\n" + "\n".join(f"  {e}" for e in examples),
+            "formatter_class": _HelpFormatter}
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="dribble", description="Stability analysis and optimal control of "
                                                  "elastic dribbling.")
@@ -104,12 +145,14 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
     sub.required = True
 
-    p = sub.add_parser("params", help="print the resolved parameter set")
+    p = sub.add_parser("params", help="print the resolved parameter set",
+                       **_described("params"))
     _common(p)
     p.add_argument("--list", action="store_true",
                    help="list the shipped parameter files, by the name --params takes")
 
-    p = sub.add_parser("fixed-point", help="period-k dribbling orbit and its multipliers")
+    p = sub.add_parser("fixed-point", help="period-k dribbling orbit and its multipliers",
+                       **_described("fixed-point"))
     _common(p)
     p.add_argument("--section", type=_section, choices=("strobe", "floor"), default="strobe",
                    help=_SECTION_HELP)
@@ -124,7 +167,8 @@ def _parser() -> argparse.ArgumentParser:
                         "1-DoF model, the hand as the LWR 4's effective mass behind its "
                         "impedance (state with the hand's deflection e and its rate)")
 
-    p = sub.add_parser("region", help="classify a grid of parameter points, with exact boundaries")
+    p = sub.add_parser("region", help="classify a grid of parameter points, with exact boundaries",
+                       **_described("region"))
     _common(p)
     p.add_argument("--x", metavar="KEY=LO:HI:N", required=True, help="first grid axis")
     p.add_argument("--y", metavar="KEY=LO:HI:N", required=True, help="second grid axis")
@@ -144,7 +188,8 @@ def _parser() -> argparse.ArgumentParser:
                         "1-DoF model at every grid point (the hand as the LWR 4's mass behind "
                         "its impedance)")
 
-    p = sub.add_parser("optimize", help="optimal periodic hand trajectory for one objective")
+    p = sub.add_parser("optimize", help="optimal periodic hand trajectory for one objective",
+                       **_described("optimize"))
     _common(p)
     p.add_argument("--objective", required=True, metavar="NAME",
                    help="energy, peak-power, peak-force or stability")
@@ -163,7 +208,8 @@ def _parser() -> argparse.ArgumentParser:
                         "joint torques, motor torques and joint speeds along the stroke)")
     _joint_speeds(p)
 
-    p = sub.add_parser("compare", help="every optimum against the sinusoidal feed-forward")
+    p = sub.add_parser("compare", help="every optimum against the sinusoidal feed-forward",
+                       **_described("compare"))
     _common(p)
     p.add_argument("--out", metavar="DIR", default="compare",
                    help="where the trajectory files and the table go")
@@ -175,7 +221,8 @@ def _parser() -> argparse.ArgumentParser:
                         "every row also played on the arm in regulation")
     _joint_speeds(p)
 
-    p = sub.add_parser("simulate", help="run a closed-loop scenario of the 6-DoF ball")
+    p = sub.add_parser("simulate", help="run a closed-loop scenario of the 6-DoF ball",
+                       **_described("simulate"))
     _common(p)
     p.add_argument("--scenario", required=True, metavar="NAME",
                    help="vertical, planar, regulation or tracking")
@@ -192,7 +239,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--ramp-time", type=_positive(float, "--ramp-time"), metavar="S",
                    help="duration of each set-point ramp [s] (tracking; default 4)")
 
-    p = sub.add_parser("report", help="regenerate every figure and table into DIR/index.html")
+    p = sub.add_parser("report", help="regenerate every figure and table into DIR/index.html",
+                       **_described("report"))
     _common(p)
     p.add_argument("--out", metavar="DIR", default="report",
                    help="the report's folder (index.html, figures, tables, data)")
@@ -203,7 +251,8 @@ def _parser() -> argparse.ArgumentParser:
     grids.add_argument("--quick", action="store_true",
                        help="coarse grids (for CI): short for --preset quick")
 
-    p = sub.add_parser("benchmark", help="time the analysis against a plain scipy baseline")
+    p = sub.add_parser("benchmark", help="time the analysis against a plain scipy baseline",
+                       **_described("benchmark"))
     _common(p)
     p.add_argument("--repeat", type=_positive(int, "--repeat"), default=5, metavar="N",
                    help="repetitions of each timed operation")

@@ -87,7 +87,14 @@ sphinx_gallery_conf = {
     "plot_gallery": "True",
     "backreferences_dir": None,
     "doc_module": (),
+    # Its timings page loads jQuery and DataTables from CDNs: the site must
+    # work offline (the tutorials' times stay on each tutorial's page).
+    "write_computation_times": False,
 }
+
+# A literal "--" stays two hyphens: with smart quotes, "--params" in running
+# text became an en dash, and a command copied from the page failed.
+smartquotes = False
 
 # --- HTML ---------------------------------------------------------------------------
 html_theme = "pydata_sphinx_theme"

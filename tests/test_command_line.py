@@ -112,3 +112,21 @@ def test_the_report_workflow_runs_make_targets_that_exist():
     assert [cmd[1] for cmd in run] == ["setup", "test", "report", "docs"]
     kept = {s["with"]["path"] for s in steps if s.get("uses", "").startswith("actions/upload")}
     assert kept == {"report/", "docs/_build/html/"}
+
+
+def test_every_subcommand_help_has_a_description_and_examples_that_parse():
+    """``dribble NAME --help``: a paragraph, the defaults, and examples after
+    the options, each of which the parser accepts."""
+    import shlex
+
+    from cli.main import _DESCRIPTIONS, _parser
+    parser = _parser()
+    for name, (description, examples) in _DESCRIPTIONS.items():
+        text = run_cli(name, "--help").stdout
+        assert description.split()[0] in text and "examples:" in text, name
+        for example in examples:
+            words = shlex.split(example)
+            assert words[:2] == ["dribble", name], example
+            parser.parse_args(words[1:])  # raises on an option that does not exist
+    import re
+    assert re.search(r"\(default:\s+optimum\)", run_cli("optimize", "--help").stdout)
