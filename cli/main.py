@@ -487,6 +487,9 @@ def _cmd_optimize(args) -> int:
             lines.append(f"  arm, dense replay: joint torque {demand.peak_torque_share:.3f}, "
                          f"motor torque {demand.peak_motor_share:.3f}, joint speed "
                          f"{demand.peak_speed_share:.3f} of their limits")
+        payload["figures"] = _optimum_figures(args, result, path, params, check.orbit)
+        if payload["figures"]:
+            lines.append(f"  figures: {', '.join(payload['figures'])} in {args.out}")
         if result.hand:
             lines.append("  fingers: " + ", ".join(f"{k} = {1e3 * v:.4g} mm"
                                                    for k, v in result.hand.items()))
@@ -496,6 +499,27 @@ def _cmd_optimize(args) -> int:
                          f"{corner['apex_height']:.4f} m")
     _emit(args, payload, "\n".join(lines))
     return 0
+
+
+def _optimum_figures(args, result, path, params, played_orbit) -> list[str]:
+    """``optimize``'s figures beside its file: the verified playback's cycle
+    on the 1-DoF engine (with the arm's hand, the ideal hand's orbit next to
+    it, as ``compare`` draws its rows), the paper's for reference."""
+    from analysis import FixedPointSolver, best_orbit, dribbling_orbit
+    from analysis.optimal.workflow import playback_parameters
+    from analysis.trajectory_measures import cycle_series
+    from reports.optimal_figures import save_optimum_figures
+    if not played_orbit.is_orbit:
+        return []
+    played = playback_parameters(result, path)
+    paper = params.replace(**{"trajectory.shape": "paper", "trajectory.file": ""})
+    orbit, paper_orbit = played_orbit, dribbling_orbit(paper)
+    if len(orbit.strobe_state) != 2:
+        orbit = best_orbit(FixedPointSolver(played), list(orbit.strobe_state[:2]))
+        if not orbit.is_orbit:
+            return []
+    return save_optimum_figures(args.objective, args.codesign, cycle_series(played, orbit),
+                                cycle_series(paper, paper_orbit), params, args.out)
 
 
 def _cmd_compare(args) -> int:

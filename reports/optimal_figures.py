@@ -2,12 +2,33 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from analysis.optimal.problem import HandLimits
 from reports import optimal_plots as plots
 
-__all__ = ["COMPARISON_FIGURES", "save_comparison_figures"]
+__all__ = ["COMPARISON_FIGURES", "save_comparison_figures", "OPTIMUM_FIGURES",
+           "save_optimum_figures"]
+
+#: File name and caption of the figures ``dribble optimize`` writes beside
+#: its trajectory file.
+OPTIMUM_FIGURES = {
+    "trajectory.png": "The optimum's hand height, velocity and acceleration (with the robot's "
+                      "limits) and the ball's height over one cycle, from the floor touchdown, "
+                      "against the paper's sinusoid; both played back on the 1-DoF engine.",
+    "forces.png": "Hand and floor contact forces over that cycle.",
+}
+
+
+@dataclass(frozen=True)
+class _Drawn:
+    """What the comparison's plots read of a row: its name, legend label
+    and whether its fingers are co-designed (dashed)."""
+
+    name: str
+    label: str
+    codesign: bool = False
 
 #: File name and caption of every comparison figure.
 COMPARISON_FIGURES = {
@@ -61,4 +82,39 @@ def save_comparison_figures(comparison, out_dir, params, study=None, dpi: int = 
                                                        + comparison.codesign_rows)
     for name, fig in figures.items():
         fig.savefig(out_dir / name, dpi=dpi)
+    return list(figures)
+
+
+def save_optimum_figures(objective: str, codesign: bool, series: dict, paper_series: dict | None,
+                         params, out_dir, dpi: int = 150) -> list[str]:
+    """Draw and save one optimum's cycle beside its trajectory file, the
+    paper's sinusoid for reference (:data:`OPTIMUM_FIGURES`). Returns the
+    file names.
+
+    Parameters
+    ----------
+    objective : str
+        The optimum's objective (its colour and legend).
+    codesign : bool
+        Its fingers are co-designed (drawn dashed).
+    series : dict
+        Its played-back cycle (:func:`~analysis.trajectory_measures.cycle_series`).
+    paper_series : dict or None
+        The paper sinusoid's cycle, or None to leave it out.
+    params : ParameterSet
+        The parameter point, for the robot's hand limits (:meth:`HandLimits.of`).
+    out_dir : path
+        An existing folder.
+    dpi : int
+        Resolution of the PNG files [dots per inch].
+    """
+    rows = [_Drawn(objective, f"{objective} (co-design)" if codesign else objective, codesign)]
+    drawn = [series]
+    if paper_series is not None:
+        rows.insert(0, _Drawn("paper", "paper sinusoid"))
+        drawn.insert(0, paper_series)
+    figures = {"trajectory.png": plots.plot_hand_trajectories(rows, drawn, HandLimits.of(params)),
+               "forces.png": plots.plot_contact_forces(rows, drawn)}
+    for name, fig in figures.items():
+        fig.savefig(Path(out_dir) / name, dpi=dpi)
     return list(figures)

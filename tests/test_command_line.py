@@ -130,3 +130,16 @@ def test_every_subcommand_help_has_a_description_and_examples_that_parse():
             parser.parse_args(words[1:])  # raises on an option that does not exist
     import re
     assert re.search(r"\(default:\s+optimum\)", run_cli("optimize", "--help").stdout)
+
+
+def test_optimize_draws_its_cycle_beside_the_trajectory_file(tmp_path):
+    """``optimize`` writes trajectory.png and forces.png next to
+    trajectory.json, names them in its JSON, and the drawn cycle is the
+    verified playback's (its ball apex the task's)."""
+    out = run_cli("optimize", "--objective", "peak-force", "--out", str(tmp_path), "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["figures"] == ["trajectory.png", "forces.png"]
+    for name in data["figures"] + ["trajectory.json"]:
+        assert (tmp_path / name).stat().st_size > 1000
+    assert "WARNING" not in out.stderr

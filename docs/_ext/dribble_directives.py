@@ -105,14 +105,16 @@ class CommandLine(_Generated):
     """Every subcommand of ``dribble``, from its argparse parser."""
 
     def text(self) -> str:
-        from cli.main import _parser
+        from cli.main import _DESCRIPTIONS, _parser
 
         parser = _parser()
         out = [parser.description or "", "",
                "::", "", "    " + parser.format_usage().strip().replace("\n", "\n    "), ""]
         for name, summary, sub in _subcommands(parser):
             title = f"``dribble {name}``"
-            out += [title, "-" * len(title), "", _cell(summary).capitalize() + ".", "", "::", "",
+            description, examples = _DESCRIPTIONS.get(name, (_cell(summary).capitalize() + ".",
+                                                             []))
+            out += [title, "-" * len(title), "", description, "", "::", "",
                     "    " + sub.format_usage().strip().replace("\n", "\n    "), ""]
             rows = []
             for action in sub._actions:
@@ -134,6 +136,8 @@ class CommandLine(_Generated):
                              _literal(default) if default != "" else " ",
                              _cell("; ".join(filter(None, [action.help or "", *notes])))])
             out.append(_table(["option", "value", "default", "meaning"], rows, "18 18 10 54"))
+            if examples:
+                out += ["", "Examples::", ""] + [f"    {e}" for e in examples] + [""]
         return "\n".join(out)
 
 
