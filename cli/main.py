@@ -578,8 +578,9 @@ def _cmd_simulate(args) -> int:
              f"{split['output']:.2f} s)",
              f"  last {min(5, m['cycles'])} cycles: apex {fmt(m['apex_height'], '.5f')} m, period "
              f"{fmt(m['period'], '.5f')} s, peak finger force {fmt(m['peak_hand_force'], '.3f')} N",
+             # The observer error as the verdict takes it: every cycle after the first.
              f"  lateral error {fmt(m['lateral_error'], '.4f')} m, observer error "
-             f"{fmt(m['observer_error'], '.4f')} m"]
+             f"{fmt(m['observer_error_after_first_cycle'], '.4f')} m (after the first cycle)"]
     if "tracking_lag" in m:
         lines.append(f"  tracking: lag {fmt(m['tracking_lag'], '.3f')} s at 50 %, "
                      f"{fmt(m['tracking_settle_time'], '.3f')} s at 98 %, peak error "

@@ -143,3 +143,13 @@ def test_optimize_draws_its_cycle_beside_the_trajectory_file(tmp_path):
     for name in data["figures"] + ["trajectory.json"]:
         assert (tmp_path / name).stat().st_size > 1000
     assert "WARNING" not in out.stderr
+
+
+def test_simulate_prints_the_observer_error_the_verdict_judges(tmp_path):
+    """One observer error per run: the text's is the verdict's check value
+    (every cycle after the first)."""
+    common = ("simulate", "--scenario", "regulation", "--no-animation", "--out", str(tmp_path))
+    check = json.loads(run_cli(*common, "--json").stdout)["checks"]["observer_error"]["value"]
+    text = run_cli(*common).stdout
+    assert text.count("observer error") == 1
+    assert f"observer error {check:.4f} m (after the first cycle)" in text
