@@ -527,7 +527,8 @@ def _cmd_compare(args) -> int:
     from reports.optimal_figures import save_comparison_figures
     from reports.tables import comparison_table
     params = _resolve_params(args)
-    say = (lambda m: print(m, file=sys.stderr)) if sys.stderr.isatty() else None
+    # A line per row on stderr, on a terminal or in a CI log alike.
+    say = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
     preset = QUICK_PRESET if args.quick else FULL_PRESET
     comparison = studies.comparison(params, args.out, preset, workers=args.workers, progress=say,
                                     robot=args.robot, joint_speeds=_joint_speeds_bound(args))
@@ -600,7 +601,9 @@ def _cmd_report(args) -> int:
         preset.stiffness.validate(params)
     except ValueError as exc:
         raise UsageError(f"--preset: the stiffness study: {exc}") from None
-    index = build_report(params, args.out, preset)
+    # One line per stage on stderr, on a terminal or in a CI log alike.
+    index = build_report(params, args.out, preset,
+                         progress=lambda line: print(line, file=sys.stderr, flush=True))
     _emit(args, {"out": str(index.parent), "index": str(index)}, f"wrote {index}")
     return 0
 

@@ -37,7 +37,8 @@ _EXPORTS = {
     "robot_plots": ["poles_figure", "stroke_figure", "arm_figure"],
     "figures": ["plot_orbit_time_series", "plot_multipliers", "plot_message", "save_figure"],
     "html": ["render_index"],
-    "optimal_figures": ["COMPARISON_FIGURES", "save_comparison_figures"],
+    "optimal_figures": ["COMPARISON_FIGURES", "save_comparison_figures", "OPTIMUM_FIGURES",
+                        "save_optimum_figures"],
     "optimal_plots": [
         "plot_hand_trajectories", "plot_contact_forces", "plot_hand_power",
         "plot_comparison_multipliers", "plot_basins", "plot_basin_curves", "plot_codesign"

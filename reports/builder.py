@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import time as _time
 from pathlib import Path
 
 from analysis import studies
@@ -245,7 +246,8 @@ def _finger_figure(study: FingerReadingStudy) -> tuple:
 
 # --- entry point ----------------------------------------------------------
 
-def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRESET) -> Path:
+def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRESET,
+                 progress=None) -> Path:
     """Run every study and write the full report into a directory.
 
     Parameters
@@ -263,6 +265,9 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
         the comparison's basins and robustness and the closed-loop and
         stroke sweeps, figures at 100 instead of 200 dpi. The nominal orbit,
         its metrics and the tables are the same under every preset.
+    progress : callable, optional
+        Called with one line as each stage starts (and for each row of the
+        comparison), with the time since the build began.
 
     Returns
     -------
@@ -277,12 +282,23 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    started = _time.perf_counter()
+
+    def say(stage: str) -> None:
+        if progress is not None:
+            minutes, seconds = divmod(int(_time.perf_counter() - started), 60)
+            progress(f"[{minutes:2d}:{seconds:02d}] {stage}")
+
     generated = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     dpi = preset.dpi
 
+    say("the nominal orbit")
     nominal = studies.nominal_orbit(params)
+    say("region maps")
     maps = studies.region_maps(params, preset, work_dir=out / layout.SWEEPS_DIR)
+    say("the bifurcation diagram")
     diagram = studies.bifurcation(params, preset)
+    say("the hand-stiffness study")
     stiffness = studies.stiffness(params, preset)
     captions = []
     for name, fig, alt, caption in (_orbit_figures(nominal) + _region_figures(maps)
@@ -291,7 +307,9 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
         figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))
 
-    comparison = studies.comparison(params, out / layout.OPTIMA_DIR, preset)
+    say("the comparison of the optima")
+    comparison = studies.comparison(params, out / layout.OPTIMA_DIR, preset,
+                                    progress=lambda row: say(f"  comparison: {row}"))
     captions += [(name, alt, caption) for name, _, alt, caption
                  in _comparison_figures(comparison, params, out, stiffness, dpi)]
     compare_table = tables.comparison_table(comparison.rows + comparison.codesign_rows)
@@ -300,8 +318,10 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
     tables.write_csv(out / layout.RECOVERY_TABLE, *recovery_table)
 
     optimum = out / layout.OPTIMA_DIR / layout.VALIDATED_OPTIMUM
+    say("the 1-DoF orbit on the 6-DoF layer")
     validation = studies.validation(params, optimum if optimum.exists() else None,
                                     orbit=nominal.orbit)
+    say("the scenarios")
     results = studies.scenarios(params, orbit=nominal.orbit)
     for name, fig, alt, caption in _simulation_figures(validation, results,
                                                        studies.observer_filters(params),
@@ -310,6 +330,7 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
             figures.save_figure(fig, out / name, dpi=dpi)
         captions.append((name, alt, caption))
 
+    say("the full robot")
     robot = studies.full_robot(params, comparison.rows + comparison.codesign_rows, preset)
     for name, fig, alt, caption in _robot_figures(robot, out, dpi):
         if fig is not None:
@@ -329,6 +350,7 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
     # The arm's assumed values at the ends of their ranges: on the arm's task,
     # and at the paper's setting (the report's own parameters), which the arm
     # plays at the edge of its ratings.
+    say("the arm's assumed values at the ends of their ranges")
     assumption_settings = []
     for setting, sweep_params, orbit, file_name in (
             ("on the arm's task", robot.params, robot.columns["orbit"],
@@ -340,6 +362,7 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
         tables.write_csv(out / file_name, *table)
         assumption_settings.append((table, preset.assumption_duration, setting, file_name))
 
+    say("the finger reading")
     fingers = finger_reading_study(params, preset)
     name, fig, alt, caption = _finger_figure(fingers)
     figures.save_figure(fig, out / name, dpi=dpi)
@@ -347,6 +370,7 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
     finger_table = fingers.table()
     tables.write_csv(out / FINGER_TABLE, *finger_table)
 
+    say("the closed loop under noise and model error")
     closed = studies.closed_loop(params, preset)
     for name, fig, alt, caption in _closed_loop_figures(closed, params):
         figures.save_figure(fig, out / name, dpi=dpi)
@@ -358,6 +382,7 @@ def build_report(params: ParameterSet, out_dir, preset: ReportPreset = FULL_PRES
                                      layout.TRACKING_TABLE), closed_tables):
         tables.write_csv(out / path, header, rows)
 
+    say("tables, data and the page")
     validation_rows = tables.validation_rows(validation)
     simulation_rows = tables.simulation_rows(results)
     tables.write_csv(out / layout.VALIDATION_TABLE, tables.VALIDATION_HEADER, validation_rows)
