@@ -88,3 +88,16 @@ def test_the_report_page_links_the_built_report(site):
         target = (page.parent / links[0]).resolve()
         assert target == (REPO / built).resolve() / "index.html", (target, built)
         assert target.is_file() and target.stat().st_size > 10_000
+
+
+def test_no_command_option_is_turned_into_a_dash(site):
+    """A literal ``--`` stays two hyphens on every page (smart quotes off): an
+    en or em dash before an option's name would make a copied command fail;
+    no page loads anything from the network."""
+    for page in site.rglob("*.html"):
+        text = page.read_text(encoding="utf-8")
+        dashed = re.findall(r"(?<!\w)[\u2013\u2014](?:params|set|robot|section|json|out|quick"
+                            r"|all|scenario|objective|robust)(?=[\s=<])", text)
+        assert not dashed, (page, dashed[:3])
+        remote = re.findall(r'<(?:script|link)[^>]+(?:src|href)="(https?://[^"]+)"', text)
+        assert not remote, (page, remote[:3])
