@@ -155,7 +155,7 @@ def test_quick_is_short_for_the_quick_preset(monkeypatch, tmp_path):
 
     given = []
 
-    def build(params, out, preset):
+    def build(params, out, preset, progress=None):
         given.append(preset)
         (tmp_path / "index.html").write_text("", encoding="utf-8")
         return tmp_path / "index.html"
