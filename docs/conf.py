@@ -111,4 +111,7 @@ html_theme_options = {
     "secondary_sidebar_items": ["page-toc"],
 }
 html_context = {"default_mode": "light"}
+# The top-level pages have no sub-pages: no empty "Section Navigation" column.
+html_sidebars = {page: [] for page in ("index", "install", "model", "parameters", "cli",
+                                       "outputs", "report")}
 mathjax3_config = {"tex": {"macros": {"dd": r"\mathrm{d}"}}}
