@@ -15,8 +15,8 @@
     robot_columns.csv, robot_poles.csv, robot_stroke.csv, robot_trajectories.csv,
     robot_robustness.csv  the full robot: 1-DoF / ideal / arm, the impedance loop's
                           poles, the stroke it follows, the trajectories, the disturbances
-    orbit.json            ``Orbit.to_json(params)`` (the ``dribble fixed-point`` object)
-    comparison.json       ``Comparison.to_json()`` (the ``dribble compare`` object)
+    orbit.json            Orbit.to_json(params) (the dribble fixed-point object)
+    comparison.json       Comparison.to_json() (the dribble compare object)
     region_*.nc, bifurcation.nc, stiffness_study.nc,
     noise_sweep.nc, mismatch_*.nc                          datasets (NetCDF)
     optima/               the optima's trajectory files
