@@ -187,7 +187,7 @@ def _closed_loop_figures(study: studies.ClosedLoopStudy, params: ParameterSet) -
          f"horizontal estimate, keeps the ball within a millimetre (table below)."),
         ("closed_loop_tracking.png", tracking_figure(study.tracking, v.tracking_tolerance),
          "tracking with and without the feed-forward",
-         "The paper's tracking task (Fig. 15): the set-point turns by 45° and moves out by "
+         "The paper's tracking task (paper Fig. 15): the set-point turns by 45° and moves out by "
          "7 cm at once along a 4 s and a 2 s smoothstep ramp. With the PID laws alone the ball "
          "chases the set-point; the feed-forward tilts the hand for the set-point's own velocity "
          f"(k_ff = {params.lateral.tilt_per_speed:g} rad·s/m). On the 2 s ramp the needed "
@@ -240,7 +240,7 @@ def _finger_figure(study: FingerReadingStudy) -> tuple:
             f"(hand.fingers), K_H = n_f·3·E·I_y/l³, each on the models that ran ({models}; "
             f"6-DoF: regulation, {study.duration:g} s, means over the last five cycles; the "
             f"arm on its task, sim/robot/lwr_task.toml). Left: peak finger force, dashed the "
-            f"paper's ≈ {study.paper_peak_force:g} N on the full robot (Fig. 14); right: "
+            f"paper's ≈ {study.paper_peak_force:g} N on the full robot (paper Fig. 14); right: "
             f"finger contact time per cycle. Hatched: a run that did not dribble.")
 
 

@@ -56,7 +56,7 @@ def finger_reading_figure(study: FingerReadingStudy) -> Figure:
     """Peak finger force and contact time of each reading on each model.
 
     Left: the peak finger force max |F_H| [N], with the paper's peak on the
-    full robot (Fig. 14, :attr:`~analysis.finger_reading.FingerReadingStudy.paper_peak_force`)
+    full robot (paper Fig. 14, :attr:`~analysis.finger_reading.FingerReadingStudy.paper_peak_force`)
     as a dashed line; right: the finger contact time t_H [ms]. A hatched bar
     is a run that did not dribble (:attr:`~analysis.finger_reading.ModelRun.dribbles`).
 
@@ -80,7 +80,7 @@ def finger_reading_figure(study: FingerReadingStudy) -> Figure:
     contact.set_title("finger contact time per cycle", fontsize=10)
     handles = [Patch(color=_COLOURS[m], label=FINGER_MODELS[m]) for m in study.models]
     handles.append(force.get_lines()[0])
-    handles[-1].set_label(f"paper, full robot (Fig. 14): ≈ {study.paper_peak_force:g} N")
+    handles[-1].set_label(f"paper, full robot (paper Fig. 14): ≈ {study.paper_peak_force:g} N")
     handles.append(Patch(facecolor="white", edgecolor="k", hatch="//",
                          label="did not dribble"))
     fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=8, frameon=False)

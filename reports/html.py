@@ -296,7 +296,7 @@ predicts ({_fmt(decay['ideal'])} a period in <code>regulation</code>,
 {_fmt(decay['one_dof'])}); on the arm it decays faster ({_fmt(decay['arm'])}): the hand's yield depends on the
 impact, which damps the cycle (not separated here into the shares of the joints and of the
 impedance). <strong>Peak finger
-force:</strong> the paper reports about 20 N along z (Fig. 14); the ideal robot gives
+force:</strong> the paper reports about 20 N along z (paper Fig. 14); the ideal robot gives
 {force['ideal']:.1f} N and the arm {force['arm']:.1f} N. The impedance compliance explains
 almost none of the difference: behind the 1500 N/m spring the hand has an effective mass
 Λ = {mass:.2f} kg along z (natural period 2π√(Λ/K) = {natural_period:.2f} s against a
@@ -422,12 +422,12 @@ parallel, K_H = n_f·3·E·I_y/l³; each reading is run with every other paramet
 {study.duration:g} s, means over the last five cycles; the arm on its task):</p>
 {_html_table(table[0], table[1], numeric_columns=(0, 1, 4, 5, 6, 7))}
 <p><strong>Evidence:</strong> the paper's full robot peaks at about {paper:g} N along z
-(Fig. 14); {_esc(evidence)}; {_esc(dribbling)}. The peak grows as √K_H (a spring met at nearly the
+(paper Fig. 14); {_esc(evidence)}; {_esc(dribbling)}. The peak grows as √K_H (a spring met at nearly the
 same impact speed: √(K_H·m_B)·v_rel), that is as √n_f: the readings differ far more
 than the models do. A low-pass filter on the plotted force could also
 bring a three-beam peak down to 20 N, but only with a cut-off near the contact's own
 frequency, which would delay the peak by a large part of the contact; the paper filters
-the measured wrench for its observer (Sec. III) and says nothing of a filter on Fig. 14.
+the measured wrench for its observer (Sec. III) and says nothing of a filter on its Fig. 14.
 <strong>Decision:</strong> {_esc(decision)}</p>
 """
 
@@ -530,7 +530,7 @@ paper's sliding-mode observer (file <a href="{NOISE_TABLE}">{NOISE_TABLE}</a>, d
 <p>The observer against a ball and a floor it does not know: the plant differs, the
 observer keeps the nominal model (file <a href="{MISMATCH_TABLE}">{MISMATCH_TABLE}</a>):</p>
 {_html_table(closed_loop[1][0], closed_loop[1][1], numeric_columns=(1, 5, 6, 7))}
-<p>The paper's tracking (Fig. 15), the 45° turn and the 7 cm move at once, with the paper's
+<p>The paper's tracking (paper Fig. 15), the 45° turn and the 7 cm move at once, with the paper's
 PID laws alone and with the set-point feed-forward (file
 <a href="{TRACKING_TABLE}">{TRACKING_TABLE}</a>; lag: from the set-point to the ball at
 50 % of the change, settle time at 98 %, the larger over distance and azimuth; peak error
