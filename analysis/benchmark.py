@@ -14,7 +14,7 @@ shared machine hits both alike:
 * :func:`run_region_benchmark` — an n×n map around the nominal point, serial
   and on two processes, against the baseline on sampled points;
 * :func:`run_map_benchmark` — a realistic map with its exact boundaries on two
-  processes (the 40×40 amplitude-offset map of the region issue);
+  processes (a realistic 40×40 amplitude-offset map);
 * :func:`run_optimize_benchmark` — every optimal-control solve, cold and warm;
 * :func:`run_simulation_benchmark` — the 6-DoF closed loop against real time.
 """
@@ -305,7 +305,7 @@ def format_region_benchmark(r: dict) -> str:
     ])
 
 
-#: The realistic map of the region issue: amplitude and offset, 40 x 40.
+#: A realistic region map: amplitude and offset, 40 x 40.
 #: The real-time factors the simulation benchmark aims at, per robot [-]:
 #: the ideal robot must leave room for sweeps of many runs; the arm's
 #: flexible joints cost some four times more per tick.

@@ -1,7 +1,7 @@
 """Bifurcation diagrams: dribbling orbits along one numeric parameter.
 
 For each period multiple k, the period-k orbits (fixed points of the return
-map ``P^k``, MODEL.md Section 3) are followed along increasing values of one
+map ``P^k``, docs/model.rst, "The 1-DoF hybrid system") are followed along increasing values of one
 parameter by *continuation* (:func:`analysis.continuation.continue_orbits`,
 as a region map along a grid row):
 
@@ -298,7 +298,7 @@ def bifurcation_diagram(params: ParameterSet, key: str, values, period_multiples
         on its own; for k = 2m with m also listed, the flips of the period-m
         branches give extra Newton guesses.
     section : {"strobe", "floor"}, optional
-        Return-map section (MODEL.md Section 3); ``state`` is in its
+        Return-map section (docs/model.rst, "The 1-DoF hybrid system"); ``state`` is in its
         coordinates.
 
     Returns

@@ -2,7 +2,7 @@
 
 A period-k *dribbling orbit* is a fixed point of ``P^k`` with exactly k floor
 and k hand contacts per kT and no shorter period. Its multipliers are the
-eigenvalues of ``DP^k`` at the fixed point (MODEL.md Section 3).
+eigenvalues of ``DP^k`` at the fixed point (docs/model.rst, "The 1-DoF hybrid system").
 
 :class:`FixedPointSolver` finds an orbit by Newton's method on ``P^k(x) − x``
 with the exact Jacobian from a guess (the fast path of continuation), checks
@@ -32,7 +32,7 @@ STATUS_CODES = {s: k for k, s in enumerate(STATUSES)}
 
 
 def classify(multipliers: np.ndarray) -> str:
-    """Stability class from the multipliers (MODEL.md Section 3).
+    """Stability class from the multipliers (docs/model.rst, "The 1-DoF hybrid system").
 
     ``stable`` if all lie inside the unit circle; otherwise by the unstable
     ones: a real multiplier > 1 is ``unstable`` (fold side), a real one < −1 is
@@ -93,7 +93,7 @@ class Orbit:
         return self.status not in ("no-orbit", "failed")
 
     def to_json(self, params: ParameterSet | None = None) -> dict:
-        """The JSON object of INTERFACE.md (``dribble fixed-point``).
+        """The JSON object of docs/cli.rst (``dribble fixed-point``).
 
         Parameters
         ----------

@@ -1,5 +1,5 @@
 """The analysis on the robot it is for: the 1-DoF prediction against the
-6-DoF runs with the ideal robot and with the full LWR 4 (MODEL.md Sections 6
+6-DoF runs with the ideal robot and with the full LWR 4 (docs/model.rst, "The robot"
 and 8), the trajectories of the comparison commanded to the arm, and the
 arm's runs under disturbances.
 

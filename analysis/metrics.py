@@ -1,4 +1,4 @@
-"""Orbit metrics (MODEL.md Section 3) of a periodic orbit over one orbit period kT.
+"""Orbit metrics (docs/model.rst, "The 1-DoF hybrid system") of a periodic orbit over one orbit period kT.
 
 Every step of a dense trajectory reports its own extremes and integrals
 (:data:`sim.vertical.SUMMARY`): the integrator computes them on the step's

@@ -1,14 +1,14 @@
 """The complete orbit search: every period-k dribbling orbit in a stated box.
 
 A period-k dribbling orbit touches the floor k times per kT, so it is a
-fixed point of the touchdown map ``P_F^k`` (MODEL.md Section 3) at each of
+fixed point of the touchdown map ``P_F^k`` (docs/model.rst, "The 1-DoF hybrid system") at each of
 its touchdowns. The search covers the touchdown section with a grid of
 starts in a box
 
 * touchdown phase ∈ [0, T): the model is T-periodic, so a start at phase
   φ + jT is the start at φ, and the k touchdowns of a period-k orbit are
-  all fixed points of ``P_F^k`` with phases in [0, T) (the box [0, kT) of
-  the issue holds k copies of this one);
+  all fixed points of ``P_F^k`` with phases in [0, T) (a box [0, kT) would
+  hold k copies of this one);
 * touchdown speed ∈ [s_low, s_high]: s_low is the touchdown speed whose floor
   bounce leaves at the speed that just reaches the hand's lowest point (a
   slower ball cannot meet the hand after its bounce); s_high is

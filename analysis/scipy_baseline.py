@@ -47,7 +47,7 @@ class BaselineResult:
 
 
 class ScipyDribbler:
-    """Direct scipy model of MODEL.md Section 3 (no CasADi).
+    """Direct scipy model of docs/model.rst, "The 1-DoF hybrid system" (no CasADi).
 
     Parameters
     ----------
@@ -90,7 +90,7 @@ class ScipyDribbler:
         self.max_step = max_step_fraction * self.period
 
     def hand_height(self, t: float) -> float:
-        """Finger-plane height z_H(t) [m] at time t [s] (MODEL.md Section 3, or
+        """Finger-plane height z_H(t) [m] at time t [s] (docs/model.rst, "The 1-DoF hybrid system", or
         the file's Fourier series)."""
         tau = t % self.period
         a, T, z0 = self.a, self.period, self.z0

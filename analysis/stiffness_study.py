@@ -2,7 +2,7 @@
 
 How does the compliance of the fingers shape the dribbling cycle? The study
 sweeps one parameter that enters the cantilever hand stiffness (by default the
-finger thickness h, MODEL.md Section 2),
+finger thickness h, docs/parameters.rst),
 
     K_H = n_f · 3·E·I_y / l³,    I_y = b·h³/12,
 

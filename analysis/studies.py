@@ -404,7 +404,7 @@ def observer_filters(params: ParameterSet, points: int = 400) -> list[FilterResp
 
 # --- the closed loop: sensing, model errors, tracking ----------------------------------
 
-#: The named cases of the issue: (label, {plant key: factor}). The restitution
+#: The named cases of model error: (label, {plant key: factor}). The restitution
 #: case is the lowest the trajectory still dribbles: D_F ×1.9 leaves no orbit.
 MISMATCH_CASES = (("ball 20 % heavier", {"ball.mass": 1.2}),
                   ("floor damping +30 %", {"floor.damping": 1.3}),

@@ -1,4 +1,4 @@
-"""Validation of the 1-DoF analysis on the 6-DoF simulation (MODEL.md Section 8).
+"""Validation of the 1-DoF analysis on the 6-DoF simulation (docs/model.rst, "The robot").
 
 The ``vertical`` scenario runs the 6-DoF ball on the hand's axis, at the
 contact distance of the 1-DoF model, without spin and with the lateral

@@ -1,4 +1,4 @@
-"""The ``dribble`` command (contract: ``shared/spec/INTERFACE.md``).
+"""The ``dribble`` command (contract: docs/cli.rst).
 
 Exit status: 0 when the command did its job (a computed "no orbit" is a
 result), 2 for bad input with one line on stderr naming the key or option
@@ -257,7 +257,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--repeat", type=_positive(int, "--repeat"), default=5, metavar="N",
                    help="repetitions of each timed operation")
     p.add_argument("--region", type=_positive(int, "--region"), metavar="N",
-                   help="instead: time an N×N region map (100 in the issue) against the baseline")
+                   help="instead: time an N×N region map (e.g. 100) against the baseline")
     p.add_argument("--map", action="store_true",
                    help="instead: time the 40×40 amplitude-offset map with boundaries on 2 workers")
     p.add_argument("--optimize", action="store_true",

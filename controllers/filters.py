@@ -1,6 +1,6 @@
 """Linear filters of the observer, designed and discretised with python-control.
 
-* :func:`pt2` — the wrench low-pass of MODEL.md Section 7, step 1:
+* :func:`pt2` — the wrench low-pass of docs/model.rst, "The sensor and the force-only observer", step 1:
   ``G(s) = ω²/(s² + 2ζω·s + ω²)``.
 * :func:`pt3` — the estimate filter of step 4, three equal first-order lags:
   ``G(s) = 1/(τs + 1)³`` with ``τ = 1/ω`` (a "PT3" element).

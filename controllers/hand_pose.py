@@ -1,4 +1,4 @@
-"""The hand's orientation convention (MODEL.md Section 4, Fig. 4), defined once
+"""The hand's orientation convention (docs/model.rst, "The 6-DoF ball", Fig. 4), defined once
 for the plant (:mod:`sim.hand`) and the control laws.
 
 Euler angles ``(ψ, θ1, θ2)``: ``R = Rz(ψ)·Rx(θ1)·Ry(θ2)``, first the yaw

@@ -1,5 +1,5 @@
 """Cartesian impedance control of the flexible-joint arm (paper eq. 26,
-MODEL.md Section 6), with an inner joint-torque loop.
+docs/model.rst, "The robot"), with an inner joint-torque loop.
 
 Outer law, on the motor side (so that the loop stays passive, as in the DLR
 controllers): the link positions that the motor positions θ hold at rest,

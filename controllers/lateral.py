@@ -1,4 +1,4 @@
-"""Lateral control of the dribbled ball (MODEL.md Section 5, paper eq. 23-25, Fig. 7).
+"""Lateral control of the dribbled ball (docs/model.rst, "Lateral control", paper eq. 23-25, Fig. 7).
 
 The vertical hand motion is the periodic trajectory; in the horizontal plane
 the hand *follows* the (observed) ball and *tilts* to steer it:

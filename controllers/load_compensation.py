@@ -1,5 +1,5 @@
 """The hand's own load on the wrist sensor, observed and subtracted (paper
-eq. 20-21, Fig. 6; MODEL.md Section 7, step 2).
+eq. 20-21, Fig. 6; docs/model.rst, "The sensor and the force-only observer", step 2).
 
 The wrist sensor measures what the hand transmits to the flange: the ball's
 contact wrench plus the hand's weight and inertia, m_h·(g⃗ − a_c). In the

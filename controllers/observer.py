@@ -1,4 +1,4 @@
-"""The force-only ball observer (MODEL.md Section 7, steps 1, 3 and 4; paper
+"""The force-only ball observer (docs/model.rst, "The sensor and the force-only observer", steps 1, 3 and 4; paper
 Sec. III-A, eq. 18-19, Fig. 6-7).
 
 The robot does not see the ball: it feels it. Each control tick the observer

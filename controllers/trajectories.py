@@ -1,4 +1,4 @@
-"""Periodic vertical hand trajectories z_H(t) of the finger plane (MODEL.md Section 3).
+"""Periodic vertical hand trajectories z_H(t) of the finger plane (docs/model.rst, "The 1-DoF hybrid system").
 
 A trajectory is symbolic (CasADi) in time and in its parameters (amplitude
 A, period T, offset z0), so that return maps can be differentiated with
@@ -222,7 +222,7 @@ class HandTrajectory:
 
 
 class PaperTrajectory(HandTrajectory):
-    """The feed-forward of paper eq. 22 (reconstructed in MODEL.md, Section 3).
+    """The feed-forward of paper eq. 22 (reconstructed in docs/model.rst, "Hand trajectories").
 
     ``z_H = z0 + A·sin(5π·τ/(4T))`` for ``τ ∈ [0, 4T/5]`` (slow rise to z0 + A and
     return), ``z_H = z0 − (A/4)·sin(5π·τ/T)`` for ``τ ∈ [4T/5, T]`` (short push down

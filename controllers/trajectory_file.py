@@ -1,4 +1,4 @@
-"""The trajectory file (INTERFACE.md): a hand trajectory as data.
+"""The trajectory file (docs/outputs.rst): a hand trajectory as data.
 
 An optimal hand trajectory reaches every command, and other programs,
 through this JSON file, without importing the optimiser::
@@ -29,7 +29,7 @@ from controllers.trajectories import FourierTrajectory
 __all__ = ["TrajectoryFile", "TrajectoryFileError", "read_trajectory_file",
            "write_trajectory_file", "MIN_SAMPLES", "REPRESENTATIONS", "HAND_KEYS"]
 
-#: Fewest samples a file must hold (INTERFACE.md).
+#: Fewest samples a file must hold (docs/cli.rst).
 MIN_SAMPLES = 1000
 #: Exact representations a file may carry.
 REPRESENTATIONS = ("fourier",)
@@ -165,7 +165,7 @@ def write_trajectory_file(path, trajectory: FourierTrajectory, period: float, *,
                           samples: int = 2000, hand: dict | None = None,
                           predicted: dict | None = None, objective: str | None = None,
                           params: dict | None = None, extra: dict | None = None) -> Path:
-    """Write a numeric Fourier trajectory as a trajectory file (INTERFACE.md).
+    """Write a numeric Fourier trajectory as a trajectory file (docs/outputs.rst).
 
     The file is written to a temporary sibling and then renamed, so that a
     reader never sees half a file.

@@ -60,7 +60,7 @@ def run_figures(result) -> dict:
 
 
 def save_simulation(result, out_dir, dpi: int = 120, animation: bool = True) -> dict:
-    """Write ``DIR/timeseries.nc`` (INTERFACE.md), the figures and, for
+    """Write ``DIR/timeseries.nc`` (docs/cli.rst), the figures and, for
     ``tracking``, ``DIR/tracking.gif``. Returns {file name: caption}.
 
     Parameters

@@ -1,4 +1,4 @@
-"""The 6-DoF ball with floor and finger contacts (MODEL.md Section 4, paper eq. 1-14).
+"""The 6-DoF ball with floor and finger contacts (docs/model.rst, "The 6-DoF ball", paper eq. 1-14).
 
 State (17): position p, velocity v, unit quaternion q (scalar first), angular
 velocity ω (world frame), and one lumped LuGre bristle deflection per

@@ -1,4 +1,4 @@
-"""Contact laws, defined once for every model (MODEL.md Sections 3-4).
+"""Contact laws, defined once for every model (docs/model.rst, "The 1-DoF hybrid system").
 
 The 1-DoF analysis model and the 6-DoF simulation model call these same
 functions, so that the vertical model is the restriction of the full one.

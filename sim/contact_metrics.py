@@ -3,7 +3,7 @@
 A contact of the 1-DoF model is integrated by Taylor steps (:mod:`sim.taylor`):
 over a step of duration σ the ball's height z(s), the finger plane's height
 z_H(s) and the penetration δ(s) are polynomials in the time s from the
-step's start. The metrics of MODEL.md Section 3 are extremes and integrals
+step's start. The metrics of docs/model.rst, "The 1-DoF hybrid system" are extremes and integrals
 of the contact laws along these polynomials:
 
 * hand: the apex of the ball centre, the peak finger force ``max K_H·δ_H``,

@@ -1,5 +1,5 @@
 """The elastic hand: its pose, the finger plane and the contact geometry
-(MODEL.md Section 4, paper eq. 10-14 and Fig. 4).
+(docs/model.rst, "The 6-DoF ball", paper eq. 10-14 and Fig. 4).
 
 Hand frame {H}: origin at the {EE} origin; ``y_H`` along the fingers (from
 the clamp to the tips), ``z_H`` pointing away from the fingers' contact side
@@ -115,7 +115,7 @@ class FingerContact:
 def finger_contact(ball_position, radius, hand: HandPose, fingers, youngs_modulus, width,
                    thickness, length, plane_offset, plane_width) -> FingerContact:
     """The contact geometry of a ball with centre ``ball_position`` and the
-    finger plane of ``hand`` (MODEL.md Section 4).
+    finger plane of ``hand`` (docs/model.rst, "The 6-DoF ball").
 
     Parameters
     ----------

@@ -34,7 +34,7 @@ Each contact substep checks the guards at its end. The first substep in
 which a guard switches is kept, and after the loop the switch time is
 located inside it by safeguarded Newton on the length of an RK4 step from
 its start, so the located state is the integrator's own state at the event.
-At a contact's end its bristle deflection is reset to zero (MODEL.md:
+At a contact's end its bristle deflection is reset to zero (docs/model.rst:
 the bristle state is held at zero out of contact).
 
 The quadratures ride along: the energies of :mod:`sim.ball` and the integral

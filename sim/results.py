@@ -119,7 +119,7 @@ class SimulationResult:
         return out
 
     def metrics(self, last: int = 5) -> dict:
-        """INTERFACE.md metrics: means (errors: maxima) over the last cycles,
+        """docs/cli.rst metrics: means (errors: maxima) over the last cycles,
         and the errors' maxima after the first cycle."""
         every = self.cycle_metrics()
         cycles = every[-last:]
@@ -179,7 +179,7 @@ class SimulationResult:
         return out
 
     def to_dataset(self):
-        """The time series of INTERFACE.md as an xarray Dataset."""
+        """The time series of docs/outputs.rst as an xarray Dataset."""
         import xarray as xr
 
         log = self.log

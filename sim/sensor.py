@@ -1,7 +1,7 @@
 """The wrist force/torque sensor and the contact forces seen in the hand frame.
 
 The sensor sits at the {EE} origin and measures the wrench the ball exerts
-on the hand (MODEL.md Sections 6-7): the force ``f = −Rᵀ·F_H`` and the
+on the hand (docs/model.rst, "The robot"): the force ``f = −Rᵀ·F_H`` and the
 moment ``m = Rᵀ·((c − p_E) × (−F_H))`` about the {EE} origin, both in the
 hand frame, c being the contact point and F_H the fingers' force on the
 ball. With the robot an ideal velocity source there is no hand load to

@@ -1,5 +1,5 @@
 """The verdict of a closed-loop run: is the ball still dribbled on the
-commanded cycle and under control? (INTERFACE.md, ``dribble simulate``.)
+commanded cycle and under control? (docs/cli.rst, ``dribble simulate``.)
 
 A run that ended early is ``lost`` or ``failed`` (:func:`lost_reason`).
 A run that reached its end is judged on checks, each a value against a
@@ -61,7 +61,7 @@ class Check:
     """Whether the value is within the tolerance."""
 
     def to_json(self) -> dict:
-        """``{"value": float, "tolerance": float, "passed": bool}`` (INTERFACE.md)."""
+        """``{"value": float, "tolerance": float, "passed": bool}`` (docs/cli.rst)."""
         return {"value": float(self.value), "tolerance": float(self.tolerance),
                 "passed": bool(self.passed)}
 
@@ -145,7 +145,7 @@ def _first_crossing(times: np.ndarray, progress: np.ndarray, level: float) -> fl
 
 
 def tracking_metrics(result) -> dict:
-    """Lag and error of the ball behind a moving set-point (INTERFACE.md,
+    """Lag and error of the ball behind a moving set-point (docs/cli.rst,
     ``tracking``).
 
     Per ramp and per coordinate that changes (d_B, φ_B), the progress of the
@@ -153,7 +153,7 @@ def tracking_metrics(result) -> dict:
     after it; the lag is the time between the two reaching 50 % (``tracking_lag``)
     and 98 % (``tracking_settle_time``), the larger over the coordinates and the
     ramps. ``peak_tracking_error`` is the largest horizontal distance between
-    the ball and the moving set-point during each ramp (INTERFACE.md: "during
+    the ball and the moving set-point during each ramp (docs/cli.rst: "during
     the change").
 
     Parameters

@@ -15,7 +15,7 @@ from tests.command_line import run_cli
 
 @pytest.fixture(scope="session")
 def params():
-    """The shipped default parameter set (MODEL.md Section 2)."""
+    """The shipped default parameter set (docs/parameters.rst)."""
     return default_parameters()
 
 

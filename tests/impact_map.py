@@ -1,4 +1,4 @@
-"""An independent rigid-impact dribbling map (MODEL.md Section 3, rigid limit).
+"""An independent rigid-impact dribbling map (docs/model.rst, "The 1-DoF hybrid system", rigid limit).
 
 Written for the tests, without the toolkit's model: parabolic flights, a
 floor impact with the Hunt-Crossley restitution e(v) of the gravity-free

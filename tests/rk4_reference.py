@@ -214,7 +214,7 @@ class VerticalModel:
             f_floor = force_floor if mode[0] else 0
             f_hand = force_hand if mode[1] else 0
             accel = -g + (f_floor + f_hand) / m
-            # State augmented by the quadratures W_H (hand work, eq. of MODEL.md
+            # State augmented by the quadratures W_H (hand work, eq. of docs/model.rst
             # Section 3) and E_F (energy dissipated at the floor).
             xq = ca.SX.sym("xq", 4)
             rhs = ca.Function("rhs", [x, t, p], [ca.vertcat(v, accel, f_hand * dz_hand, -f_floor * v)])

@@ -274,3 +274,23 @@ def test_the_robot_kind_check_finds_a_comparison(tmp_path, monkeypatch):
                        "    return robot.name != 'ideal'\n", encoding="utf-8")
     monkeypatch.setitem(MODULES, "planted", planted)
     assert len(_robot_kind_comparisons("planted")) == 2
+
+
+def test_nothing_cites_a_file_the_repository_does_not_ship():
+    """Code, docs and the README cite the site's own pages for the model and
+    the contract, never the spec files outside the repository, and speak of
+    no issue tracker."""
+    import re
+    import subprocess
+    files = subprocess.run(["git", "ls-files"], cwd=REPO, capture_output=True, text=True,
+                           check=True).stdout.split()
+    outside = re.compile("|".join(re.escape(n) for n in ("MODEL" + ".md", "INTERFACE" + ".md",
+                                                         "shared/" + "spec")))
+    issue = re.compile(r"\b" + "issue" + r"s?\b", re.IGNORECASE)
+    for name in files:
+        if not name.endswith((".py", ".toml", ".rst", ".md")):
+            continue
+        text = (REPO / name).read_text(encoding="utf-8")
+        assert not outside.search(text), name
+        if not name.startswith("tests/"):
+            assert not issue.search(text), name

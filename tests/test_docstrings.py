@@ -159,7 +159,7 @@ def _parameter_groups():
 
 
 def test_every_parameter_field_names_its_symbol_and_unit():
-    """The fields of the parameter set (MODEL.md Section 2): the docstring of a
+    """The fields of the parameter set (docs/parameters.rst): the docstring of a
     value names its symbol and its SI unit in brackets, as its metadata does."""
     problems = []
     groups = _parameter_groups()

@@ -1,4 +1,4 @@
-"""The full robot (MODEL.md Section 6): the LWR 4 with elastic joints under
+"""The full robot (docs/model.rst, "The robot"): the LWR 4 with elastic joints under
 Cartesian impedance control, its load compensation, and the closed loop with
 the ball (``--robot lwr``)."""
 

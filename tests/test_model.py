@@ -104,7 +104,7 @@ def test_floor_restitution_matches_an_independent_hunt_crossley_integration(para
                                       params.ball.mass, params.gravity, v_in)
     assert e_model == pytest.approx(e_ref, rel=1e-8)
     if v_in == 2.5:
-        assert 0.75 < e_model < 0.85  # MODEL.md: restitution ≈ 0.8 at 2.5 m/s
+        assert 0.75 < e_model < 0.85  # docs/model.rst: restitution ≈ 0.8 at 2.5 m/s
 
 
 def test_hand_contact_force_is_the_cantilever_spring(params, model, nominal_orbit):

@@ -1,4 +1,4 @@
-"""Parameter sets: defaults, merging, overrides and every rejection (MODEL.md Section 2)."""
+"""Parameter sets: defaults, merging, overrides and every rejection (docs/parameters.rst)."""
 
 from __future__ import annotations
 

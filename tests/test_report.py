@@ -117,7 +117,7 @@ def test_simulation_section_validates_the_analysis_and_animates_tracking(report_
 
 
 def test_the_comparison_carries_robust_rows_basin_curves_and_6dof_replays(report_dir, manifest):
-    """INTERFACE.md's compare keys, in the report's comparison.json: every row
+    """docs/cli.rst's compare keys, in the report's comparison.json: every row
     with a basin curve and a 6-DoF recovery, the robust variant of every
     objective; and the closed-loop studies' tables."""
     data = json.loads((report_dir / "comparison.json").read_text(encoding="utf-8"))

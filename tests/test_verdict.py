@@ -1,4 +1,4 @@
-"""The verdict of a closed-loop run (INTERFACE.md, ``dribble simulate``): a
+"""The verdict of a closed-loop run (docs/cli.rst, ``dribble simulate``): a
 ball is ``kept`` only on the commanded cycle and under control; the verdict
 against the sensor noise and against a plant unlike the observer's model;
 the paper's tracking with the set-point feed-forward; the tracking metrics

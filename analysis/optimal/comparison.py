@@ -8,7 +8,7 @@ offset that give the paper's apex height with the smallest spectral radius,
 :func:`analysis.optimal.initial_guess.sine_for_task`); each optimum, and each
 robust optimum (``"<objective>-robust"``), from its trajectory file. Per row:
 
-* the orbit metrics (MODEL.md Section 3), the peak hand acceleration, the
+* the orbit metrics (docs/model.rst, "The 1-DoF hybrid system"), the peak hand acceleration, the
   spectral radius and multipliers;
 * the measures of how far the cycle forgives (:mod:`analysis.trajectory_measures`):
   the basin of attraction and its curve, the robustness under parameter

@@ -71,7 +71,7 @@ __all__ = ["OBJECTIVES", "PHASES", "DribblingTask", "HandLimits", "CodesignBound
 #: the hand-acceleration proxy, or the LWR 4 with its joint limits.
 ROBOTS = ("ideal", "lwr")
 
-#: Objective names (INTERFACE.md, ``dribble optimize --objective``).
+#: Objective names (docs/cli.rst, ``dribble optimize --objective``).
 OBJECTIVES = ("energy", "peak-power", "peak-force", "stability")
 
 #: The fixed contact sequence: (name, contact during the phase, event that ends it).
@@ -216,7 +216,7 @@ ROBUST_CORNERS = tuple(((key, factor),) for key in ("floor.stiffness", "floor.da
 class RobustSettings:
     """What makes an optimum one a robot can use (``--robust``).
 
-    The measurements behind them (issue 14): optima whose ten harmonics ride
+    The measurements behind them: optima whose ten harmonics ride
     the acceleration limit, whose hand decelerates around the contact for
     19-28 ms instead of the sinusoids' 200-300 ms, and whose orbit a 2 %
     change of the floor makes unstable.

@@ -4,7 +4,7 @@
   earlier problem of the same structure (its parameters and task apex are
   NLP parameters), and solves a co-design problem from the fixed-hand optimum
   (a homotopy: the finger parameters join a problem that is already solved);
-* :func:`write_optimum` writes the trajectory file of INTERFACE.md, with the
+* :func:`write_optimum` writes the trajectory file of docs/outputs.rst, with the
   optimiser's prediction;
 * :func:`verify` plays the file back through the event-located engine, finds
   the fixed point afresh and compares it with the prediction.
@@ -158,7 +158,7 @@ def playback_parameters(result: OptimalResult, path) -> ParameterSet:
 
 
 def write_optimum(result: OptimalResult, path) -> Path:
-    """The trajectory file of an optimum (INTERFACE.md), phase 0 in the middle
+    """The trajectory file of an optimum (docs/outputs.rst), phase 0 in the middle
     of the flight up (:attr:`OptimalResult.origin_shift` after the hand exit).
 
     Parameters

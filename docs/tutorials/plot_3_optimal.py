@@ -35,7 +35,7 @@ print("spectral radius of the optimum: %.4f" % result.spectral_radius)
 # %%
 # The trajectory file, and its playback
 # -------------------------------------
-# :func:`~analysis.write_optimum` writes the file of INTERFACE.md: the hand
+# :func:`~analysis.write_optimum` writes the file of docs/cli.rst: the hand
 # sampled over one period, the exact Fourier series it was optimised as, the
 # predicted orbit and the parameters. :func:`~analysis.verify` plays it back
 # through the engine (``trajectory.shape = "file"``) and compares the orbit

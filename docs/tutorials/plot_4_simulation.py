@@ -46,7 +46,7 @@ print(sorted(figures))
 # %%
 # ``timeseries.nc``
 # -----------------
-# :meth:`~sim.SimulationResult.to_dataset` is the time series of INTERFACE.md
+# :meth:`~sim.SimulationResult.to_dataset` is the time series of docs/outputs.rst
 # (dimension ``time`` in s, ``axis`` = x, y, z for world-frame vectors); the
 # command line writes it as ``DIR/timeseries.nc``.
 import tempfile

@@ -1,6 +1,6 @@
 """Parameter sets: typed groups, the shipped defaults, merging and validation.
 
-A parameter set is one TOML file (schema: ``MODEL.md``, Section 2). The
+A parameter set is one TOML file (schema: docs/parameters.rst). The
 defaults ship with the package in ``default_params.toml``; a user file is
 merged over them and single keys can be overridden with ``--set KEY=VALUE``.
 Everything is checked once, here, so that the models never see nonsense:

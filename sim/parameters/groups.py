@@ -29,7 +29,7 @@ COMPLIANCE_CENTRES = ("contact", "hand")
 
 @dataclass(frozen=True)
 class FrictionParams:
-    """Lumped LuGre friction of one contact (paper eq. 5-8, MODEL.md Section 4)."""
+    """Lumped LuGre friction of one contact (paper eq. 5-8, docs/model.rst, "The 6-DoF ball")."""
 
     sigma0: float = parameter("σ0", "1/m", POSITIVE)
     """σ0, bristle stiffness normalised by the normal force [1/m]."""
@@ -107,11 +107,11 @@ class HandParams:
 
 @dataclass(frozen=True)
 class TrajectoryParams:
-    """Periodic vertical hand trajectory z_H(t) of the finger plane (MODEL.md Section 3)."""
+    """Periodic vertical hand trajectory z_H(t) of the finger plane (docs/model.rst, "The 1-DoF hybrid system")."""
 
     shape: str = parameter("-", "-", one_of(TRAJECTORY_SHAPES), kind=str)
     """Trajectory family: ``"paper"`` (eq. 22), ``"sine"`` or ``"file"`` (a
-    trajectory file, INTERFACE.md)."""
+    trajectory file, docs/outputs.rst)."""
     file: str = parameter("-", "path", None, kind=str)
     """Trajectory file played back with shape ``"file"`` (empty otherwise)."""
     amplitude: float = parameter("A", "m", NON_NEGATIVE)
@@ -155,7 +155,7 @@ class TrajectoryParams:
 
 @dataclass(frozen=True)
 class RobotParams:
-    """The arm that moves the hand (MODEL.md Section 6): its mounting, the
+    """The arm that moves the hand (docs/model.rst, "The robot"): its mounting, the
     limits that a hand trajectory must respect, and the full robot's flexible
     joints (``--robot lwr``)."""
 
@@ -217,7 +217,7 @@ class RobotParams:
 @dataclass(frozen=True)
 class ImpedanceParams:
     """The Cartesian impedance controller and its inner torque loop
-    (MODEL.md Section 6, eq. 26; :mod:`controllers.impedance`)."""
+    (docs/model.rst, "The robot", eq. 26; :mod:`controllers.impedance`)."""
 
     translational_stiffness: float = parameter("K_x,t", "N/m", POSITIVE)
     """K_x,t, K_x along x, y, z [N/m]."""
@@ -248,7 +248,7 @@ class ImpedanceParams:
 
 @dataclass(frozen=True)
 class SensorParams:
-    """The wrist force/torque sensor (MODEL.md Section 6): sampling and noise."""
+    """The wrist force/torque sensor (docs/model.rst, "The robot"): sampling and noise."""
 
     rate: float = parameter("f_s", "Hz", POSITIVE)
     """f_s, sampling and control rate [Hz]."""
@@ -266,7 +266,7 @@ class SensorParams:
 
 @dataclass(frozen=True)
 class ObserverParams:
-    """The force-only ball observer (MODEL.md Section 7)."""
+    """The force-only ball observer (docs/model.rst, "The sensor and the force-only observer")."""
 
     wrench_cutoff: float = parameter("f_PT2", "Hz", POSITIVE)
     """f_PT2, natural frequency of the PT2 on the wrench [Hz]."""
@@ -354,7 +354,7 @@ class LateralParams:
 
 @dataclass(frozen=True)
 class VerdictParams:
-    """When a run counts as ``kept`` (INTERFACE.md, ``dribble simulate``): the
+    """When a run counts as ``kept`` (docs/cli.rst, ``dribble simulate``): the
     tolerances of its checks."""
 
     judged_cycles: int = parameter("N_j", "-", (">= 1", lambda x: x >= 1), kind=int)

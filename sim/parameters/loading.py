@@ -142,7 +142,7 @@ def parse_assignment(text: str) -> tuple[str, Any]:
 
 
 def default_parameters() -> ParameterSet:
-    """The shipped default set (MODEL.md Section 2)."""
+    """The shipped default set (docs/parameters.rst)."""
     return ParameterSet.from_dict(_default_tree())
 
 

@@ -27,7 +27,7 @@ __all__ = ["ParameterSet"]
 
 @dataclass(frozen=True)
 class ParameterSet:
-    """A complete, validated parameter set (MODEL.md Section 2)."""
+    """A complete, validated parameter set (docs/parameters.rst)."""
 
     gravity: float = parameter("g", "m/s²", POSITIVE)
     """g, gravitational acceleration along -z [m/s²]."""

@@ -1,5 +1,5 @@
 """The rigid-body model of the arm: the KUKA LWR 4 with its hand, from the URDF
-shipped in this package (``lwr4.urdf``; MODEL.md Section 6).
+shipped in this package (``lwr4.urdf``; docs/model.rst, "The robot").
 
 The URDF holds the kinematics (standard DH), the identified link dynamics
 and the hand (sensor, mounting, fingers) as one rigid body at the flange,

@@ -1,4 +1,4 @@
-"""The flexible joints (paper eq. 15-17, MODEL.md Section 6) and their
+"""The flexible joints (paper eq. 15-17, docs/model.rst, "The robot") and their
 integration over one control tick.
 
 Link side and motor side of each joint are coupled by a spring and a damper::

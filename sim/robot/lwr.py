@@ -1,5 +1,5 @@
 """The full robot of a parameter set: joint parameters, impedance gains, the
-arm's posture for a hand pose and its state at rest (MODEL.md Section 6).
+arm's posture for a hand pose and its state at rest (docs/model.rst, "The robot").
 
 Everything here is numeric set-up done once per run; the robot's tick is
 :class:`sim.robot.lwr_robot.LwrRobot`, the laws :mod:`sim.robot.joints`,

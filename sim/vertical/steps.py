@@ -1,6 +1,6 @@
 """Symbolic construction of the 1-DoF model's integration steps (CasADi).
 
-Model (MODEL.md Section 3): state ``x = (z, v)``, height of the ball centre
+Model (docs/model.rst, "The 1-DoF hybrid system"): state ``x = (z, v)``, height of the ball centre
 and its velocity; floor contact by Hunt-Crossley while ``δ_F = r − z > 0``;
 hand contact by the cantilever fingers while ``δ_H = z + r − z_H(t) > 0``;
 ``m·dv/dt = −m·g + F_F + F_H``. Every physical value, the period T included,
