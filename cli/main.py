@@ -334,8 +334,13 @@ def _cmd_params(args) -> int:
     if args.list:
         from sim.parameters import SHIPPED_PARAMETER_FILES
         files = {name: str(path) for name, path in SHIPPED_PARAMETER_FILES.items()}
-        _emit(args, {"files": files},
-              "\n".join(f"{name}: {path}" for name, path in files.items()))
+        # What each file is: its own first comment line (up to a colon).
+        about = {name: next((line.lstrip("# ").split(":")[0].strip()
+                             for line in path.read_text(encoding="utf-8").splitlines()
+                             if line.startswith("#")), "")
+                 for name, path in SHIPPED_PARAMETER_FILES.items()}
+        _emit(args, {"files": files, "descriptions": about},
+              "\n".join(f"{name}: {about[name]} ({path})" for name, path in files.items()))
         return 0
     params = _resolve_params(args)
     _emit(args, params.to_dict(), tomli_w.dumps(params.to_dict()))

@@ -50,6 +50,9 @@ def test_a_shipped_parameter_file_by_name_from_another_directory(tmp_path):
                               capture_output=True, text=True, timeout=300)
     listed = json.loads(run("params", "--list", "--json").stdout)["files"]
     assert "lwr-task" in listed and os.path.isfile(listed["lwr-task"])
+    # One a line: the name, then what it is.
+    assert run("params", "--list").stdout.splitlines()[0].startswith(
+        "lwr-task: A task the LWR 4 can dribble")
     by_name = json.loads(run("params", "--params", "lwr-task", "--json").stdout)
     by_path = json.loads(run_cli("params", "--params", listed["lwr-task"], "--json").stdout)
     assert by_name == by_path
