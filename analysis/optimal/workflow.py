@@ -121,7 +121,7 @@ def optimize(problem: OptimalControlProblem, initial: dict | None = None,
         if not plain.ok:
             return dataclasses.replace(plain, problem=problem,
                                        reason=f"the plain problem it starts from: {plain.reason}")
-        result = transcription_for(problem, discretisation).solve(dict(plain.values))
+        result = transcription.solve(dict(plain.values))
         result.solve_seconds += plain.solve_seconds
         if result.status == "infeasible" and problem.arm.settings.joint_speeds:
             result = dataclasses.replace(result, reason=(
